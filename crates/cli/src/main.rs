@@ -1,0 +1,2 @@
+//! The `wmr` command-line tool.
+fn main() {}

@@ -1,0 +1,216 @@
+//! The complete controller of one tick (SPEC S2 steps 2, 4 and 5): observer update,
+//! kinematic law, dynamic law, wheel-torque mapping and saturation.
+//!
+//! Parameters ([`ControllerParams`]) are fixed during a run; state ([`ControllerState`]) is
+//! what [`Controller::step`] updates. The controller only knows the *nominal* model
+//! (`C0`, wheel radius, half track), never the plant's true parameters.
+
+pub use crate::dynamic::{EsoLawParams, PdParams, PdState};
+pub use crate::kinematic::{KinematicOutput, KinematicState, Measurement};
+
+use crate::dynamic::{eso_law, pd_law};
+use crate::kinematic::{kinematic_law, KinematicParams};
+use crate::math::{clamp_abs, Fal};
+use crate::observer::{Eso, EsoParams, EsoState};
+use crate::plant::RobotParams;
+use crate::potential::{PotentialEval, PotentialField};
+use crate::reference::RefSample;
+use crate::Vec2;
+
+/// Which dynamic law turns the velocity error into torques.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LawParams {
+    /// The paper's ESO-based law (eq. 15).
+    Eso(EsoLawParams),
+    /// The PD baseline of Table I (no observer).
+    Pd(PdParams),
+}
+
+impl LawParams {
+    /// True if the law uses the extended state observer.
+    pub fn uses_observer(&self) -> bool {
+        matches!(self, LawParams::Eso(_))
+    }
+}
+
+/// Everything the controller is configured with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerParams {
+    /// The controller's nominal model: `C0 = diag(mass, inertia)`, and the wheel geometry used
+    /// to map `tau_bar` to wheel torques. Paper: equal to the plant.
+    pub nominal: RobotParams,
+    /// Kinematic law (S6).
+    pub kinematic: KinematicParams,
+    /// Dynamic law (S8).
+    pub law: LawParams,
+    /// Observer gains (S7), used when the law needs an observer.
+    pub observer: EsoParams,
+    /// Per-wheel torque limit `|tau| <= limit`, N m; `None` for no limit (paper).
+    pub torque_limit: Option<f64>,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self {
+            nominal: RobotParams::default(),
+            kinematic: KinematicParams::default(),
+            law: LawParams::Eso(EsoLawParams::default()),
+            observer: EsoParams::default(),
+            torque_limit: None,
+        }
+    }
+}
+
+/// The controller's state between ticks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerState {
+    /// Kinematic-law state (held heading direction).
+    pub kinematic: KinematicState,
+    /// Observer (present even when the law does not use it; then it is not updated).
+    pub eso: Eso,
+    /// PD filter state.
+    pub pd: PdState,
+    /// `u = C0^-1 tau_bar_applied` of the previous interval (zero before the first), m/s^2 and rad/s^2.
+    pub u_prev: Vec2,
+}
+
+/// What one controller tick produces (all at `t_k`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command {
+    /// Applied wheel torques `(tau_r, tau_l)` after saturation, N m.
+    pub wheels: Vec2,
+    /// Applied generalized input `tau_bar` (from the saturated wheel torques, nominal geometry), N and N m.
+    pub tau_bar: Vec2,
+    /// `u = C0^-1 tau_bar` applied, m/s^2 and rad/s^2 (what the observer is fed next tick).
+    pub u: Vec2,
+    /// Kinematic-law output (`v_r`, `omega_r`, ...).
+    pub kin: KinematicOutput,
+    /// Observer estimates after this tick's update (zero for a law without observer).
+    pub eso: EsoState,
+    /// The potential as the controller saw it.
+    pub potential: PotentialEval,
+    /// True if a wheel torque was clipped by the limit.
+    pub saturated: bool,
+}
+
+/// The controller: parameters, precomputed constants, state.
+#[derive(Clone, Copy, Debug)]
+pub struct Controller {
+    /// Parameters (fixed during a run).
+    pub params: ControllerParams,
+    /// State.
+    pub state: ControllerState,
+    law_fal: Fal,
+}
+
+impl Controller {
+    /// A controller started from the first measurement (`x1_hat(0) = y(0)`, held heading
+    /// direction = measured heading, `u_prev = 0`).
+    pub fn new(params: ControllerParams, first: &Measurement) -> Self {
+        let law_fal = match params.law {
+            LawParams::Eso(p) => p.fal(),
+            LawParams::Pd(_) => Fal::new(1.0, 1.0),
+        };
+        Self {
+            params,
+            state: ControllerState {
+                kinematic: KinematicState::new(first.theta),
+                eso: Eso::new(params.observer, [first.v, first.omega]),
+                pd: PdState::default(),
+                u_prev: [0.0; 2],
+            },
+            law_fal,
+        }
+    }
+
+    /// One tick at time `t` (s) with period `dt` (s): observer update from the previous
+    /// interval, kinematic law, dynamic law, mapping and saturation (SPEC S2 steps 2, 4, 5).
+    #[inline]
+    pub fn step<W: PotentialField + ?Sized>(
+        &mut self,
+        m: &Measurement,
+        reference: &RefSample,
+        world: &W,
+        t: f64,
+        dt: f64,
+    ) -> Command {
+        let p = &self.params;
+        let y = [m.v, m.omega];
+        let uses_observer = p.law.uses_observer();
+        if uses_observer {
+            self.state.eso.step(y, self.state.u_prev, dt);
+        }
+        let sincos = libm::sincos(m.theta);
+        let zdot = [m.v * sincos.1, m.v * sincos.0];
+        let potential = world.potential([m.x, m.y], zdot, t);
+        let kin = kinematic_law(&p.kinematic, &mut self.state.kinematic, m, sincos, reference, &potential);
+        let e_nu = [kin.v_r - y[0], kin.omega_r - y[1]];
+        let u = match p.law {
+            LawParams::Eso(lp) => {
+                // omega_r' ~ -k2 e_th' (theta_a'' omitted), e_th' = omega - theta_a'.
+                let w_dot = -p.kinematic.k2 * (m.omega - kin.theta_a_dot);
+                eso_law(&lp, &self.law_fal, e_nu, self.state.eso.state.x2, [kin.v_r_dot, w_dot])
+            }
+            LawParams::Pd(pp) => pd_law(&pp, &mut self.state.pd, e_nu, dt),
+        };
+        let nom = &p.nominal;
+        let tau_cmd = [nom.mass * u[0], nom.inertia * u[1]];
+        let mut wheels = nom.generalized_to_wheels(tau_cmd);
+        let mut saturated = false;
+        let (tau_bar, u_applied) = match p.torque_limit {
+            Some(lim) if libm::fabs(wheels[0]) > lim || libm::fabs(wheels[1]) > lim => {
+                saturated = true;
+                wheels = [clamp_abs(wheels[0], lim), clamp_abs(wheels[1], lim)];
+                let tb = nom.wheels_to_generalized(wheels);
+                (tb, [tb[0] / nom.mass, tb[1] / nom.inertia])
+            }
+            _ => (tau_cmd, u),
+        };
+        self.state.u_prev = u_applied;
+        Command {
+            wheels,
+            tau_bar,
+            u: u_applied,
+            kin,
+            eso: if uses_observer { self.state.eso.state } else { EsoState::default() },
+            potential,
+            saturated,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::potential::NoObstacles;
+
+    #[test]
+    fn paper_first_tick_torques() {
+        // tests/vectors/paper-first-ticks.csv, t = 0: tau_r, tau_l.
+        let m = Measurement { x: 1.0, y: 1.5, theta: 1.0471975511965976, v: 0.35, omega: 0.2 };
+        let mut c = Controller::new(ControllerParams::default(), &m);
+        let r = crate::reference::Line::default().sample(0.0);
+        let cmd = c.step(&m, &r, &NoObstacles, 0.0, 1e-3);
+        assert!((cmd.wheels[0] - -0.6575908975202068).abs() < 1e-13, "{:?}", cmd.wheels);
+        assert!((cmd.wheels[1] - -1.5417328447249503).abs() < 1e-13);
+        let pd = ControllerParams { law: LawParams::Pd(PdParams::default()), ..Default::default() };
+        let cmd = Controller::new(pd, &m).step(&m, &r, &NoObstacles, 0.0, 1e-3);
+        assert!((cmd.wheels[0] - -0.6105642656726529).abs() < 1e-13);
+        assert!((cmd.wheels[1] - -1.7112076974649029).abs() < 1e-13);
+        assert_eq!(cmd.eso, EsoState::default());
+    }
+
+    #[test]
+    fn saturation_feeds_applied_input_to_observer() {
+        let m = Measurement { x: 1.0, y: 1.5, theta: 1.0471975511965976, v: 0.35, omega: 0.2 };
+        let p = ControllerParams { torque_limit: Some(1.0), ..Default::default() };
+        let mut c = Controller::new(p, &m);
+        let r = crate::reference::Line::default().sample(0.0);
+        let cmd = c.step(&m, &r, &NoObstacles, 0.0, 1e-3);
+        assert!(cmd.saturated);
+        assert_eq!(cmd.wheels[1], -1.0);
+        let back = p.nominal.wheels_to_generalized(cmd.wheels);
+        assert!((c.state.u_prev[0] - back[0] / 10.0).abs() < 1e-15);
+        assert!((c.state.u_prev[1] - back[1] / 0.75).abs() < 1e-15);
+    }
+}

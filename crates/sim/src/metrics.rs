@@ -1,0 +1,231 @@
+//! The metrics of one run (SPEC S9), accumulated tick by tick without storing the trajectory.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sink::Row;
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Ran to the end.
+    Completed,
+    /// Stopped early: the state became non-finite or left physical bounds.
+    Diverged,
+}
+
+/// The summary of a run: SPEC S9's metrics under their exact names, and how the run ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// `"completed"` or `"diverged"`.
+    pub status: Status,
+    /// Why the run diverged (absent when it completed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Time at which the run stopped early, s (absent when it completed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stopped_at: Option<f64>,
+    /// RMS of `e_x` over all ticks, m.
+    pub rms_e_x: f64,
+    /// RMS of `e_y` over all ticks, m.
+    pub rms_e_y: f64,
+    /// RMS of `e_theta` over all ticks, rad.
+    pub rms_e_theta: f64,
+    /// Max over ticks of `hypot(e_x, e_y)`, m.
+    pub max_e_xy: f64,
+    /// Mean of `e_x` over the ticks with `t >= T - 5 s`, m (Table I).
+    pub final_e_x: f64,
+    /// Mean of `e_y` over the ticks with `t >= T - 5 s`, m (Table I).
+    pub final_e_y: f64,
+    /// Mean of `|e_theta|` over the ticks with `t >= T - 5 s`, rad (Table I).
+    pub final_abs_e_theta: f64,
+    /// Min over ticks and obstacles of `L` minus the footprint radius, m (null without obstacles).
+    pub min_clearance: Option<f64>,
+    /// True if the footprint overlapped an obstacle (`L < footprint`) at some tick.
+    pub collided: bool,
+    /// True if `L <= d_s` at some tick (S5).
+    pub avoidance_violated: bool,
+    /// Time spent with some `L < d_d`, s.
+    pub time_in_detection: f64,
+    /// Total variation of the wheel torques per second, `sum |dtau_r| + |dtau_l| / (2 T)`, N m/s.
+    pub jitter: f64,
+    /// Largest `|tau_r|` or `|tau_l|`, N m.
+    pub max_abs_tau: f64,
+    /// Integral of `tau_r^2 + tau_l^2` over the run, N^2 m^2 s.
+    pub effort: f64,
+    /// RMS of `x1_hat - v`, m/s (null for a law without observer).
+    pub eso_rms_error_v: Option<f64>,
+    /// RMS of `x1_hat - omega`, rad/s (null without observer).
+    pub eso_rms_error_omega: Option<f64>,
+    /// RMS of `x2_hat - x2` (forward), m/s^2 (null without observer).
+    pub eso_rms_error_f_v: Option<f64>,
+    /// RMS of `x2_hat - x2` (turning), rad/s^2 (null without observer).
+    pub eso_rms_error_f_omega: Option<f64>,
+    /// Number of integration steps taken (`N` for a completed run).
+    pub steps: u64,
+    /// Wall-clock time of the run, s (the one field that differs between identical runs).
+    pub wall_seconds: f64,
+}
+
+/// Streaming accumulator of [`Summary`].
+#[derive(Clone, Debug)]
+pub struct Metrics {
+    dt: f64,
+    final_from: u64,
+    has_observer: bool,
+    ticks: u64,
+    sq: [f64; 3],
+    max_e_xy: f64,
+    final_sum: [f64; 3],
+    final_n: u64,
+    min_clearance: f64,
+    collided: bool,
+    violated: bool,
+    detection_ticks: u64,
+    tv: f64,
+    prev_tau: Option<[f64; 2]>,
+    max_abs_tau: f64,
+    effort: f64,
+    eso_sq: [f64; 4],
+}
+
+/// What a tick contributes beyond its [`Row`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TickFacts {
+    /// Some true `L < footprint`.
+    pub collided: bool,
+    /// Some true `L <= d_s`.
+    pub violated: bool,
+    /// Some true `L < d_d`.
+    pub in_detection: bool,
+    /// True if an integration step follows this tick (false at the last tick).
+    pub integrates: bool,
+}
+
+impl Metrics {
+    /// An accumulator for a run of `n` steps of `dt` seconds (`n + 1` ticks); `final_window`
+    /// is the length of Table I's averaging window (5 s).
+    pub fn new(dt: f64, n: u64, final_window: f64, has_observer: bool) -> Self {
+        let w = (final_window / dt).round() as u64;
+        Self {
+            dt,
+            final_from: n.saturating_sub(w),
+            has_observer,
+            ticks: 0,
+            sq: [0.0; 3],
+            max_e_xy: 0.0,
+            final_sum: [0.0; 3],
+            final_n: 0,
+            min_clearance: f64::INFINITY,
+            collided: false,
+            violated: false,
+            detection_ticks: 0,
+            tv: 0.0,
+            prev_tau: None,
+            max_abs_tau: 0.0,
+            effort: 0.0,
+            eso_sq: [0.0; 4],
+        }
+    }
+
+    /// Add tick `k`.
+    #[inline]
+    pub fn add(&mut self, k: u64, r: &Row, f: TickFacts) {
+        self.ticks += 1;
+        self.sq[0] += r.e_x * r.e_x;
+        self.sq[1] += r.e_y * r.e_y;
+        self.sq[2] += r.e_theta * r.e_theta;
+        self.max_e_xy = self.max_e_xy.max(libm::hypot(r.e_x, r.e_y));
+        if k >= self.final_from {
+            self.final_sum[0] += r.e_x;
+            self.final_sum[1] += r.e_y;
+            self.final_sum[2] += r.e_theta.abs();
+            self.final_n += 1;
+        }
+        self.min_clearance = self.min_clearance.min(r.clearance);
+        self.collided |= f.collided;
+        self.violated |= f.violated;
+        self.detection_ticks += f.in_detection as u64;
+        let tau = [r.tau_r, r.tau_l];
+        if let Some(p) = self.prev_tau {
+            self.tv += (tau[0] - p[0]).abs() + (tau[1] - p[1]).abs();
+        }
+        self.prev_tau = Some(tau);
+        self.max_abs_tau = self.max_abs_tau.max(tau[0].abs()).max(tau[1].abs());
+        if f.integrates {
+            // exact integral of the held torques over [t_k, t_k+1)
+            self.effort += (tau[0] * tau[0] + tau[1] * tau[1]) * self.dt;
+        }
+        if self.has_observer {
+            let e = [r.eso_v - r.v, r.eso_omega - r.omega, r.eso_f_v - r.f_v, r.eso_f_omega - r.f_omega];
+            for (s, x) in self.eso_sq.iter_mut().zip(e) {
+                *s += x * x;
+            }
+        }
+    }
+
+    /// The summary after `steps` integration steps; `duration` is the scenario's `T` (s).
+    pub fn summary(&self, steps: u64, duration: f64, wall_seconds: f64) -> Summary {
+        let n = self.ticks.max(1) as f64;
+        let rms = |s: f64| (s / n).sqrt();
+        let fin = self.final_n.max(1) as f64;
+        let nan_if_none = |x: f64| if self.final_n == 0 { f64::NAN } else { x / fin };
+        let eso = |i: usize| self.has_observer.then(|| rms(self.eso_sq[i]));
+        Summary {
+            status: Status::Completed,
+            reason: None,
+            stopped_at: None,
+            rms_e_x: rms(self.sq[0]),
+            rms_e_y: rms(self.sq[1]),
+            rms_e_theta: rms(self.sq[2]),
+            max_e_xy: self.max_e_xy,
+            final_e_x: nan_if_none(self.final_sum[0]),
+            final_e_y: nan_if_none(self.final_sum[1]),
+            final_abs_e_theta: nan_if_none(self.final_sum[2]),
+            min_clearance: self.min_clearance.is_finite().then_some(self.min_clearance),
+            collided: self.collided,
+            avoidance_violated: self.violated,
+            time_in_detection: self.detection_ticks as f64 * self.dt,
+            jitter: self.tv / (2.0 * duration),
+            max_abs_tau: self.max_abs_tau,
+            effort: self.effort,
+            eso_rms_error_v: eso(0),
+            eso_rms_error_omega: eso(1),
+            eso_rms_error_f_v: eso(2),
+            eso_rms_error_f_omega: eso(3),
+            steps,
+            wall_seconds,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hand_computed_metrics() {
+        // Three ticks, dt = 1, window 1 s -> final window is ticks k >= 1.
+        let mut m = Metrics::new(1.0, 2, 1.0, false);
+        let rows = [
+            Row { e_x: 3.0, e_y: 4.0, tau_r: 1.0, tau_l: -1.0, clearance: 0.5, ..Default::default() },
+            Row { e_x: 1.0, e_y: 0.0, e_theta: -0.5, tau_r: 2.0, tau_l: -1.0, clearance: 0.2, ..Default::default() },
+            Row { e_x: -1.0, e_y: 2.0, e_theta: 0.5, tau_r: 0.0, tau_l: 1.0, clearance: 0.3, ..Default::default() },
+        ];
+        for (k, r) in rows.iter().enumerate() {
+            m.add(k as u64, r, TickFacts { integrates: k < 2, in_detection: k == 1, ..Default::default() });
+        }
+        let s = m.summary(2, 2.0, 0.0);
+        assert!((s.rms_e_x - (11.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert_eq!(s.max_e_xy, 5.0);
+        assert_eq!((s.final_e_x, s.final_e_y, s.final_abs_e_theta), (0.0, 1.0, 0.5));
+        // TV = (1 + 0) + (2 + 2) = 5; / (2 T) = 5 / 4.
+        assert_eq!(s.jitter, 1.25);
+        // effort = (1 + 1) * 1 + (4 + 1) * 1 = 7 (the last tick is not integrated).
+        assert_eq!(s.effort, 7.0);
+        assert_eq!(s.max_abs_tau, 2.0);
+        assert_eq!(s.min_clearance, Some(0.2));
+        assert_eq!(s.time_in_detection, 1.0);
+        assert_eq!(s.eso_rms_error_v, None);
+    }
+}

@@ -1,0 +1,311 @@
+//! The sampled-data loop (SPEC S2): a continuous plant integrated by RK4 under a controller
+//! that runs every `Ts` with a zero-order hold.
+//!
+//! At each tick `t_k = k Ts`, `k = 0..=N`, in this order:
+//!
+//! 1. measure the true state at `t_k` (S3);
+//! 2. update the ESO from `t_k-1` to `t_k` with the input applied during `[t_k-1, t_k)`;
+//! 3. evaluate the reference at `t_k`;
+//! 4. run the kinematic law;
+//! 5. run the dynamic law, map to wheel torques, saturate, record the applied input;
+//! 6. log the row for `t_k`;
+//! 7. integrate the plant to `t_k+1` with one RK4 step under the held torques, the
+//!    disturbance evaluated at the stage times (not after the last tick).
+//!
+//! Steps 2, 4 and 5 are [`wmr_core::Controller::step`]. The clock is `k * Ts`, never a running
+//! sum, so no rounding accumulates in `t`.
+
+use std::time::Instant;
+
+use wmr_core::math::{deg, wrap_angle};
+use wmr_core::{
+    Avoidance, Controller, ControllerParams, EsoParams, Friction, HeadingMode, KinematicParams, LawParams, Measurement,
+    Obstacle, Plant, PlantState, RobotParams,
+};
+
+use crate::disturbance::Disturbance;
+use crate::metrics::{Metrics, Status, Summary, TickFacts};
+use crate::reference::Reference;
+use crate::scenario::{HeadingCfg, LawKind, Scenario};
+use crate::sensors::Sensors;
+use crate::sink::{Row, Sink};
+
+/// Table I's averaging window for the final errors (S9), s.
+pub const FINAL_WINDOW: f64 = 5.0;
+
+/// Bounds beyond which a state is taken as diverged: |x|, |y| (m), |v| (m/s), |omega| (rad/s).
+pub const STATE_BOUNDS: [(&str, f64); 3] = [("position", 1e6), ("forward speed", 1e3), ("turning rate", 1e4)];
+
+/// A failure of a run that is not the scenario's fault: a sink could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("writing the trajectory failed: {0}")]
+pub struct SinkError(#[from] pub std::io::Error);
+
+/// One simulation: the plant, the world, the sensors, the controller, and the clock.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    /// The resolved scenario this simulation was built from.
+    pub scenario: Scenario,
+    plant: Plant,
+    disturbance: Disturbance,
+    reference: Reference,
+    obstacles: Vec<Obstacle>,
+    footprint: f64,
+    sensors: Sensors,
+    controller: Controller,
+    state: PlantState,
+    k: u64,
+    n: u64,
+    dt: f64,
+    log_every: u64,
+}
+
+/// The core's parameter structs for a scenario.
+pub fn controller_params(s: &Scenario) -> ControllerParams {
+    let r = &s.robot;
+    let n = &s.nominal;
+    let c = &s.controller;
+    let nominal = RobotParams {
+        mass: n.mass.unwrap_or(r.mass),
+        inertia: n.inertia.unwrap_or(r.inertia),
+        com_offset: n.com_offset.unwrap_or(r.com_offset),
+        half_track: n.half_track.unwrap_or(r.half_track),
+        wheel_radius: n.wheel_radius.unwrap_or(r.wheel_radius),
+    };
+    let k = &c.kinematic;
+    let kinematic = KinematicParams {
+        k1: k.k1,
+        k2: k.k2,
+        sigma: k.sigma,
+        potential_gain: k.potential_gain,
+        heading: match k.heading {
+            HeadingCfg::Reverse => HeadingMode::Reverse,
+            HeadingCfg::Forward => HeadingMode::Forward,
+        },
+    };
+    let law = match c.law {
+        LawKind::Eso => LawParams::Eso(wmr_core::controller::EsoLawParams {
+            k3: c.eso.k3,
+            alpha: c.eso.alpha,
+            delta: c.eso.delta,
+            accel_feedforward: c.eso.accel_feedforward,
+        }),
+        LawKind::Pd => {
+            LawParams::Pd(wmr_core::controller::PdParams { kp: c.pd.kp, kd: c.pd.kd, tf: c.pd.filter_time_constant })
+        }
+    };
+    let o = &s.observer;
+    ControllerParams {
+        nominal,
+        kinematic,
+        law,
+        observer: EsoParams { beta01: o.beta01, beta02: o.beta02, alpha: o.alpha, delta: o.delta },
+        torque_limit: r.torque_limit,
+    }
+}
+
+/// The plant (true parameters) of a scenario.
+pub fn plant(s: &Scenario) -> Plant {
+    let r = &s.robot;
+    let f = &s.friction;
+    Plant {
+        robot: RobotParams {
+            mass: r.mass,
+            inertia: r.inertia,
+            com_offset: r.com_offset,
+            half_track: r.half_track,
+            wheel_radius: r.wheel_radius,
+        },
+        friction: Friction {
+            viscous_v: f.viscous_v,
+            coulomb_v: f.coulomb_v,
+            viscous_omega: f.viscous_omega,
+            coulomb_omega: f.coulomb_omega,
+            smoothing_v: f.smoothing_v,
+            smoothing_omega: f.smoothing_omega,
+        },
+    }
+}
+
+/// The obstacles of a scenario in the core's form.
+pub fn obstacles(s: &Scenario) -> Vec<Obstacle> {
+    s.obstacles
+        .iter()
+        .map(|o| {
+            let (d_s, d_d) = o.radii(&s.avoidance);
+            Obstacle { shape: o.shape(), avoidance: Avoidance { d_s, d_d } }
+        })
+        .collect()
+}
+
+impl Simulation {
+    /// Build a simulation at `t = 0` from a (validated) scenario.
+    pub fn new(scenario: &Scenario) -> Self {
+        let scenario = scenario.clone().resolve();
+        let i = &scenario.robot.initial;
+        let state = PlantState { x: i.x, y: i.y, theta: deg(i.heading_deg), v: i.v, omega: i.omega };
+        let sensors = Sensors::new(&scenario.sensors, scenario.simulation.seed);
+        // The controller is started from the first measurement; tick 0 measures again, as the
+        // noise streams are part of the run (a noise-free sensor gives the same value twice).
+        let first = sensors.clone().measure(&state);
+        let controller = Controller::new(controller_params(&scenario), &first);
+        Self {
+            plant: plant(&scenario),
+            disturbance: Disturbance::from_cfg(&scenario.disturbance),
+            reference: Reference::from_cfg(&scenario.reference),
+            obstacles: obstacles(&scenario),
+            footprint: scenario.robot.footprint_radius,
+            sensors,
+            controller,
+            state,
+            k: 0,
+            n: scenario.ticks(),
+            dt: scenario.simulation.step,
+            log_every: scenario.simulation.log_every.max(1),
+            scenario,
+        }
+    }
+
+    /// The plant's true state at the current tick.
+    pub fn state(&self) -> &PlantState {
+        &self.state
+    }
+
+    /// The current time, s.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.dt
+    }
+
+    /// The number of integration steps `N` of the whole run.
+    pub fn steps(&self) -> u64 {
+        self.n
+    }
+
+    /// True once the last tick has run.
+    pub fn finished(&self) -> bool {
+        self.k > self.n
+    }
+
+    /// Run one tick (SPEC S2 steps 1-7). Returns the row of `t_k` and what the metrics need.
+    #[inline]
+    pub fn tick(&mut self) -> (Row, TickFacts) {
+        let k = self.k;
+        let dt = self.dt;
+        let t = k as f64 * dt;
+        let s = self.state;
+        // 1. measure
+        let m: Measurement = self.sensors.measure(&s);
+        // 3. reference (2, 4, 5 are inside the controller's step)
+        let r = self.reference.sample(t);
+        let cmd = self.controller.step(&m, &r, self.obstacles.as_slice(), t, dt);
+        // the plant turns the wheel torques into generalized forces with its true geometry
+        let tau_bar = self.plant.robot.wheels_to_generalized(cmd.wheels);
+        let d0 = self.disturbance.eval(t);
+        let k1 = self.plant.derivative(&s, tau_bar, d0);
+        // true surface distances (collisions are judged against the true world)
+        let mut facts = TickFacts { integrates: k < self.n, ..Default::default() };
+        let mut distance = f64::INFINITY;
+        for ob in &self.obstacles {
+            let l = ob.shape.distance([s.x, s.y]);
+            distance = distance.min(l);
+            facts.collided |= l < self.footprint;
+            facts.violated |= l <= ob.avoidance.d_s;
+            facts.in_detection |= l < ob.avoidance.d_d;
+        }
+        let row = Row {
+            t,
+            x: s.x,
+            y: s.y,
+            theta: s.theta,
+            v: s.v,
+            omega: s.omega,
+            x_ref: r.pos[0],
+            y_ref: r.pos[1],
+            theta_ref: r.heading,
+            e_x: s.x - r.pos[0],
+            e_y: s.y - r.pos[1],
+            e_theta: wrap_angle(s.theta - r.heading),
+            v_r: cmd.kin.v_r,
+            omega_r: cmd.kin.omega_r,
+            tau_r: cmd.wheels[0],
+            tau_l: cmd.wheels[1],
+            eso_v: cmd.eso.x1[0],
+            eso_omega: cmd.eso.x1[1],
+            eso_f_v: cmd.eso.x2[0],
+            eso_f_omega: cmd.eso.x2[1],
+            clearance: distance - self.footprint,
+            f_v: k1.v - cmd.u[0],
+            f_omega: k1.omega - cmd.u[1],
+            distance,
+            e_heading: cmd.kin.e_th,
+            potential: cmd.potential.value,
+        };
+        // 7. integrate to t_k+1 under the held input
+        if facts.integrates {
+            let h = dt;
+            let dm = self.disturbance.eval(t + 0.5 * h);
+            let k2 = self.plant.derivative(&s.add_scaled(&k1, 0.5 * h), tau_bar, dm);
+            let k3 = self.plant.derivative(&s.add_scaled(&k2, 0.5 * h), tau_bar, dm);
+            let d1 = self.disturbance.eval(t + h);
+            let k4 = self.plant.derivative(&s.add_scaled(&k3, h), tau_bar, d1);
+            let w = h / 6.0;
+            self.state = PlantState {
+                x: s.x + w * (k1.x + 2.0 * k2.x + 2.0 * k3.x + k4.x),
+                y: s.y + w * (k1.y + 2.0 * k2.y + 2.0 * k3.y + k4.y),
+                theta: s.theta + w * (k1.theta + 2.0 * k2.theta + 2.0 * k3.theta + k4.theta),
+                v: s.v + w * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v),
+                omega: s.omega + w * (k1.omega + 2.0 * k2.omega + 2.0 * k3.omega + k4.omega),
+            };
+        }
+        self.k += 1;
+        (row, facts)
+    }
+
+    /// Why the current state is unphysical, if it is.
+    fn fault(&self) -> Option<String> {
+        let s = &self.state;
+        if !s.is_finite() {
+            return Some(format!(
+                "the state became non-finite (x={}, y={}, theta={}, v={}, omega={})",
+                s.x, s.y, s.theta, s.v, s.omega
+            ));
+        }
+        let vals = [s.x.abs().max(s.y.abs()), s.v.abs(), s.omega.abs()];
+        for ((what, bound), val) in STATE_BOUNDS.iter().zip(vals) {
+            if val > *bound {
+                return Some(format!("the {what} reached {val:.3e}, beyond the physical bound {bound:.0e}"));
+            }
+        }
+        None
+    }
+
+    /// Run every remaining tick, streaming logged rows into `sink`; returns the summary.
+    /// A state that becomes non-finite or leaves [`STATE_BOUNDS`] stops the run with status
+    /// `diverged`; the rows logged so far are flushed in either case.
+    pub fn run<S: Sink + ?Sized>(&mut self, sink: &mut S) -> Result<Summary, SinkError> {
+        let start = Instant::now();
+        let mut metrics = Metrics::new(self.dt, self.n, FINAL_WINDOW, self.controller.params.law.uses_observer());
+        let mut diverged = None;
+        while !self.finished() {
+            let k = self.k;
+            let (row, facts) = self.tick();
+            metrics.add(k, &row, facts);
+            if k % self.log_every == 0 || k == self.n {
+                sink.row(&row)?;
+            }
+            if let Some(reason) = self.fault() {
+                diverged = Some((self.time(), reason));
+                break;
+            }
+        }
+        sink.finish()?;
+        let steps = self.k.min(self.n);
+        let mut summary = metrics.summary(steps, self.scenario.simulation.duration, start.elapsed().as_secs_f64());
+        if let Some((t, reason)) = diverged {
+            summary.status = Status::Diverged;
+            summary.stopped_at = Some(t);
+            summary.reason = Some(reason);
+        }
+        Ok(summary)
+    }
+}
