@@ -18,6 +18,7 @@
 //! assert!((fal(0.005, 0.5, 0.01) - 0.05).abs() < 1e-15);
 //! assert!((fal(-4.0, 0.5, 0.01) + 2.0).abs() < 1e-15);
 //! ```
+#![forbid(unsafe_code)]
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
 pub mod controller;

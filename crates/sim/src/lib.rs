@@ -11,6 +11,7 @@
 //! let summary = sim.run(&mut NullSink).unwrap();
 //! assert!((summary.final_e_x + 0.4).abs() < 0.005);
 //! ```
+#![forbid(unsafe_code)]
 
 pub mod disturbance;
 pub mod load;
