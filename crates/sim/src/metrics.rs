@@ -33,6 +33,9 @@ pub struct Summary {
     pub rms_e_theta: f64,
     /// Max over ticks of `hypot(e_x, e_y)`, m.
     pub max_e_xy: f64,
+    /// Integral of the position error `∫ hypot(e_x, e_y) dt` (rectangle rule over the held
+    /// intervals), m s: the IAE a tuner minimises.
+    pub iae_e_xy: f64,
     /// Mean of `e_x` over the ticks with `t >= T - 5 s`, m (Table I).
     pub final_e_x: f64,
     /// Mean of `e_y` over the ticks with `t >= T - 5 s`, m (Table I).
@@ -61,6 +64,13 @@ pub struct Summary {
     pub eso_rms_error_f_v: Option<f64>,
     /// RMS of `x2_hat - x2` (turning), rad/s^2 (null without observer).
     pub eso_rms_error_f_omega: Option<f64>,
+    /// True if the robot made no progress along its reference for [`StuckParams::window`]
+    /// seconds while away from it (see [`StuckDetector`]).
+    #[serde(default)]
+    pub stuck: bool,
+    /// Start of the first such interval without progress, s (null when never stuck).
+    #[serde(default)]
+    pub stuck_at: Option<f64>,
     /// Number of integration steps taken (`N` for a completed run).
     pub steps: u64,
     /// Wall-clock time of the run, s (the one field that differs between identical runs).
@@ -76,6 +86,7 @@ pub struct Metrics {
     ticks: u64,
     sq: [f64; 3],
     max_e_xy: f64,
+    iae: f64,
     final_sum: [f64; 3],
     final_n: u64,
     min_clearance: f64,
@@ -87,6 +98,7 @@ pub struct Metrics {
     max_abs_tau: f64,
     effort: f64,
     eso_sq: [f64; 4],
+    stuck: StuckDetector,
 }
 
 /// What a tick contributes beyond its [`Row`].
@@ -114,6 +126,7 @@ impl Metrics {
             ticks: 0,
             sq: [0.0; 3],
             max_e_xy: 0.0,
+            iae: 0.0,
             final_sum: [0.0; 3],
             final_n: 0,
             min_clearance: f64::INFINITY,
@@ -125,17 +138,29 @@ impl Metrics {
             max_abs_tau: 0.0,
             effort: 0.0,
             eso_sq: [0.0; 4],
+            stuck: StuckDetector::new(StuckParams::default()),
         }
+    }
+
+    /// Use other stuck-detection settings than [`StuckParams::default`].
+    pub fn with_stuck(mut self, p: StuckParams) -> Self {
+        self.stuck = StuckDetector::new(p);
+        self
     }
 
     /// Add tick `k`.
     #[inline]
     pub fn add(&mut self, k: u64, r: &Row, f: TickFacts) {
         self.ticks += 1;
+        self.stuck.add(r.t, [r.x, r.y], [r.x_ref, r.y_ref]);
         self.sq[0] += r.e_x * r.e_x;
         self.sq[1] += r.e_y * r.e_y;
         self.sq[2] += r.e_theta * r.e_theta;
-        self.max_e_xy = self.max_e_xy.max(libm::hypot(r.e_x, r.e_y));
+        let e_xy = libm::hypot(r.e_x, r.e_y);
+        self.max_e_xy = self.max_e_xy.max(e_xy);
+        if f.integrates {
+            self.iae += e_xy * self.dt;
+        }
         if k >= self.final_from {
             self.final_sum[0] += r.e_x;
             self.final_sum[1] += r.e_y;
@@ -179,6 +204,7 @@ impl Metrics {
             rms_e_y: rms(self.sq[1]),
             rms_e_theta: rms(self.sq[2]),
             max_e_xy: self.max_e_xy,
+            iae_e_xy: self.iae,
             final_e_x: nan_if_none(self.final_sum[0]),
             final_e_y: nan_if_none(self.final_sum[1]),
             final_abs_e_theta: nan_if_none(self.final_sum[2]),
@@ -193,8 +219,92 @@ impl Metrics {
             eso_rms_error_omega: eso(1),
             eso_rms_error_f_v: eso(2),
             eso_rms_error_f_omega: eso(3),
+            stuck: self.stuck.stuck_at.is_some(),
+            stuck_at: self.stuck.stuck_at,
             steps,
             wall_seconds,
+        }
+    }
+}
+
+/// Settings of the stuck detector. Defaults: 10 s without 5 cm of progress, 5 cm tolerance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StuckParams {
+    /// How long without progress counts as stuck, s. Default: 10.
+    pub window: f64,
+    /// Progress along the reference that counts, m. Default: 0.05.
+    pub min_progress: f64,
+    /// For a slow reference, progress of this fraction of the reference's own advance also
+    /// counts (dimensionless). Default: 0.5.
+    pub progress_fraction: f64,
+    /// Within this distance of the reference the robot is never stuck, m. Default: 0.05.
+    pub tolerance: f64,
+}
+
+impl Default for StuckParams {
+    fn default() -> Self {
+        Self { window: 10.0, min_progress: 0.05, progress_fraction: 0.5, tolerance: 0.05 }
+    }
+}
+
+/// Detects a robot that makes no progress along its reference (trapped in a local minimum of
+/// the potential, circling, or sliding along an obstacle).
+///
+/// Progress is the robot's displacement projected on the reference's direction of travel
+/// (tick by tick, `dz . dz_r / |dz_r|`; toward the reference, `-e / |e|`, when the reference
+/// stands still), accumulated. The robot *made progress* when the accumulated progress since
+/// the last checkpoint reaches `min(min_progress, progress_fraction x the reference's advance
+/// since then)` (`min_progress` for a static reference); the checkpoint then moves to now, as
+/// it does while the robot is within `tolerance` of the reference. The robot is *stuck* once
+/// `window` seconds pass without a checkpoint; `stuck_at` is the first such checkpoint time.
+/// A robot holding a steady lag behind a moving reference advances with it, so it is not stuck.
+#[derive(Clone, Debug)]
+pub struct StuckDetector {
+    p: StuckParams,
+    prev: Option<([f64; 2], [f64; 2])>,
+    progress: f64,
+    advance: f64,
+    checkpoint: (f64, f64, f64),
+    /// Start of the first interval without progress that lasted `window` seconds, s.
+    pub stuck_at: Option<f64>,
+}
+
+impl StuckDetector {
+    /// A detector with settings `p`.
+    pub fn new(p: StuckParams) -> Self {
+        Self { p, prev: None, progress: 0.0, advance: 0.0, checkpoint: (0.0, 0.0, 0.0), stuck_at: None }
+    }
+
+    /// Add the tick at time `t` (s): robot position `z` and reference position `z_r` (m).
+    #[inline]
+    pub fn add(&mut self, t: f64, z: [f64; 2], z_r: [f64; 2]) {
+        let e = [z[0] - z_r[0], z[1] - z_r[1]];
+        let en = libm::hypot(e[0], e[1]);
+        match self.prev {
+            None => self.checkpoint = (t, 0.0, 0.0),
+            Some((z0, r0)) => {
+                let dr = [z_r[0] - r0[0], z_r[1] - r0[1]];
+                let drn = libm::hypot(dr[0], dr[1]);
+                let dir = if drn > 1e-12 {
+                    [dr[0] / drn, dr[1] / drn]
+                } else if en > 0.0 {
+                    [-e[0] / en, -e[1] / en]
+                } else {
+                    [0.0; 2]
+                };
+                self.progress += (z[0] - z0[0]) * dir[0] + (z[1] - z0[1]) * dir[1];
+                self.advance += drn;
+            }
+        }
+        self.prev = Some((z, z_r));
+        let (t0, p0, a0) = self.checkpoint;
+        let made = self.progress - p0;
+        let adv = self.advance - a0;
+        let need = if adv > 0.0 { self.p.min_progress.min(self.p.progress_fraction * adv) } else { self.p.min_progress };
+        if en <= self.p.tolerance || (made > 0.0 && made >= need) {
+            self.checkpoint = (t, self.progress, self.advance);
+        } else if t - t0 >= self.p.window && self.stuck_at.is_none() {
+            self.stuck_at = Some(t0);
         }
     }
 }
@@ -218,6 +328,8 @@ mod tests {
         let s = m.summary(2, 2.0, 0.0);
         assert!((s.rms_e_x - (11.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert_eq!(s.max_e_xy, 5.0);
+        // IAE = 5 * 1 + 1 * 1 (the last tick is not integrated).
+        assert_eq!(s.iae_e_xy, 6.0);
         assert_eq!((s.final_e_x, s.final_e_y, s.final_abs_e_theta), (0.0, 1.0, 0.5));
         // TV = (1 + 0) + (2 + 2) = 5; / (2 T) = 5 / 4.
         assert_eq!(s.jitter, 1.25);
@@ -227,5 +339,31 @@ mod tests {
         assert_eq!(s.min_clearance, Some(0.2));
         assert_eq!(s.time_in_detection, 1.0);
         assert_eq!(s.eso_rms_error_v, None);
+    }
+
+    #[test]
+    fn stuck_detector_flags_a_trapped_robot_and_not_a_lagging_one() {
+        let dt = 0.01;
+        // a robot held 0.4 m behind a reference moving at 0.2 m/s: never stuck
+        let mut lag = StuckDetector::new(StuckParams::default());
+        // a robot standing still while the reference leaves from t = 3 s: stuck since 3 s
+        let mut trapped = StuckDetector::new(StuckParams::default());
+        // a robot at a static goal: never stuck; away from it and not moving: stuck
+        let mut at_goal = StuckDetector::new(StuckParams::default());
+        let mut away = StuckDetector::new(StuckParams::default());
+        for k in 0..3000 {
+            let t = k as f64 * dt;
+            let r = [0.2 * t, 0.0];
+            lag.add(t, [0.2 * t - 0.4, 0.0], r);
+            trapped.add(t, [0.6, 0.0], r);
+            at_goal.add(t, [1.0 + 0.01, 1.0], [1.0, 1.0]);
+            away.add(t, [2.0, 1.0], [1.0, 1.0]);
+        }
+        assert_eq!(lag.stuck_at, None);
+        assert_eq!(at_goal.stuck_at, None);
+        assert_eq!(away.stuck_at, Some(0.0));
+        // the reference passes the robot at t = 3 s (within 5 cm for 0.5 s, last at 3.24 s)
+        let t0 = trapped.stuck_at.unwrap();
+        assert!((t0 - 3.24).abs() < 0.02, "{t0}");
     }
 }

@@ -77,6 +77,8 @@ pub struct SimulationCfg {
     pub log_every: u64,
     /// Upper bound on `duration / step`, a guard against a mistyped step. Raise it to run longer.
     pub max_ticks: u64,
+    /// Upper bound on the number of obstacles, a guard against a runaway generated world. Raise it for more.
+    pub max_obstacles: u64,
     /// Make the run fail (exit status 1) if the avoidance region `L <= d_s` is entered.
     pub fail_on_avoidance_violation: bool,
 }
@@ -89,6 +91,7 @@ impl Default for SimulationCfg {
             seed: 0,
             log_every: 1,
             max_ticks: 20_000_000,
+            max_obstacles: crate::validate::MAX_OBSTACLES as u64,
             fail_on_avoidance_violation: false,
         }
     }
@@ -234,6 +237,24 @@ pub enum DisturbanceTerm {
         /// Level after the step, N or N m.
         value: f64,
     },
+    /// Band-limited random noise, seeded by `simulation.seed`: a sum of `components` sines
+    /// with random phases and frequencies spread over the band, scaled so that its standard
+    /// deviation is `std`. A deterministic function of time (the RK4 stages evaluate it).
+    Random {
+        /// Standard deviation, N or N m.
+        std: f64,
+        /// Lower edge of the band, rad/s (not negative).
+        min_angular_frequency: f64,
+        /// Upper edge of the band, rad/s (at least `min_angular_frequency`).
+        max_angular_frequency: f64,
+        /// Number of sinusoids (1 to 4096). Default 32.
+        #[serde(default = "default_components")]
+        components: u32,
+    },
+}
+
+fn default_components() -> u32 {
+    32
 }
 
 /// The controller's nominal model (mismatch between plant and controller). Absent fields equal the robot's.
@@ -269,6 +290,19 @@ pub struct SensorsCfg {
     pub noise_std_v: f64,
     /// Standard deviation of Gaussian noise on the turning rate, rad/s.
     pub noise_std_omega: f64,
+    /// Wheel encoders, counts per wheel revolution (absent: the velocities are measured
+    /// directly, as in the paper). When set, `v` and `omega` are derived from the count
+    /// differences over one tick (plus `noise_std_v`, `noise_std_omega` if those are set).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub encoder_counts_per_rev: Option<u32>,
+    /// Measurement delay, whole ticks: the controller at `t_k` sees the measurement taken at
+    /// `t_(k - delay_ticks)` (the first measurement until then). Paper: 0.
+    pub delay_ticks: u32,
+    /// Detection range, m of surface distance: an obstacle is unknown to the controller until
+    /// its surface distance from P0 is at most this, and known from then on (absent: every
+    /// obstacle is known from the start, as in the paper).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detection_range: Option<f64>,
 }
 
 /// The reference trajectory (SPEC S4).
@@ -284,6 +318,85 @@ pub enum ReferenceCfg {
         /// Speed, m/s.
         speed: f64,
     },
+    /// A circle at constant speed.
+    Circle {
+        /// Centre, m.
+        center: [f64; 2],
+        /// Radius, m (positive).
+        radius: f64,
+        /// Speed along the circle, m/s: positive counter-clockwise, negative clockwise.
+        speed: f64,
+        /// Polar angle of the start point about the centre, degrees. Default 0.
+        #[serde(default)]
+        start_angle_deg: f64,
+    },
+    /// A figure eight (lemniscate of Gerono): `(a sin(w t), b sin(2 w t))` about `center`,
+    /// rotated by `rotation_deg`, `w = 2 pi / period`.
+    Lemniscate {
+        /// Centre (crossing point, and the start), m.
+        center: [f64; 2],
+        /// Half-width `a` along the long axis, m (positive).
+        half_width: f64,
+        /// Half-height `b` of the lobes, m (positive).
+        half_height: f64,
+        /// Time for one full figure, s (positive).
+        period: f64,
+        /// Direction of the long axis, degrees. Default 0.
+        #[serde(default)]
+        rotation_deg: f64,
+    },
+    /// A sine wave along a straight axis, at constant speed along the axis.
+    Sinusoid {
+        /// Point of the axis at t = 0, m.
+        start: [f64; 2],
+        /// Direction of the axis, degrees.
+        heading_deg: f64,
+        /// Speed along the axis, m/s.
+        speed: f64,
+        /// Amplitude across the axis, m.
+        amplitude: f64,
+        /// Wavelength along the axis, m (positive).
+        wavelength: f64,
+        /// Phase at t = 0, degrees. Default 0.
+        #[serde(default)]
+        phase_deg: f64,
+    },
+    /// Timed waypoints through a C2 cubic spline per axis; before the first time the
+    /// reference holds the first point, after the last it holds the last point.
+    Waypoints {
+        /// `[t, x, y]` per waypoint (s, m, m), at least two, times strictly increasing.
+        points: Vec<[f64; 3]>,
+        /// `"clamped"` (default: given end velocities, zero unless set) or `"natural"`
+        /// (zero end accelerations).
+        #[serde(default)]
+        end_condition: SplineEnd,
+        /// Clamped only: velocity at the first waypoint, m/s. Default [0, 0].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        start_velocity: Option<[f64; 2]>,
+        /// Clamped only: velocity at the last waypoint, m/s. Default [0, 0].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        end_velocity: Option<[f64; 2]>,
+    },
+    /// A static goal (set-point regulation).
+    Goal {
+        /// Goal position, m.
+        position: [f64; 2],
+        /// Heading reported as the reference heading, degrees (only `e_theta` uses it). Default 0.
+        #[serde(default)]
+        heading_deg: f64,
+    },
+}
+
+/// End conditions of the waypoint spline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SplineEnd {
+    /// Prescribed end velocities (`start_velocity`, `end_velocity`, zero by default): the
+    /// reference starts and stops smoothly.
+    #[default]
+    Clamped,
+    /// Zero second derivative at both ends (the velocity jumps to zero after the last point).
+    Natural,
 }
 
 impl Default for ReferenceCfg {
@@ -308,7 +421,9 @@ impl Default for AvoidanceCfg {
     }
 }
 
-/// One obstacle: its geometry (tagged by `kind`) and optional per-obstacle settings.
+/// One obstacle: its geometry (tagged by `kind`) and optional per-obstacle settings. Every
+/// kind also takes `name`, `velocity` (m/s, a constant drift; default static),
+/// `safe_distance` and `detection_distance`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObstacleCfg {
@@ -321,6 +436,70 @@ pub enum ObstacleCfg {
         center: [f64; 2],
         /// Radius, m.
         radius: f64,
+        /// Constant velocity, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        safe_distance: Option<f64>,
+        /// This obstacle's `d_d`, m (default: `avoidance.detection_distance`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        detection_distance: Option<f64>,
+    },
+    /// A convex polygon, vertices in either orientation (3 to 16).
+    Polygon {
+        /// A name for messages and figures (default: `obstacle N`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Vertices `[x, y]`, m.
+        vertices: Vec<[f64; 2]>,
+        /// Constant velocity, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        safe_distance: Option<f64>,
+        /// This obstacle's `d_d`, m (default: `avoidance.detection_distance`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        detection_distance: Option<f64>,
+    },
+    /// A rectangle (a box): a polygon given by centre, size and rotation.
+    Rectangle {
+        /// A name for messages and figures (default: `obstacle N`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Centre, m.
+        center: [f64; 2],
+        /// `[width, height]` before rotation, m (positive).
+        size: [f64; 2],
+        /// Rotation counter-clockwise, degrees. Default 0.
+        #[serde(default)]
+        rotation_deg: f64,
+        /// Constant velocity, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        safe_distance: Option<f64>,
+        /// This obstacle's `d_d`, m (default: `avoidance.detection_distance`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        detection_distance: Option<f64>,
+    },
+    /// A wall: the points within `thickness / 2` of the segment from `start` to `end`.
+    Segment {
+        /// A name for messages and figures (default: `obstacle N`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// One end of the centre line, m.
+        start: [f64; 2],
+        /// The other end, m.
+        end: [f64; 2],
+        /// Full thickness, m (not negative; 0 is an ideal line). Default 0.
+        #[serde(default)]
+        thickness: f64,
+        /// Constant velocity, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
         /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         safe_distance: Option<f64>,
@@ -336,6 +515,7 @@ impl Default for ObstacleCfg {
             name: None,
             center: [3.0, 1.8],
             radius: 0.2,
+            velocity: None,
             safe_distance: None,
             detection_distance: None,
         }
@@ -350,60 +530,133 @@ pub struct ObstacleCommon<'a> {
     pub safe_distance: &'a mut Option<f64>,
     /// `d_d`, m.
     pub detection_distance: &'a mut Option<f64>,
+    /// Constant velocity, m/s.
+    pub velocity: &'a mut Option<[f64; 2]>,
 }
 
 impl ObstacleCfg {
     /// The settings common to every kind.
     pub fn common(&mut self) -> ObstacleCommon<'_> {
         match self {
-            ObstacleCfg::Circle { name, safe_distance, detection_distance, .. } => {
-                ObstacleCommon { name, safe_distance, detection_distance }
+            ObstacleCfg::Circle { name, safe_distance, detection_distance, velocity, .. }
+            | ObstacleCfg::Polygon { name, safe_distance, detection_distance, velocity, .. }
+            | ObstacleCfg::Rectangle { name, safe_distance, detection_distance, velocity, .. }
+            | ObstacleCfg::Segment { name, safe_distance, detection_distance, velocity, .. } => {
+                ObstacleCommon { name, safe_distance, detection_distance, velocity }
             }
+        }
+    }
+
+    /// The kind, as written in the file (`circle`, `polygon`, `rectangle`, `segment`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ObstacleCfg::Circle { .. } => "circle",
+            ObstacleCfg::Polygon { .. } => "polygon",
+            ObstacleCfg::Rectangle { .. } => "rectangle",
+            ObstacleCfg::Segment { .. } => "segment",
         }
     }
 
     /// The name (resolved scenarios always have one).
     pub fn name(&self) -> &str {
         match self {
-            ObstacleCfg::Circle { name, .. } => name.as_deref().unwrap_or("obstacle"),
+            ObstacleCfg::Circle { name, .. }
+            | ObstacleCfg::Polygon { name, .. }
+            | ObstacleCfg::Rectangle { name, .. }
+            | ObstacleCfg::Segment { name, .. } => name.as_deref().unwrap_or("obstacle"),
+        }
+    }
+
+    /// The constant velocity, m/s (zero for a static obstacle).
+    pub fn velocity(&self) -> [f64; 2] {
+        match self {
+            ObstacleCfg::Circle { velocity, .. }
+            | ObstacleCfg::Polygon { velocity, .. }
+            | ObstacleCfg::Rectangle { velocity, .. }
+            | ObstacleCfg::Segment { velocity, .. } => velocity.unwrap_or([0.0; 2]),
         }
     }
 
     /// `(d_s, d_d)`, m, with `avoidance` supplying what the obstacle leaves out.
     pub fn radii(&self, avoidance: &AvoidanceCfg) -> (f64, f64) {
-        match self {
-            ObstacleCfg::Circle { safe_distance, detection_distance, .. } => (
-                safe_distance.unwrap_or(avoidance.safe_distance),
-                detection_distance.unwrap_or(avoidance.detection_distance),
-            ),
-        }
+        let (s, d) = match self {
+            ObstacleCfg::Circle { safe_distance, detection_distance, .. }
+            | ObstacleCfg::Polygon { safe_distance, detection_distance, .. }
+            | ObstacleCfg::Rectangle { safe_distance, detection_distance, .. }
+            | ObstacleCfg::Segment { safe_distance, detection_distance, .. } => (safe_distance, detection_distance),
+        };
+        (s.unwrap_or(avoidance.safe_distance), d.unwrap_or(avoidance.detection_distance))
     }
 
-    /// The core's geometry of this obstacle.
+    /// The core's geometry of this obstacle (at `t = 0`), or why the numbers do not make one
+    /// (a polygon that is not convex, too many vertices, ...).
+    pub fn try_shape(&self) -> Result<wmr_core::Shape, wmr_core::potential::PolygonError> {
+        use wmr_core::potential::{Polygon, Segment};
+        Ok(match self {
+            ObstacleCfg::Circle { center, radius, .. } => wmr_core::Shape::Circle { center: *center, radius: *radius },
+            ObstacleCfg::Polygon { vertices, .. } => wmr_core::Shape::Polygon(Polygon::new(vertices)?),
+            ObstacleCfg::Rectangle { center, size, rotation_deg, .. } => {
+                wmr_core::Shape::Polygon(Polygon::rectangle(*center, *size, rotation_deg.to_radians())?)
+            }
+            ObstacleCfg::Segment { start, end, thickness, .. } => {
+                wmr_core::Shape::Segment(Segment::new(*start, *end, 0.5 * thickness))
+            }
+        })
+    }
+
+    /// The core's geometry of this obstacle (at `t = 0`). Never panics: numbers that make no
+    /// valid polygon (which validation rejects) give a point at the mean of the vertices.
     pub fn shape(&self) -> wmr_core::Shape {
-        match *self {
-            ObstacleCfg::Circle { center, radius, .. } => wmr_core::Shape::Circle { center, radius },
-        }
+        self.try_shape().unwrap_or_else(|_| {
+            let pts: Vec<[f64; 2]> = match self {
+                ObstacleCfg::Polygon { vertices, .. } => vertices.clone(),
+                ObstacleCfg::Rectangle { center, .. } => vec![*center],
+                _ => Vec::new(),
+            };
+            let n = pts.len().max(1) as f64;
+            let c = pts.iter().fold([0.0; 2], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+            wmr_core::Shape::Circle { center: c, radius: 0.0 }
+        })
     }
 }
 
-/// Which dynamic law, and the gains of every law (only the chosen law's are used).
+/// Which laws, and the gains of every law (only the chosen laws' are used). `docs/laws.md`
+/// gives every law's equations and source; [`crate::laws`] has named presets.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerCfg {
-    /// The dynamic law: `"eso"` (the paper's eq. 15) or `"pd"` (Table I's baseline).
+    /// The dynamic law: `"eso"` (the paper's eq. 15), `"pd"` (Table I's baseline), `"ladrc"`
+    /// (linear ADRC, Gao) or `"computed_torque"` (Fierro and Lewis). Paper: `"eso"`.
     pub law: LawKind,
+    /// The kinematic law: `"potential"` (SPEC S6, the paper's eq. 12 and its enhanced
+    /// options) or `"kanayama"` (Kanayama et al. 1990 with the S6 potential). Paper: `"potential"`.
+    pub kinematic_law: KinematicLawKind,
     /// Kinematic law (SPEC S6).
     pub kinematic: KinematicCfg,
+    /// Kanayama kinematic law gains (used with `kinematic_law = "kanayama"`).
+    pub kanayama: KanayamaCfg,
     /// ESO-based dynamic law (SPEC S8).
     pub eso: EsoLawCfg,
     /// PD baseline (SPEC S8).
     pub pd: PdCfg,
+    /// Linear ADRC (used with `law = "ladrc"`).
+    pub ladrc: LadrcCfg,
+    /// Computed torque (used with `law = "computed_torque"`).
+    pub computed_torque: ComputedTorqueCfg,
 }
 
 impl Default for ControllerCfg {
     fn default() -> Self {
-        Self { law: LawKind::Eso, kinematic: KinematicCfg::default(), eso: EsoLawCfg::default(), pd: PdCfg::default() }
+        Self {
+            law: LawKind::Eso,
+            kinematic_law: KinematicLawKind::Potential,
+            kinematic: KinematicCfg::default(),
+            kanayama: KanayamaCfg::default(),
+            eso: EsoLawCfg::default(),
+            pd: PdCfg::default(),
+            ladrc: LadrcCfg::default(),
+            computed_torque: ComputedTorqueCfg::default(),
+        }
     }
 }
 
@@ -415,6 +668,20 @@ pub enum LawKind {
     Eso,
     /// PD baseline without observer.
     Pd,
+    /// Linear ADRC with Gao's bandwidth parameterisation (its own linear ESO).
+    Ladrc,
+    /// Fierro and Lewis's computed torque with the nominal model, no observer.
+    ComputedTorque,
+}
+
+/// The kinematic laws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KinematicLawKind {
+    /// SPEC S6: `u_d = sigma z_r' - k1 (e + g_V grad V) + circulation`, heading along `u_d`.
+    Potential,
+    /// Kanayama et al. (1990), reference point moved by `-g_V grad V`.
+    Kanayama,
 }
 
 /// Kinematic-law gains (SPEC S6).
@@ -427,16 +694,93 @@ pub struct KinematicCfg {
     pub k2: f64,
     /// Reference-velocity feed-forward weight `sigma`, 0..1. Paper: 0.
     pub sigma: f64,
-    /// Gain on the avoidance potential's gradient, m^2. Paper: 1.
+    /// Gain `g_V` on the avoidance potential's gradient, m^2 (also used by the Kanayama law).
+    /// Paper: 1.
     pub potential_gain: f64,
     /// `"reverse"` (the literal eq. 12, paper) or `"forward"`.
     pub heading: HeadingCfg,
+    /// Circulation gain `gamma` (dimensionless): tangential avoidance speed around an obstacle
+    /// as a multiple of the normal (repulsive) one, side chosen on entering the detection
+    /// region and held. Paper: 0 (none).
+    pub circulation_gain: f64,
+    /// Speed `eps` of the regularised heading law, m/s: the heading reference blends to the
+    /// reference heading when `|u_d|` falls below about `eps`. Paper: 0 (SPEC S6's hold rule).
+    pub heading_epsilon: f64,
+    /// Lead limit `kappa`, dimensionless: when the robot is ahead of its moving reference, its
+    /// pull-back speed along the reference's direction is limited (smoothly) to `kappa` times
+    /// the reference's speed, so it slows down instead of turning back. Absent: no limit (paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lead_speed_fraction: Option<f64>,
+    /// Cap on the circulation's tangential speed, m/s (smooth, `v_c tanh(q / v_c)`). Absent: no cap.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circulation_speed: Option<f64>,
 }
 
 impl Default for KinematicCfg {
     fn default() -> Self {
         let k = wmr_core::KinematicParams::default();
-        Self { k1: k.k1, k2: k.k2, sigma: k.sigma, potential_gain: k.potential_gain, heading: HeadingCfg::Reverse }
+        Self {
+            k1: k.k1,
+            k2: k.k2,
+            sigma: k.sigma,
+            potential_gain: k.potential_gain,
+            heading: HeadingCfg::Reverse,
+            circulation_gain: k.circulation_gain,
+            heading_epsilon: k.heading_epsilon,
+            lead_speed_fraction: k.lead_speed_fraction,
+            circulation_speed: k.circulation_speed,
+        }
+    }
+}
+
+/// Kanayama et al. (1990) kinematic law gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct KanayamaCfg {
+    /// Longitudinal gain `Kx`, 1/s. Default: 1.
+    pub kx: f64,
+    /// Lateral gain `Ky`, 1/m^2. Default: 25.
+    pub ky: f64,
+    /// Heading gain `Ktheta`, 1/m. Default: 10.
+    pub ktheta: f64,
+}
+
+impl Default for KanayamaCfg {
+    fn default() -> Self {
+        let k = wmr_core::KanayamaParams::default();
+        Self { kx: k.kx, ky: k.ky, ktheta: k.ktheta }
+    }
+}
+
+/// Linear ADRC gains (Gao's bandwidth parameterisation): the two knobs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LadrcCfg {
+    /// Controller bandwidth `w_c`, rad/s (proportional gain on `nu_r - x1_hat`). Default: 10.
+    pub controller_bandwidth: f64,
+    /// Observer bandwidth `w_o`, rad/s (`beta01 = 2 w_o`, `beta02 = w_o^2`, linear ESO; the
+    /// `[observer]` table is not used by this law). Default: 40.
+    pub observer_bandwidth: f64,
+}
+
+impl Default for LadrcCfg {
+    fn default() -> Self {
+        let p = wmr_core::controller::LadrcParams::default();
+        Self { controller_bandwidth: p.controller_bandwidth, observer_bandwidth: p.observer_bandwidth }
+    }
+}
+
+/// Computed-torque gains (Fierro and Lewis).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ComputedTorqueCfg {
+    /// Velocity-error gain `K4`, 1/s. Default: 10.
+    pub k4: f64,
+}
+
+impl Default for ComputedTorqueCfg {
+    fn default() -> Self {
+        Self { k4: wmr_core::controller::ComputedTorqueParams::default().k4 }
     }
 }
 
@@ -515,8 +859,8 @@ impl Default for ObserverCfg {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CompareCfg {
-    /// Laws to run, by the names of `controller.law`.
-    pub laws: Vec<LawKind>,
+    /// Laws to run, by preset name (`wmr laws` lists them), in table order.
+    pub laws: Vec<String>,
 }
 
 impl Scenario {

@@ -1,0 +1,19 @@
+//! # wmr-sweep: many runs
+//!
+//! Monte Carlo sweeps over any scenario key ([`spec`]), deterministic per-episode sampling
+//! ([`episode`]), parallel runs with rayon that give byte-identical results whatever the thread
+//! count ([`run`]), shards, resume and merge ([`output`]), and per-law aggregates
+//! ([`aggregate`]).
+
+#![forbid(unsafe_code)]
+
+pub mod aggregate;
+pub mod bench;
+pub mod episode;
+pub mod output;
+pub mod run;
+pub mod spec;
+pub mod tune;
+
+pub use run::{Plan, Record};
+pub use spec::SweepSpec;

@@ -1,0 +1,213 @@
+//! Running a sweep: every (episode, law) pair is independent, runs on any thread, and gives
+//! one CSV record whose text depends only on the sweep file, the episode and the law. Records
+//! are sorted before they are written, so the output is byte-identical whatever the thread
+//! count, the shard split, or how often the sweep was interrupted and resumed.
+
+use std::collections::HashSet;
+use std::io::Write;
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+use wmr_sim::metrics::Metrics;
+use wmr_sim::{NullSink, Scenario, Simulation, Status, Summary};
+
+use crate::episode::{add_random_obstacles, overrides, sample, value_text};
+use crate::spec::SweepSpec;
+
+/// Replaces a scenario's controller with a named law preset.
+pub type LawFn = dyn Fn(&mut Scenario, &str) -> Result<(), String> + Sync;
+
+/// The name used in `episodes.csv` for "the base scenario's own controller".
+pub const OWN_LAW: &str = "scenario";
+
+/// Everything needed to run any episode of a sweep.
+pub struct Plan<'a> {
+    /// The sweep.
+    pub spec: SweepSpec,
+    /// The base scenario's text and where it came from.
+    pub base_text: String,
+    /// Origin of the base text for messages.
+    pub base_origin: String,
+    /// Laws in table order (`[OWN_LAW]` when the sweep names none).
+    pub laws: Vec<String>,
+    /// Law presets.
+    pub law_fn: &'a LawFn,
+    /// `(index, count)`: run only episodes with `episode % count == index`.
+    pub shard: Option<(u64, u64)>,
+}
+
+/// One row of `episodes.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// Episode index.
+    pub episode: u64,
+    /// Position of the law in the plan's list (for sorting).
+    pub law_index: usize,
+    /// The row's fields, aligned with [`Plan::header`].
+    pub fields: Vec<String>,
+}
+
+/// The metric columns of `episodes.csv`: every field of [`Summary`] but the ones that are not
+/// metrics or not deterministic.
+pub fn metric_columns() -> Vec<String> {
+    let s = Metrics::new(1.0, 1, 1.0, true).summary(0, 1.0, 0.0);
+    match serde_json::to_value(&s) {
+        Ok(serde_json::Value::Object(m)) => m
+            .keys()
+            .filter(|k| !matches!(k.as_str(), "status" | "reason" | "stopped_at" | "wall_seconds"))
+            .cloned()
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+fn json_text(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Null => String::new(),
+        serde_json::Value::Number(n) => match n.as_f64() {
+            Some(f) if n.is_f64() => format!("{f:?}"),
+            _ => n.to_string(),
+        },
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// CSV-quote a field if it needs it.
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+impl Plan<'_> {
+    /// The columns of `episodes.csv`.
+    pub fn header(&self) -> Vec<String> {
+        let mut h: Vec<String> = ["episode", "law", "status", "reason"].iter().map(|s| s.to_string()).collect();
+        h.extend(self.spec.vary.iter().map(|v| v.key.clone()));
+        h.push("obstacles".into());
+        h.extend(metric_columns());
+        h.push("final_e_xy".into());
+        h.push("success".into());
+        h
+    }
+
+    /// The episodes this plan (or shard) runs.
+    pub fn episodes(&self) -> Vec<u64> {
+        (0..self.spec.episodes).filter(|e| self.shard.is_none_or(|(i, n)| e % n == i)).collect()
+    }
+
+    /// The scenario of an episode under a law, or why it cannot be built.
+    pub fn scenario(&self, episode: u64, law: &str) -> Result<(Scenario, usize), String> {
+        let sampled = sample(&self.spec, episode);
+        let o = overrides(&self.spec, &sampled, episode);
+        let loaded = wmr_sim::load::from_str(&self.base_text, &self.base_origin, &o).map_err(|e| {
+            e.diagnostics.iter().map(|d| format!("{}: {}", d.key, d.message)).collect::<Vec<_>>().join("; ")
+        })?;
+        let mut s = loaded.scenario;
+        let n = add_random_obstacles(&self.spec, &mut s, episode)?;
+        if law != OWN_LAW {
+            (self.law_fn)(&mut s, law)?;
+        }
+        let s = s.resolve();
+        let errors: Vec<String> = wmr_sim::validate::validate(&s)
+            .into_iter()
+            .filter(|d| d.severity == wmr_sim::load::Severity::Error)
+            .map(|d| format!("{}: {}", d.key, d.message))
+            .collect();
+        if !errors.is_empty() {
+            return Err(errors.join("; "));
+        }
+        Ok((s, n))
+    }
+
+    /// Whether a summary counts as a success under the sweep's criteria.
+    pub fn success(&self, s: &Summary) -> bool {
+        let c = &self.spec.success;
+        s.status == Status::Completed
+            && !(c.no_collision && s.collided)
+            && !(c.no_avoidance_violation && s.avoidance_violated)
+            && c.max_final_error.is_none_or(|m| s.final_e_x.hypot(s.final_e_y) <= m)
+    }
+
+    /// Run one (episode, law) pair.
+    pub fn run_one(&self, episode: u64, law_index: usize) -> Record {
+        let law = &self.laws[law_index];
+        let sampled = sample(&self.spec, episode);
+        let mut fields = vec![episode.to_string(), law.clone()];
+        let values: Vec<String> = sampled.iter().map(|(_, v)| value_text(v)).collect();
+        let metrics = metric_columns();
+        match self.scenario(episode, law) {
+            Ok((s, _)) => {
+                let summary = Simulation::new(&s).run(&mut NullSink).unwrap_or_else(|e| unreachable!("NullSink: {e}"));
+                let status = match summary.status {
+                    Status::Completed => "completed",
+                    Status::Diverged => "diverged",
+                };
+                fields.push(status.into());
+                fields.push(summary.reason.clone().unwrap_or_default());
+                fields.extend(values);
+                fields.push(s.obstacles.len().to_string());
+                let v = serde_json::to_value(&summary).unwrap_or_default();
+                for m in &metrics {
+                    fields.push(v.get(m).map(json_text).unwrap_or_default());
+                }
+                fields.push(format!("{:?}", summary.final_e_x.hypot(summary.final_e_y)));
+                fields.push(self.success(&summary).to_string());
+            }
+            Err(reason) => {
+                fields.push("invalid".into());
+                fields.push(reason);
+                fields.extend(values);
+                fields.push(String::new());
+                fields.extend(metrics.iter().map(|_| String::new()));
+                fields.push(String::new());
+                fields.push("false".into());
+            }
+        }
+        Record { episode, law_index, fields }
+    }
+
+    /// Run every (episode, law) pair of the plan not in `done`, in parallel on the current rayon
+    /// pool. Each finished record is appended to `journal` (if any) at once, and `progress` is
+    /// called. Returns the new records, sorted.
+    pub fn run(
+        &self,
+        done: &HashSet<(u64, usize)>,
+        journal: Option<&Mutex<Box<dyn Write + Send>>>,
+        progress: &(dyn Fn() + Sync),
+    ) -> std::io::Result<Vec<Record>> {
+        let work: Vec<(u64, usize)> = self
+            .episodes()
+            .into_iter()
+            .flat_map(|e| (0..self.laws.len()).map(move |l| (e, l)))
+            .filter(|w| !done.contains(w))
+            .collect();
+        let results: Vec<std::io::Result<Record>> = work
+            .par_iter()
+            .map(|&(e, l)| {
+                let r = self.run_one(e, l);
+                if let Some(j) = journal {
+                    let line = record_line(&r);
+                    let mut j = j.lock().unwrap_or_else(|p| p.into_inner());
+                    j.write_all(line.as_bytes())?;
+                    j.flush()?;
+                }
+                progress();
+                Ok(r)
+            })
+            .collect();
+        let mut out = results.into_iter().collect::<std::io::Result<Vec<_>>>()?;
+        out.sort_by_key(|r| (r.episode, r.law_index));
+        Ok(out)
+    }
+}
+
+/// A record as one CSV line (with newline).
+pub fn record_line(r: &Record) -> String {
+    let mut s = r.fields.iter().map(|f| csv_field(f)).collect::<Vec<_>>().join(",");
+    s.push('\n');
+    s
+}

@@ -1,0 +1,230 @@
+//! The sweep file: a base scenario, distributions over scenario keys, episodes and laws.
+//!
+//! ```toml
+//! base = "paper"                 # a shipped name, or a scenario file relative to the sweep file
+//! episodes = 1000
+//! seed = 1
+//! laws = ["paper", "pd"]         # law presets (`wmr laws`); default: the base scenario's own law
+//!
+//! [set]                          # fixed overrides, as with --set
+//! "simulation.duration" = 30.0
+//!
+//! [[vary]]
+//! key = "robot.mass"
+//! dist = "uniform"
+//! low = 8.0
+//! high = 15.0
+//! ```
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// A whole sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The base scenario: a shipped name or a path (relative to the sweep file's folder).
+    pub base: String,
+    /// Number of episodes. Each episode runs once under every law.
+    pub episodes: u64,
+    /// Seed of the sampling; each episode also gets its own simulation seed from it (unless
+    /// `simulation.seed` is set or varied).
+    #[serde(default)]
+    pub seed: u64,
+    /// Law presets to compare (names of `wmr laws`); empty: the base scenario's own controller.
+    #[serde(default)]
+    pub laws: Vec<String>,
+    /// Fixed overrides applied to every episode, `"key.path" = value`.
+    #[serde(default)]
+    pub set: BTreeMap<String, toml::Value>,
+    /// Distributions, one per key.
+    #[serde(default)]
+    pub vary: Vec<Vary>,
+    /// A random field of round obstacles per episode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random_obstacles: Option<RandomObstacles>,
+    /// What counts as a successful episode.
+    #[serde(default)]
+    pub success: SuccessCfg,
+}
+
+/// One varied key and its distribution. (Unknown keys are rejected by [`Dist`].)
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Vary {
+    /// Dotted scenario key, as for `--set` (e.g. `robot.mass`, `obstacles[0].center[1]`).
+    pub key: String,
+    /// The distribution.
+    #[serde(flatten)]
+    pub dist: Dist,
+}
+
+/// A distribution of values for one key.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "dist", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Dist {
+    /// Uniform on `[low, high]`.
+    Uniform {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+    /// Normal with `mean` and `std`, clipped to `[min, max]` when given.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        std: f64,
+        /// Lower clip.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        min: Option<f64>,
+        /// Upper clip.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max: Option<f64>,
+    },
+    /// One of `values`, uniformly at random.
+    Choice {
+        /// The candidates (any TOML values).
+        values: Vec<toml::Value>,
+    },
+    /// A grid axis: all grid axes form a Cartesian product that the episodes cycle through
+    /// (episode `i` takes combination `i mod G`; make `episodes` a multiple of `G`).
+    Grid {
+        /// The grid values.
+        values: Vec<toml::Value>,
+    },
+}
+
+/// A random field of round obstacles, drawn per episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomObstacles {
+    /// Number of obstacles (use this or `density`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<u64>,
+    /// Obstacles per square metre of `region` (use this or `count`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// The rectangle `[[x_min, y_min], [x_max, y_max]]` the centres are drawn in, m.
+    pub region: [[f64; 2]; 2],
+    /// Radius range `[min, max]`, m.
+    pub radius: [f64; 2],
+    /// Keep centres this far (surface distance, m) beyond the avoidance region from the robot's
+    /// start, so that no episode starts inside an obstacle's avoidance region. Default 0.1.
+    #[serde(default = "default_margin")]
+    pub start_margin: f64,
+    /// Keep the base scenario's obstacles (default) or replace them.
+    #[serde(default = "yes")]
+    pub keep_base: bool,
+}
+
+fn default_margin() -> f64 {
+    0.1
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Success criteria of an episode (all must hold).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SuccessCfg {
+    /// Largest final position error `hypot(final_e_x, final_e_y)`, m (absent: not checked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_final_error: Option<f64>,
+    /// A collision fails the episode.
+    pub no_collision: bool,
+    /// Entering an avoidance region fails the episode.
+    pub no_avoidance_violation: bool,
+}
+
+impl Default for SuccessCfg {
+    fn default() -> Self {
+        Self { max_final_error: None, no_collision: true, no_avoidance_violation: true }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_misspelt_keys() {
+        let e = SweepSpec::parse(
+            "base='paper'\nepisodes=2\n[[vary]]\nkey='robot.mass'\ndist='uniform'\nlow=1.0\nhig=2.0\n",
+        )
+        .unwrap_err();
+        assert!(e.contains("hig"), "{e}");
+        let e = SweepSpec::parse("base='paper'\nepisode=2\n").unwrap_err();
+        assert!(e.contains("episode"), "{e}");
+    }
+}
+
+impl SweepSpec {
+    /// Parse a sweep file's text.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let spec: SweepSpec = toml::from_str(text).map_err(|e| {
+            let at = e
+                .span()
+                .map(|s| {
+                    let (l, c) = wmr_sim::load::line_col(text, s.start);
+                    format!(" at line {l}, column {c}")
+                })
+                .unwrap_or_default();
+            format!("{}{at}", e.message())
+        })?;
+        spec.check()?;
+        Ok(spec)
+    }
+
+    /// Checks that need no scenario.
+    pub fn check(&self) -> Result<(), String> {
+        if self.episodes == 0 {
+            return Err("`episodes` must be at least 1".into());
+        }
+        for (i, v) in self.vary.iter().enumerate() {
+            let bad = |m: &str| Err(format!("vary[{i}] (`{}`): {m}", v.key));
+            match &v.dist {
+                Dist::Uniform { low, high } if !(low.is_finite() && high.is_finite() && low <= high) => {
+                    return bad("needs finite low <= high");
+                }
+                Dist::Normal { mean, std, .. } if !(mean.is_finite() && std.is_finite() && *std >= 0.0) => {
+                    return bad("needs a finite mean and a std >= 0");
+                }
+                Dist::Choice { values } | Dist::Grid { values } if values.is_empty() => {
+                    return bad("needs at least one value");
+                }
+                _ => {}
+            }
+            if self.vary[..i].iter().any(|w| w.key == v.key) {
+                return bad("the key is varied twice");
+            }
+        }
+        if let Some(r) = &self.random_obstacles {
+            if r.count.is_some() == r.density.is_some() {
+                return Err("random_obstacles: give exactly one of `count` and `density`".into());
+            }
+            let [[x0, y0], [x1, y1]] = r.region;
+            if !(x0 < x1 && y0 < y1) {
+                return Err("random_obstacles.region must be [[x_min, y_min], [x_max, y_max]] with min < max".into());
+            }
+            if !(r.radius[0] >= 0.0 && r.radius[0] <= r.radius[1] && r.radius[1].is_finite()) {
+                return Err("random_obstacles.radius must be [min, max] with 0 <= min <= max".into());
+            }
+        }
+        Ok(())
+    }
+
+    /// The number of grid combinations `G` (1 without grid axes).
+    pub fn grid_size(&self) -> u64 {
+        self.vary
+            .iter()
+            .map(|v| match &v.dist {
+                Dist::Grid { values } => values.len() as u64,
+                _ => 1,
+            })
+            .product()
+    }
+}

@@ -1,0 +1,131 @@
+//! Sweeps: byte-identical whatever the thread count, shards merge into the single run's
+//! files, an interrupted sweep resumes without rerunning finished episodes.
+
+use std::path::{Path, PathBuf};
+
+use wmr_sim::scenario::LawKind;
+use wmr_sim::Scenario;
+use wmr_sweep::output::{merge, run_dir};
+use wmr_sweep::{Plan, SweepSpec};
+
+fn law(s: &mut Scenario, name: &str) -> Result<(), String> {
+    s.controller.law = match name {
+        "paper" => LawKind::Eso,
+        "pd" => LawKind::Pd,
+        _ => return Err(format!("unknown law {name}")),
+    };
+    Ok(())
+}
+
+const SWEEP: &str = r#"
+base = "paper"
+episodes = 12
+seed = 5
+laws = ["paper", "pd"]
+
+[set]
+"simulation.duration" = 2.0
+"sensors.noise_std_v" = 0.002
+
+[[vary]]
+key = "robot.mass"
+dist = "uniform"
+low = 8.0
+high = 14.0
+
+[[vary]]
+key = "observer.beta01"
+dist = "grid"
+values = [40.0, 60.0]
+
+[random_obstacles]
+count = 3
+region = [[2.0, 0.5], [5.0, 3.5]]
+radius = [0.1, 0.2]
+"#;
+
+fn plan(shard: Option<(u64, u64)>) -> Plan<'static> {
+    Plan {
+        spec: SweepSpec::parse(SWEEP).unwrap(),
+        base_text: wmr_sim::shipped::find("paper").unwrap().text.to_string(),
+        base_origin: "paper".into(),
+        laws: vec!["paper".into(), "pd".into()],
+        law_fn: &law,
+        shard,
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wmr-sweep-test-{}-{name}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    d
+}
+
+fn run_with_threads(threads: usize, dir: &Path) -> String {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| run_dir(&plan(None), dir, &|| {}, &|_, _| {})).unwrap();
+    std::fs::read_to_string(dir.join("episodes.csv")).unwrap()
+}
+
+#[test]
+fn identical_whatever_the_thread_count() {
+    let (a, b) = (tmp("t1"), tmp("t2"));
+    let one = run_with_threads(1, &a);
+    let two = run_with_threads(2, &b);
+    assert_eq!(one, two);
+    assert_eq!(one.lines().count(), 1 + 12 * 2);
+    assert_eq!(std::fs::read(a.join("aggregate.json")).unwrap(), std::fs::read(b.join("aggregate.json")).unwrap());
+    // every episode carries 1 base obstacle + 3 random ones
+    assert!(one.lines().skip(1).all(|l| l.contains(",4,")), "{one}");
+}
+
+#[test]
+fn shards_merge_into_the_single_run() {
+    let single = tmp("single");
+    let whole = run_with_threads(2, &single);
+    let dirs: Vec<PathBuf> = (0..3).map(|i| tmp(&format!("shard{i}"))).collect();
+    for (i, d) in dirs.iter().enumerate() {
+        run_dir(&plan(Some((i as u64, 3))), d, &|| {}, &|_, _| {}).unwrap();
+    }
+    let merged = tmp("merged");
+    merge(&plan(None), &dirs, &merged).unwrap();
+    assert_eq!(std::fs::read_to_string(merged.join("episodes.csv")).unwrap(), whole);
+    for f in ["aggregate.json", "aggregate.md", "sweep.json"] {
+        assert_eq!(std::fs::read(merged.join(f)).unwrap(), std::fs::read(single.join(f)).unwrap(), "{f}");
+    }
+    // a missing shard is refused
+    let err = merge(&plan(None), &dirs[..2], &tmp("bad")).err().unwrap().to_string();
+    assert!(err.contains("missing"), "{err}");
+}
+
+#[test]
+fn resume_skips_finished_episodes() {
+    let full = tmp("full");
+    let whole = run_with_threads(2, &full);
+    // simulate an interruption: a journal with 5 finished records and a torn sixth line
+    let dir = tmp("resume");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(full.join("sweep.json"), dir.join("sweep.json")).unwrap();
+    let body: Vec<&str> = whole.lines().skip(1).collect();
+    let mut journal: String = body[..5].iter().map(|l| format!("{l}\n")).collect();
+    journal.push_str(&body[5][..10]);
+    std::fs::write(dir.join("episodes.journal.csv"), journal).unwrap();
+    let ran = std::sync::atomic::AtomicUsize::new(0);
+    let out = run_dir(
+        &plan(None),
+        &dir,
+        &|| {
+            ran.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        },
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(out.resumed, 5);
+    assert_eq!(ran.load(std::sync::atomic::Ordering::SeqCst), 24 - 5);
+    assert_eq!(std::fs::read_to_string(dir.join("episodes.csv")).unwrap(), whole);
+    assert!(!dir.join("episodes.journal.csv").exists());
+    // a different sweep in the same folder is refused
+    let mut other = plan(None);
+    other.spec.seed = 6;
+    assert!(run_dir(&other, &dir, &|| {}, &|_, _| {}).is_err());
+}
