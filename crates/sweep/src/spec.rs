@@ -146,22 +146,6 @@ impl Default for SuccessCfg {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rejects_misspelt_keys() {
-        let e = SweepSpec::parse(
-            "base='paper'\nepisodes=2\n[[vary]]\nkey='robot.mass'\ndist='uniform'\nlow=1.0\nhig=2.0\n",
-        )
-        .unwrap_err();
-        assert!(e.contains("hig"), "{e}");
-        let e = SweepSpec::parse("base='paper'\nepisode=2\n").unwrap_err();
-        assert!(e.contains("episode"), "{e}");
-    }
-}
-
 impl SweepSpec {
     /// Parse a sweep file's text.
     pub fn parse(text: &str) -> Result<Self, String> {
@@ -226,5 +210,21 @@ impl SweepSpec {
                 _ => 1,
             })
             .product()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_misspelt_keys() {
+        let e = SweepSpec::parse(
+            "base='paper'\nepisodes=2\n[[vary]]\nkey='robot.mass'\ndist='uniform'\nlow=1.0\nhig=2.0\n",
+        )
+        .unwrap_err();
+        assert!(e.contains("hig"), "{e}");
+        let e = SweepSpec::parse("base='paper'\nepisode=2\n").unwrap_err();
+        assert!(e.contains("episode"), "{e}");
     }
 }
