@@ -5,10 +5,12 @@
 //! what [`Controller::step`] updates. The controller only knows the *nominal* model
 //! (`C0`, wheel radius, half track), never the plant's true parameters.
 
-pub use crate::dynamic::{EsoLawParams, PdParams, PdState};
+pub use crate::dynamic::{ComputedTorqueParams, EsoLawParams, LadrcParams, PdParams, PdState};
+pub use crate::kanayama::KanayamaParams;
 pub use crate::kinematic::{KinematicOutput, KinematicState, Measurement};
 
-use crate::dynamic::{eso_law, pd_law};
+use crate::dynamic::{computed_torque_law, eso_law, ladrc_law, pd_law};
+use crate::kanayama::kanayama_law;
 use crate::kinematic::{kinematic_law, KinematicParams};
 use crate::math::{clamp_abs, Fal};
 use crate::observer::{Eso, EsoParams, EsoState};
@@ -17,19 +19,38 @@ use crate::potential::{PotentialEval, PotentialField};
 use crate::reference::RefSample;
 use crate::Vec2;
 
+/// Which kinematic (outer-loop) law turns the tracking error into reference velocities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum KinematicLaw {
+    /// SPEC S6 (the paper's eq. 12) with the enhanced options of [`KinematicParams`].
+    Potential(KinematicParams),
+    /// Kanayama et al. (1990), with the S6 potential added to its error.
+    Kanayama(KanayamaParams),
+}
+
+impl Default for KinematicLaw {
+    fn default() -> Self {
+        KinematicLaw::Potential(KinematicParams::default())
+    }
+}
+
 /// Which dynamic law turns the velocity error into torques.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LawParams {
-    /// The paper's ESO-based law (eq. 15).
+    /// The paper's ESO-based law (eq. 15), with S7's observer.
     Eso(EsoLawParams),
     /// The PD baseline of Table I (no observer).
     Pd(PdParams),
+    /// Linear ADRC with Gao's bandwidth parameterisation (its own linear ESO).
+    Ladrc(LadrcParams),
+    /// Fierro and Lewis's computed torque with the nominal model (no observer).
+    ComputedTorque(ComputedTorqueParams),
 }
 
 impl LawParams {
     /// True if the law uses the extended state observer.
     pub fn uses_observer(&self) -> bool {
-        matches!(self, LawParams::Eso(_))
+        matches!(self, LawParams::Eso(_) | LawParams::Ladrc(_))
     }
 }
 
@@ -39,11 +60,11 @@ pub struct ControllerParams {
     /// The controller's nominal model: `C0 = diag(mass, inertia)`, and the wheel geometry used
     /// to map `tau_bar` to wheel torques. Paper: equal to the plant.
     pub nominal: RobotParams,
-    /// Kinematic law (S6).
-    pub kinematic: KinematicParams,
-    /// Dynamic law (S8).
+    /// Kinematic law (S6, or a baseline's).
+    pub kinematic: KinematicLaw,
+    /// Dynamic law (S8, or a baseline's).
     pub law: LawParams,
-    /// Observer gains (S7), used when the law needs an observer.
+    /// Observer gains (S7), used by [`LawParams::Eso`]; LADRC derives its own from its bandwidth.
     pub observer: EsoParams,
     /// Per-wheel torque limit `|tau| <= limit`, N m; `None` for no limit (paper).
     pub torque_limit: Option<f64>,
@@ -53,7 +74,7 @@ impl Default for ControllerParams {
     fn default() -> Self {
         Self {
             nominal: RobotParams::default(),
-            kinematic: KinematicParams::default(),
+            kinematic: KinematicLaw::default(),
             law: LawParams::Eso(EsoLawParams::default()),
             observer: EsoParams::default(),
             torque_limit: None,
@@ -61,10 +82,20 @@ impl Default for ControllerParams {
     }
 }
 
+impl ControllerParams {
+    /// The observer gains actually used: S7's for the ESO law, Gao's linear ESO for LADRC.
+    pub fn effective_observer(&self) -> EsoParams {
+        match self.law {
+            LawParams::Ladrc(l) => l.observer(),
+            _ => self.observer,
+        }
+    }
+}
+
 /// The controller's state between ticks.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerState {
-    /// Kinematic-law state (held heading direction).
+    /// Kinematic-law state (held heading direction, circulation side).
     pub kinematic: KinematicState,
     /// Observer (present even when the law does not use it; then it is not updated).
     pub eso: Eso,
@@ -109,13 +140,13 @@ impl Controller {
     pub fn new(params: ControllerParams, first: &Measurement) -> Self {
         let law_fal = match params.law {
             LawParams::Eso(p) => p.fal(),
-            LawParams::Pd(_) => Fal::new(1.0, 1.0),
+            _ => Fal::new(1.0, 1.0),
         };
         Self {
             params,
             state: ControllerState {
                 kinematic: KinematicState::new(first.theta),
-                eso: Eso::new(params.observer, [first.v, first.omega]),
+                eso: Eso::new(params.effective_observer(), [first.v, first.omega]),
                 pd: PdState::default(),
                 u_prev: [0.0; 2],
             },
@@ -125,6 +156,7 @@ impl Controller {
 
     /// One tick at time `t` (s) with period `dt` (s): observer update from the previous
     /// interval, kinematic law, dynamic law, mapping and saturation (SPEC S2 steps 2, 4, 5).
+    /// Under saturation the observer is fed the *applied* input next tick (no wind-up).
     #[inline]
     pub fn step<W: PotentialField + ?Sized>(
         &mut self,
@@ -143,15 +175,21 @@ impl Controller {
         let sincos = libm::sincos(m.theta);
         let zdot = [m.v * sincos.1, m.v * sincos.0];
         let potential = world.potential([m.x, m.y], zdot, t);
-        let kin = kinematic_law(&p.kinematic, &mut self.state.kinematic, m, sincos, reference, &potential);
-        let e_nu = [kin.v_r - y[0], kin.omega_r - y[1]];
-        let u = match p.law {
-            LawParams::Eso(lp) => {
-                // omega_r' ~ -k2 e_th' (theta_a'' omitted), e_th' = omega - theta_a'.
-                let w_dot = -p.kinematic.k2 * (m.omega - kin.theta_a_dot);
-                eso_law(&lp, &self.law_fal, e_nu, self.state.eso.state.x2, [kin.v_r_dot, w_dot])
+        let kin = match p.kinematic {
+            KinematicLaw::Potential(kp) => {
+                kinematic_law(&kp, &mut self.state.kinematic, m, sincos, reference, &potential)
             }
+            KinematicLaw::Kanayama(kp) => kanayama_law(&kp, m, sincos, reference, &potential),
+        };
+        let nu_r = [kin.v_r, kin.omega_r];
+        let e_nu = [nu_r[0] - y[0], nu_r[1] - y[1]];
+        let ff = kin.ff;
+        let eso = self.state.eso.state;
+        let u = match p.law {
+            LawParams::Eso(lp) => eso_law(&lp, &self.law_fal, e_nu, eso.x2, ff),
             LawParams::Pd(pp) => pd_law(&pp, &mut self.state.pd, e_nu, dt),
+            LawParams::Ladrc(lp) => ladrc_law(&lp, nu_r, eso.x1, eso.x2, ff),
+            LawParams::ComputedTorque(cp) => computed_torque_law(&cp, &p.nominal, e_nu, y, ff),
         };
         let nom = &p.nominal;
         let tau_cmd = [nom.mass * u[0], nom.inertia * u[1]];
@@ -172,7 +210,7 @@ impl Controller {
             tau_bar,
             u: u_applied,
             kin,
-            eso: if uses_observer { self.state.eso.state } else { EsoState::default() },
+            eso: if uses_observer { eso } else { EsoState::default() },
             potential,
             saturated,
         }

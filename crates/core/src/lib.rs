@@ -23,6 +23,7 @@
 
 pub mod controller;
 pub mod dynamic;
+pub mod kanayama;
 pub mod kinematic;
 pub mod math;
 pub mod observer;
@@ -30,7 +31,8 @@ pub mod plant;
 pub mod potential;
 pub mod reference;
 
-pub use controller::{Command, Controller, ControllerParams, LawParams, Measurement};
+pub use controller::{Command, Controller, ControllerParams, KinematicLaw, LawParams, Measurement};
+pub use kanayama::KanayamaParams;
 pub use kinematic::{HeadingMode, KinematicParams};
 pub use observer::{Eso, EsoParams};
 pub use plant::{Friction, Plant, PlantState, RobotParams};

@@ -14,6 +14,7 @@
 #![forbid(unsafe_code)]
 
 pub mod disturbance;
+pub mod laws;
 pub mod load;
 pub mod metrics;
 pub mod output;
@@ -24,6 +25,7 @@ pub mod shipped;
 pub mod sim;
 pub mod sink;
 pub mod validate;
+pub mod validate_laws;
 
 pub use metrics::{Status, Summary};
 pub use scenario::Scenario;

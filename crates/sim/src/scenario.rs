@@ -714,6 +714,14 @@ pub struct KinematicCfg {
     /// Cap on the circulation's tangential speed, m/s (smooth, `v_c tanh(q / v_c)`). Absent: no cap.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub circulation_speed: Option<f64>,
+    /// Ramp of the circulation, a value `V_r` of the potential (dimensionless): the tangential
+    /// term is scaled by `V / (V + V_r)` so it starts smoothly at the detection boundary. Absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circulation_ramp: Option<f64>,
+    /// Limit on the heading-rate feed-forward `|theta_a'|` of the regularised heading law, rad/s.
+    /// Absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading_rate_limit: Option<f64>,
 }
 
 impl Default for KinematicCfg {
@@ -729,6 +737,8 @@ impl Default for KinematicCfg {
             heading_epsilon: k.heading_epsilon,
             lead_speed_fraction: k.lead_speed_fraction,
             circulation_speed: k.circulation_speed,
+            circulation_ramp: k.circulation_ramp,
+            heading_rate_limit: k.heading_rate_limit,
         }
     }
 }

@@ -25,6 +25,11 @@ pub const SHIPPED: &[Shipped] = &[
         text: include_str!("../../../scenarios/paper-pd.toml"),
     },
     Shipped {
+        name: "paper-mismatch",
+        summary: "the paper's world, plant mass and inertia 50 % above the nominal model, disturbance x3",
+        text: include_str!("../../../scenarios/paper-mismatch.toml"),
+    },
+    Shipped {
         name: "table1",
         summary: "Table I: velocity noise 0.005, PD against the ESO law (`wmr compare table1`)",
         text: include_str!("../../../scenarios/table1.toml"),

@@ -65,6 +65,8 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
     let r = &s.robot;
     let n = &s.nominal;
     let c = &s.controller;
+    use crate::scenario::KinematicLawKind;
+    use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, KanayamaParams, KinematicLaw, LadrcParams, PdParams};
     let nominal = RobotParams {
         mass: n.mass.unwrap_or(r.mass),
         inertia: n.inertia.unwrap_or(r.inertia),
@@ -73,26 +75,43 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
         wheel_radius: n.wheel_radius.unwrap_or(r.wheel_radius),
     };
     let k = &c.kinematic;
-    let kinematic = KinematicParams {
-        k1: k.k1,
-        k2: k.k2,
-        sigma: k.sigma,
-        potential_gain: k.potential_gain,
-        heading: match k.heading {
-            HeadingCfg::Reverse => HeadingMode::Reverse,
-            HeadingCfg::Forward => HeadingMode::Forward,
-        },
+    let kinematic = match c.kinematic_law {
+        KinematicLawKind::Potential => KinematicLaw::Potential(KinematicParams {
+            k1: k.k1,
+            k2: k.k2,
+            sigma: k.sigma,
+            potential_gain: k.potential_gain,
+            heading: match k.heading {
+                HeadingCfg::Reverse => HeadingMode::Reverse,
+                HeadingCfg::Forward => HeadingMode::Forward,
+            },
+            circulation_gain: k.circulation_gain,
+            heading_epsilon: k.heading_epsilon,
+            lead_speed_fraction: k.lead_speed_fraction,
+            circulation_speed: k.circulation_speed,
+            circulation_ramp: k.circulation_ramp,
+            heading_rate_limit: k.heading_rate_limit,
+        }),
+        KinematicLawKind::Kanayama => KinematicLaw::Kanayama(KanayamaParams {
+            kx: c.kanayama.kx,
+            ky: c.kanayama.ky,
+            ktheta: c.kanayama.ktheta,
+            potential_gain: k.potential_gain,
+        }),
     };
     let law = match c.law {
-        LawKind::Eso => LawParams::Eso(wmr_core::controller::EsoLawParams {
+        LawKind::Eso => LawParams::Eso(EsoLawParams {
             k3: c.eso.k3,
             alpha: c.eso.alpha,
             delta: c.eso.delta,
             accel_feedforward: c.eso.accel_feedforward,
         }),
-        LawKind::Pd => {
-            LawParams::Pd(wmr_core::controller::PdParams { kp: c.pd.kp, kd: c.pd.kd, tf: c.pd.filter_time_constant })
-        }
+        LawKind::Pd => LawParams::Pd(PdParams { kp: c.pd.kp, kd: c.pd.kd, tf: c.pd.filter_time_constant }),
+        LawKind::Ladrc => LawParams::Ladrc(LadrcParams {
+            controller_bandwidth: c.ladrc.controller_bandwidth,
+            observer_bandwidth: c.ladrc.observer_bandwidth,
+        }),
+        LawKind::ComputedTorque => LawParams::ComputedTorque(ComputedTorqueParams { k4: c.computed_torque.k4 }),
     };
     let o = &s.observer;
     ControllerParams {

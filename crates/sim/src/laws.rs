@@ -1,0 +1,167 @@
+//! Named control-law presets: every law can run on any world (`wmr run WORLD --law NAME`).
+//!
+//! A preset replaces the scenario's `[controller]` and `[observer]` tables and keeps
+//! everything else: the robot and its torque limit, the controller's nominal model (so a
+//! mismatch world stays a mismatch world), sensors, reference, obstacles and seeds.
+//! `docs/laws.md` gives each law's equations and source.
+//!
+//! Every baseline that has no obstacle avoidance in its original form gets the S6 one: the
+//! potential's gradient added to its position error, with the same gain `g_V` as the
+//! `enhanced` law, so that the comparison is about the laws and not about who avoids.
+//!
+//! ```
+//! use wmr_sim::{laws, load, NullSink, Simulation};
+//! let mut s = load::from_shipped("paper").unwrap();
+//! laws::apply_law(&mut s, "enhanced").unwrap();
+//! let summary = Simulation::new(&s).run(&mut NullSink).unwrap();
+//! assert!(summary.final_e_x.hypot(summary.final_e_y) < 1e-3);
+//! assert!(laws::apply_law(&mut s, "nope").unwrap_err().contains("enhanced"));
+//! ```
+
+use crate::scenario::{ControllerCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, Scenario};
+
+/// A named law: its name (as given to `--law`) and what it is, in one line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LawPreset {
+    /// Name, e.g. `enhanced`.
+    pub name: &'static str,
+    /// One line: the law and its source.
+    pub description: &'static str,
+}
+
+/// Every preset, in the order of comparison tables.
+pub const LAWS: &[LawPreset] = &[
+    LawPreset {
+        name: "paper",
+        description: "the paper's law: literal eq. 12 (reverse, no feed-forward) + nonlinear ESO law eq. 15",
+    },
+    LawPreset { name: "pd", description: "Table I's PD baseline: the paper's kinematic law + PD on the velocity error, no observer" },
+    LawPreset {
+        name: "enhanced",
+        description: "S6-S8 enhanced: forward, sigma = 1, acceleration feed-forward, circulation, lead limit, smooth heading + ESO",
+    },
+    LawPreset {
+        name: "kanayama",
+        description: "Kanayama et al. (1990) tracking law with the S6 potential, nonlinear ESO inner loop",
+    },
+    LawPreset {
+        name: "fierro-lewis",
+        description: "Fierro & Lewis (1997/98) backstepping: Kanayama law into computed torque, nominal model, no observer",
+    },
+    LawPreset {
+        name: "ladrc",
+        description: "enhanced kinematic law + linear ADRC (Gao 2003): linear ESO, bandwidths w_c = 10, w_o = 40 rad/s",
+    },
+];
+
+/// The names of all presets.
+pub fn names() -> Vec<&'static str> {
+    LAWS.iter().map(|l| l.name).collect()
+}
+
+/// The kinematic gains of the `enhanced` law (also the kinematic law of `ladrc`).
+pub fn enhanced_kinematic() -> KinematicCfg {
+    KinematicCfg {
+        k1: 0.5,
+        heading: HeadingCfg::Forward,
+        sigma: 1.0,
+        potential_gain: ENHANCED_POTENTIAL_GAIN,
+        circulation_gain: 8.0,
+        circulation_speed: Some(1.0),
+        lead_speed_fraction: Some(0.8),
+        heading_epsilon: 0.02,
+        ..KinematicCfg::default()
+    }
+}
+
+/// Potential gain `g_V` of the `enhanced` law, m^2, also given to the baselines.
+pub const ENHANCED_POTENTIAL_GAIN: f64 = 0.1;
+
+/// The `[controller]` and `[observer]` tables of the preset `name`, if it exists.
+pub fn preset(name: &str) -> Option<(ControllerCfg, ObserverCfg)> {
+    let paper = ControllerCfg::default();
+    let observer = ObserverCfg::default();
+    let with_feedforward = |mut c: ControllerCfg| {
+        c.eso.accel_feedforward = true;
+        c
+    };
+    let c = match name {
+        "paper" => paper,
+        "pd" => ControllerCfg { law: LawKind::Pd, ..paper },
+        "enhanced" => with_feedforward(ControllerCfg { kinematic: enhanced_kinematic(), ..paper }),
+        "kanayama" => with_feedforward(ControllerCfg {
+            kinematic_law: KinematicLawKind::Kanayama,
+            kinematic: KinematicCfg { potential_gain: ENHANCED_POTENTIAL_GAIN, ..KinematicCfg::default() },
+            ..paper
+        }),
+        "fierro-lewis" => ControllerCfg {
+            law: LawKind::ComputedTorque,
+            kinematic_law: KinematicLawKind::Kanayama,
+            kinematic: KinematicCfg { potential_gain: ENHANCED_POTENTIAL_GAIN, ..KinematicCfg::default() },
+            ..paper
+        },
+        "ladrc" => ControllerCfg { law: LawKind::Ladrc, kinematic: enhanced_kinematic(), ..paper },
+        _ => return None,
+    };
+    Some((c, observer))
+}
+
+/// Replace the scenario's controller (and observer) with the preset `name`, keeping the rest
+/// of the world. An unknown name gives a message that lists the names.
+pub fn apply_law(s: &mut Scenario, name: &str) -> Result<(), String> {
+    let (c, o) = preset(name).ok_or_else(|| {
+        let mut msg = format!("no control law named `{name}`; laws: {}", names().join(", "));
+        if let Some(best) = names().into_iter().min_by_key(|n| strsim::levenshtein(n, name)) {
+            if strsim::levenshtein(best, name) <= 2 {
+                msg.push_str(&format!(" (did you mean `{best}`?)"));
+            }
+        }
+        msg
+    })?;
+    s.controller = c;
+    s.observer = o;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_listed_law_has_a_preset_and_names_are_unique() {
+        for l in LAWS {
+            assert!(preset(l.name).is_some(), "{}", l.name);
+        }
+        let mut n = names();
+        n.sort_unstable();
+        n.dedup();
+        assert_eq!(n.len(), LAWS.len());
+    }
+
+    #[test]
+    fn paper_preset_is_the_paper_controller() {
+        let mut s = Scenario::default();
+        s.controller.kinematic.k1 = 9.0;
+        apply_law(&mut s, "paper").unwrap();
+        assert_eq!(s, Scenario::default());
+    }
+
+    #[test]
+    fn unknown_law_lists_the_names_and_suggests() {
+        let mut s = Scenario::default();
+        let e = apply_law(&mut s, "enhancd").unwrap_err();
+        assert!(e.contains("paper, pd, enhanced, kanayama, fierro-lewis, ladrc"), "{e}");
+        assert!(e.contains("did you mean `enhanced`"), "{e}");
+    }
+
+    #[test]
+    fn apply_law_keeps_the_world() {
+        let mut s = Scenario::default();
+        s.robot.mass = 15.0;
+        s.nominal.mass = Some(10.0);
+        s.robot.torque_limit = Some(2.0);
+        apply_law(&mut s, "fierro-lewis").unwrap();
+        assert_eq!((s.robot.mass, s.nominal.mass, s.robot.torque_limit), (15.0, Some(10.0), Some(2.0)));
+        assert_eq!(s.controller.law, LawKind::ComputedTorque);
+    }
+}

@@ -1,0 +1,156 @@
+//! Validity of the control-law keys beyond the paper (`docs/laws.md`): the enhanced kinematic
+//! options, the Kanayama, LADRC and computed-torque gains. Finiteness of every number is
+//! checked elsewhere ([`crate::validate`]); here, signs, ranges and discrete-time stability.
+
+use crate::load::Diagnostic;
+use crate::scenario::{KinematicLawKind, LawKind, Scenario};
+
+/// Append the findings about the control-law keys of `s` to `out`.
+pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
+    let c = &s.controller;
+    let k = &c.kinematic;
+    let ts = s.simulation.step;
+    let mut err = |key: &str, msg: String| out.push(Diagnostic::error(key, msg));
+    let bad = |v: f64| !v.is_finite();
+    if !bad(k.circulation_gain) && k.circulation_gain < 0.0 {
+        err(
+            "controller.kinematic.circulation_gain",
+            format!("the circulation gain (dimensionless) must not be negative, got {}", k.circulation_gain),
+        );
+    }
+    if !bad(k.heading_epsilon) && k.heading_epsilon < 0.0 {
+        err(
+            "controller.kinematic.heading_epsilon",
+            format!("the heading regularisation speed (m/s) must not be negative (0 = off), got {}", k.heading_epsilon),
+        );
+    }
+    for (key, v, what) in [
+        (
+            "controller.kinematic.lead_speed_fraction",
+            k.lead_speed_fraction,
+            "the lead limit (fraction of the reference speed)",
+        ),
+        ("controller.kinematic.circulation_speed", k.circulation_speed, "the circulation speed cap (m/s)"),
+        ("controller.kinematic.circulation_ramp", k.circulation_ramp, "the circulation ramp (a potential value)"),
+        ("controller.kinematic.heading_rate_limit", k.heading_rate_limit, "the heading-rate limit (rad/s)"),
+    ] {
+        if let Some(v) = v {
+            if !bad(v) && v <= 0.0 {
+                err(key, format!("{what} must be positive (leave the key out for no limit), got {v}"));
+            }
+        }
+    }
+    if c.kinematic_law == KinematicLawKind::Kanayama {
+        for (key, v, what) in [
+            ("controller.kanayama.kx", c.kanayama.kx, "Kx (1/s)"),
+            ("controller.kanayama.ky", c.kanayama.ky, "Ky (1/m^2)"),
+            ("controller.kanayama.ktheta", c.kanayama.ktheta, "Ktheta (1/m)"),
+        ] {
+            if !bad(v) && v <= 0.0 {
+                err(key, format!("the Kanayama gain {what} must be positive, got {v}"));
+            }
+        }
+    }
+    let mut pos_rate = |key: &str, v: f64, what: &str, law: bool| {
+        if !law || bad(v) {
+            return;
+        }
+        if v <= 0.0 {
+            out.push(Diagnostic::error(key, format!("{what} must be positive, got {v}")));
+        } else if ts > 0.0 && v * ts >= 2.0 {
+            out.push(Diagnostic::error(
+                key,
+                format!(
+                    "{what} = {v} times the step {ts} s is {:.3}, at least 2: the discrete loop is unstable; lower it below {:.1}",
+                    v * ts,
+                    2.0 / ts
+                ),
+            ));
+        } else if ts > 0.0 && v * ts > 0.5 {
+            out.push(Diagnostic::warning(
+                key,
+                format!(
+                    "{what} = {v} is large for the step {ts} s (product {:.3} > 0.5): expect sampling effects",
+                    v * ts
+                ),
+            ));
+        }
+    };
+    let ladrc = c.law == LawKind::Ladrc;
+    pos_rate(
+        "controller.ladrc.observer_bandwidth",
+        c.ladrc.observer_bandwidth,
+        "the observer bandwidth w_o (rad/s)",
+        ladrc,
+    );
+    pos_rate(
+        "controller.ladrc.controller_bandwidth",
+        c.ladrc.controller_bandwidth,
+        "the controller bandwidth w_c (rad/s)",
+        ladrc,
+    );
+    pos_rate(
+        "controller.computed_torque.k4",
+        c.computed_torque.k4,
+        "the velocity gain K4 (1/s)",
+        c.law == LawKind::ComputedTorque,
+    );
+    if ladrc {
+        let (wo, wc) = (c.ladrc.observer_bandwidth, c.ladrc.controller_bandwidth);
+        if wo > 0.0 && wc > 0.0 && wo < wc {
+            out.push(Diagnostic::warning(
+                "controller.ladrc.observer_bandwidth",
+                format!("the observer bandwidth {wo} rad/s is below the controller bandwidth {wc} rad/s; Gao suggests w_o = 3 to 10 w_c"),
+            ));
+        }
+    }
+    if k.circulation_gain > 0.0 && c.kinematic_law == KinematicLawKind::Kanayama {
+        out.push(Diagnostic::warning(
+            "controller.kinematic.circulation_gain",
+            "the circulation term belongs to the potential kinematic law; the Kanayama law ignores it".to_string(),
+        ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::Severity;
+
+    fn findings(f: impl FnOnce(&mut Scenario)) -> Vec<Diagnostic> {
+        let mut s = Scenario::default();
+        f(&mut s);
+        let mut out = Vec::new();
+        validate_laws(&s.resolve(), &mut out);
+        out
+    }
+
+    #[test]
+    fn paper_and_every_preset_are_clean() {
+        assert!(findings(|_| ()).is_empty());
+        for l in crate::laws::LAWS {
+            let d = findings(|s| crate::laws::apply_law(s, l.name).unwrap());
+            assert!(d.is_empty(), "{}: {d:?}", l.name);
+        }
+    }
+
+    #[test]
+    fn bad_values_name_their_keys() {
+        let d = findings(|s| {
+            s.controller.kinematic.circulation_gain = -1.0;
+            s.controller.kinematic.lead_speed_fraction = Some(0.0);
+            s.controller.law = LawKind::Ladrc;
+            s.controller.ladrc.observer_bandwidth = 3000.0;
+        });
+        let keys: Vec<&str> = d.iter().filter(|d| d.severity == Severity::Error).map(|d| d.key.as_str()).collect();
+        assert_eq!(
+            keys,
+            [
+                "controller.kinematic.circulation_gain",
+                "controller.kinematic.lead_speed_fraction",
+                "controller.ladrc.observer_bandwidth"
+            ]
+        );
+        assert!(d[2].message.contains("unstable"), "{}", d[2].message);
+    }
+}
