@@ -26,6 +26,8 @@ pub mod sim;
 pub mod sink;
 pub mod validate;
 pub mod validate_laws;
+pub mod validate_world;
+pub mod world;
 
 pub use metrics::{Status, Summary};
 pub use scenario::Scenario;

@@ -34,6 +34,16 @@ pub const SHIPPED: &[Shipped] = &[
         summary: "Table I: velocity noise 0.005, PD against the ESO law (`wmr compare table1`)",
         text: include_str!("../../../scenarios/table1.toml"),
     },
+    Shipped {
+        name: "complex",
+        summary: "Fig. 8: a sine-wave reference through seven obstacles of mixed shapes, the paper's law",
+        text: include_str!("../../../scenarios/complex.toml"),
+    },
+    Shipped {
+        name: "corridor",
+        summary: "a corridor between two walls with a box in the way, waypoint reference, the paper's law",
+        text: include_str!("../../../scenarios/corridor.toml"),
+    },
 ];
 
 /// The shipped scenario called `name`.

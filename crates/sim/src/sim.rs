@@ -27,8 +27,9 @@ use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, Status, Summary, TickFacts};
 use crate::reference::Reference;
 use crate::scenario::{HeadingCfg, LawKind, Scenario};
-use crate::sensors::Sensors;
+use crate::sensors::{Sensors, WheelGeometry};
 use crate::sink::{Row, Sink};
+use crate::world::World;
 
 /// Table I's averaging window for the final errors (S9), s.
 pub const FINAL_WINDOW: f64 = 5.0;
@@ -49,9 +50,11 @@ pub struct Simulation {
     plant: Plant,
     disturbance: Disturbance,
     reference: Reference,
-    obstacles: Vec<Obstacle>,
+    world: World,
     footprint: f64,
     sensors: Sensors,
+    /// Arc length travelled by P0, m (integrated only when encoders need it).
+    arc: f64,
     controller: Controller,
     state: PlantState,
     k: u64,
@@ -152,7 +155,7 @@ pub fn obstacles(s: &Scenario) -> Vec<Obstacle> {
         .iter()
         .map(|o| {
             let (d_s, d_d) = o.radii(&s.avoidance);
-            Obstacle { shape: o.shape(), avoidance: Avoidance { d_s, d_d } }
+            Obstacle { shape: o.shape(), avoidance: Avoidance { d_s, d_d }, velocity: o.velocity() }
         })
         .collect()
 }
@@ -163,18 +166,26 @@ impl Simulation {
         let scenario = scenario.clone().resolve();
         let i = &scenario.robot.initial;
         let state = PlantState { x: i.x, y: i.y, theta: deg(i.heading_deg), v: i.v, omega: i.omega };
-        let sensors = Sensors::new(&scenario.sensors, scenario.simulation.seed);
+        let (r, n) = (&scenario.robot, &scenario.nominal);
+        let geom = WheelGeometry {
+            half_track: r.half_track,
+            wheel_radius: r.wheel_radius,
+            nominal_half_track: n.half_track.unwrap_or(r.half_track),
+            nominal_wheel_radius: n.wheel_radius.unwrap_or(r.wheel_radius),
+        };
+        let sensors = Sensors::new(&scenario.sensors, scenario.simulation.seed, scenario.simulation.step, geom);
         // The controller is started from the first measurement; tick 0 measures again, as the
         // noise streams are part of the run (a noise-free sensor gives the same value twice).
-        let first = sensors.clone().measure(&state);
+        let first = sensors.clone().measure(&state, 0.0);
         let controller = Controller::new(controller_params(&scenario), &first);
         Self {
             plant: plant(&scenario),
-            disturbance: Disturbance::from_cfg(&scenario.disturbance),
+            disturbance: Disturbance::from_cfg(&scenario.disturbance, scenario.simulation.seed),
             reference: Reference::from_cfg(&scenario.reference),
-            obstacles: obstacles(&scenario),
+            world: World::new(obstacles(&scenario), scenario.sensors.detection_range),
             footprint: scenario.robot.footprint_radius,
             sensors,
+            arc: 0.0,
             controller,
             state,
             k: 0,
@@ -188,6 +199,11 @@ impl Simulation {
     /// The plant's true state at the current tick.
     pub fn state(&self) -> &PlantState {
         &self.state
+    }
+
+    /// The true world and what the controller knows of it.
+    pub fn world(&self) -> &World {
+        &self.world
     }
 
     /// The current time, s.
@@ -212,25 +228,23 @@ impl Simulation {
         let dt = self.dt;
         let t = k as f64 * dt;
         let s = self.state;
-        // 1. measure
-        let m: Measurement = self.sensors.measure(&s);
+        // 1. measure (and detect the obstacles within the sensors' range)
+        let m: Measurement = self.sensors.measure(&s, self.arc);
+        self.world.sense([s.x, s.y], t);
         // 3. reference (2, 4, 5 are inside the controller's step)
         let r = self.reference.sample(t);
-        let cmd = self.controller.step(&m, &r, self.obstacles.as_slice(), t, dt);
+        let cmd = self.controller.step(&m, &r, self.world.known(), t, dt);
         // the plant turns the wheel torques into generalized forces with its true geometry
         let tau_bar = self.plant.robot.wheels_to_generalized(cmd.wheels);
         let d0 = self.disturbance.eval(t);
         let k1 = self.plant.derivative(&s, tau_bar, d0);
         // true surface distances (collisions are judged against the true world)
+        let contact = self.world.contact([s.x, s.y], t, self.footprint);
+        let distance = contact.distance;
         let mut facts = TickFacts { integrates: k < self.n, ..Default::default() };
-        let mut distance = f64::INFINITY;
-        for ob in &self.obstacles {
-            let l = ob.shape.distance([s.x, s.y]);
-            distance = distance.min(l);
-            facts.collided |= l < self.footprint;
-            facts.violated |= l <= ob.avoidance.d_s;
-            facts.in_detection |= l < ob.avoidance.d_d;
-        }
+        facts.collided = contact.collided;
+        facts.violated = contact.violated;
+        facts.in_detection = contact.in_detection;
         let row = Row {
             t,
             x: s.x,
@@ -275,6 +289,13 @@ impl Simulation {
                 v: s.v + w * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v),
                 omega: s.omega + w * (k1.omega + 2.0 * k2.omega + 2.0 * k3.omega + k4.omega),
             };
+            if self.sensors.has_encoders() {
+                // s' = v, integrated by the same RK4 step (the stage values of v)
+                let v2 = s.v + 0.5 * h * k1.v;
+                let v3 = s.v + 0.5 * h * k2.v;
+                let v4 = s.v + h * k3.v;
+                self.arc += w * (s.v + 2.0 * v2 + 2.0 * v3 + v4);
+            }
         }
         self.k += 1;
         (row, facts)
