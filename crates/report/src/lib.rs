@@ -1,1 +1,353 @@
-//! placeholder
+//! # wmr-report: figures and the report of a run
+//!
+//! Draws the paper's figures (Fig. 5 path, Fig. 6 tracking errors, Fig. 7 observer errors and
+//! obstacle distance) and the wheel torques as PNG and SVG, and writes a self-contained
+//! `report.html` (images inlined, no network) with the summary metrics and the resolved
+//! scenario. `wmr compare` gets overlaid figures of several runs and a `compare.html`.
+//!
+//! Text is drawn with DejaVu Sans embedded in the binary ([`register_fonts`]); plotters is
+//! built without its font-kit backend, so nothing depends on the machine's fonts or links
+//! fontconfig. Every file is rendered in memory and written atomically
+//! ([`wmr_sim::output::write_atomic`]). Odd data (NaN, no rows, a run that diverged early,
+//! no obstacles, infinite distances) gives figures that say so, never a panic.
+//!
+//! File names are fixed: `fig5_path`, `fig6_errors`, `fig7_eso_distance`, `torques`, each as
+//! `.png` and `.svg`, and `report.html`.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use wmr_sim::output::write_atomic;
+
+mod figures;
+pub mod geometry;
+mod html;
+mod plot;
+
+/// Everything the report of one run shows.
+#[derive(Clone, Copy, Debug)]
+pub struct ReportInput<'a> {
+    /// Title, e.g. the scenario's name `"paper"`.
+    pub title: &'a str,
+    /// The resolved scenario (obstacles have names and radii; see [`wmr_sim::Scenario::resolve`]).
+    pub scenario: &'a wmr_sim::Scenario,
+    /// The run's summary (SPEC S9).
+    pub summary: &'a wmr_sim::Summary,
+    /// The decimated trajectory (first and last logged tick included); may be empty.
+    pub rows: &'a [wmr_sim::Row],
+    /// The resolved scenario as TOML text, shown verbatim in the report.
+    pub scenario_toml: &'a str,
+}
+
+/// One run of `wmr compare`.
+#[derive(Clone, Copy, Debug)]
+pub struct CompareRun<'a> {
+    /// Legend label, e.g. the law's name.
+    pub label: &'a str,
+    /// The resolved scenario of the run.
+    pub scenario: &'a wmr_sim::Scenario,
+    /// Its decimated trajectory.
+    pub rows: &'a [wmr_sim::Row],
+    /// Its summary.
+    pub summary: &'a wmr_sim::Summary,
+}
+
+/// A report file that could not be produced; each variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Writing a file (or creating its folder) failed.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Reading a figure to inline it failed.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Drawing a figure failed.
+    #[error("cannot draw {}: {message}", path.display())]
+    Render {
+        /// The figure's file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The embedded font could not be loaded (a build problem, never the data's fault).
+    #[error("cannot draw {}: the embedded DejaVu Sans font could not be registered", path.display())]
+    Font {
+        /// The figure that needed it.
+        path: PathBuf,
+    },
+}
+
+/// Register the embedded DejaVu Sans (regular and bold) as plotters' `sans-serif`. Every
+/// function of this crate calls it; it runs once. Returns false if the font was rejected.
+pub fn register_fonts() -> bool {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    *DONE.get_or_init(|| {
+        use plotters::style::{register_font, FontStyle};
+        let regular = register_font(plot::FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok();
+        let bold = register_font(plot::FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok();
+        regular && bold
+    })
+}
+
+/// The figures of one run, in the order of the report.
+#[derive(Clone, Copy)]
+enum Figure<'a> {
+    Path(&'a ReportInput<'a>),
+    Errors(&'a ReportInput<'a>),
+    EsoDistance(&'a ReportInput<'a>),
+    Torques(&'a ReportInput<'a>),
+    ComparePath(&'a str, &'a [CompareRun<'a>]),
+    CompareError(&'a str, &'a [CompareRun<'a>]),
+    CompareTorques(&'a str, &'a [CompareRun<'a>]),
+}
+
+impl Figure<'_> {
+    /// Pixel size (PNG) and user units (SVG).
+    fn size(&self) -> (u32, u32) {
+        match self {
+            Figure::Path(_) | Figure::ComparePath(..) => (1200, 960),
+            Figure::Errors(_) | Figure::CompareTorques(..) => (1200, 900),
+            Figure::EsoDistance(_) => (1200, 1200),
+            Figure::Torques(_) | Figure::CompareError(..) => (1200, 760),
+        }
+    }
+
+    /// The file stem.
+    fn stem(&self) -> String {
+        match self {
+            Figure::Path(_) => "fig5_path".into(),
+            Figure::Errors(_) => "fig6_errors".into(),
+            Figure::EsoDistance(_) => "fig7_eso_distance".into(),
+            Figure::Torques(_) => "torques".into(),
+            Figure::ComparePath(s, _) => format!("{s}_path"),
+            Figure::CompareError(s, _) => format!("{s}_error_norm"),
+            Figure::CompareTorques(s, _) => format!("{s}_torques"),
+        }
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), plot::PlotError> {
+        match *self {
+            Figure::Path(i) => figures::fig5(root, i),
+            Figure::Errors(i) => figures::fig6(root, i),
+            Figure::EsoDistance(i) => figures::fig7(root, i),
+            Figure::Torques(i) => figures::torques(root, i),
+            Figure::ComparePath(s, r) => figures::compare_path(root, s, r),
+            Figure::CompareError(s, r) => figures::compare_error(root, s, r),
+            Figure::CompareTorques(s, r) => figures::compare_torques(root, s, r),
+        }
+    }
+}
+
+/// A figure drawn and written: its PNG bytes (for inlining) and both paths.
+struct Rendered {
+    png: Vec<u8>,
+    png_path: PathBuf,
+    svg_path: PathBuf,
+}
+
+/// Run `f`, turning a panic inside plotters into an error (a last line of defence: the figure
+/// code itself guards against odd data).
+fn guarded(path: &Path, f: impl FnOnce() -> Result<(), plot::PlotError>) -> Result<(), ReportError> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(())) => Ok(()),
+        Ok(Err(e)) => Err(ReportError::Render { path: path.to_path_buf(), message: figures::describe(e) }),
+        Err(p) => {
+            let what = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned());
+            Err(ReportError::Render {
+                path: path.to_path_buf(),
+                message: format!("the plotting library panicked: {}", what.unwrap_or_default()),
+            })
+        }
+    }
+}
+
+/// Encode an RGB buffer as PNG.
+fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+    let mut out = Vec::with_capacity(rgb.len() / 8);
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    write_atomic(path, bytes).map_err(|source| ReportError::Write { path: path.to_path_buf(), source })
+}
+
+fn create_dir(dir: &Path) -> Result<(), ReportError> {
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Write { path: dir.to_path_buf(), source })
+}
+
+/// Draw `fig` as PNG and SVG into `dir`.
+fn render(dir: &Path, fig: Figure) -> Result<Rendered, ReportError> {
+    let stem = fig.stem();
+    let png_path = dir.join(format!("{stem}.png"));
+    let svg_path = dir.join(format!("{stem}.svg"));
+    if !register_fonts() {
+        return Err(ReportError::Font { path: png_path });
+    }
+    let size = fig.size();
+    let mut rgb = vec![255u8; size.0 as usize * size.1 as usize * 3];
+    guarded(&png_path, || {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        fig.draw(&root)?;
+        root.present()?;
+        Ok(())
+    })?;
+    let png = encode_png(&rgb, size).map_err(|message| ReportError::Render { path: png_path.clone(), message })?;
+    write(&png_path, &png)?;
+    let mut svg = String::new();
+    guarded(&svg_path, || {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        fig.draw(&root)?;
+        root.present()?;
+        Ok(())
+    })?;
+    write(&svg_path, svg.as_bytes())?;
+    Ok(Rendered { png, png_path, svg_path })
+}
+
+fn report_figures<'a>(input: &'a ReportInput<'a>) -> [Figure<'a>; 4] {
+    [Figure::Path(input), Figure::Errors(input), Figure::EsoDistance(input), Figure::Torques(input)]
+}
+
+/// Captions of the report's figures, in the order of [`report_figures`].
+const CAPTIONS: [&str; 4] = [
+    "Fig. 5. The path of P0 in the plane against the reference, the obstacles with their avoidance \
+     (L < d_s) and detection (L < d_d) regions measured from the surface, and the robot's footprint \
+     and heading (nose direction) every few seconds.",
+    "Fig. 6. Tracking errors against time: position errors e_x, e_y (m) and the heading error \
+     e_theta (rad) against the reference heading.",
+    "Fig. 7. Extended state observer estimation errors (estimate minus true value) of the \
+     velocities and of the lumped unknown term, and the distance L from P0 to the nearest \
+     obstacle surface with d_s and d_d marked.",
+    "Wheel torques tau_r and tau_l (N m) as applied.",
+];
+
+/// Draw the four figures of a run into `dir` (created if missing), each as PNG and SVG:
+/// `fig5_path`, `fig6_errors`, `fig7_eso_distance`, `torques`. Returns the files written.
+pub fn write_figures(dir: &Path, input: &ReportInput) -> Result<Vec<PathBuf>, ReportError> {
+    create_dir(dir)?;
+    let mut files = Vec::new();
+    for fig in report_figures(input) {
+        let r = render(dir, fig)?;
+        files.extend([r.png_path, r.svg_path]);
+    }
+    Ok(files)
+}
+
+/// Draw the figures and write `report.html` into `dir`: title, description, run status, a
+/// table of every summary metric with its unit, the figures inlined as base64 PNG, and the
+/// resolved scenario. Returns every file written (the figures, then the report).
+pub fn write_report(dir: &Path, input: &ReportInput) -> Result<Vec<PathBuf>, ReportError> {
+    create_dir(dir)?;
+    let mut files = Vec::new();
+    let mut shown = Vec::new();
+    for (fig, caption) in report_figures(input).into_iter().zip(CAPTIONS) {
+        let r = render(dir, fig)?;
+        shown.push(html::Shown {
+            id: fig.stem(),
+            caption: caption.to_string(),
+            png: r.png,
+            svg: file_name(&r.svg_path),
+        });
+        files.extend([r.png_path, r.svg_path]);
+    }
+    let path = dir.join("report.html");
+    write(&path, html::report(input, &shown).as_bytes())?;
+    files.push(path);
+    Ok(files)
+}
+
+/// Draw the overlays of `wmr compare` for the runs of one scenario (or several) into `dir`:
+/// `{stem}_path` (paths over the worlds), `{stem}_error_norm` (position error norm against
+/// time) and `{stem}_torques` (one panel per wheel), each as PNG and SVG.
+pub fn write_compare_figures(dir: &Path, stem: &str, runs: &[CompareRun]) -> Result<Vec<PathBuf>, ReportError> {
+    create_dir(dir)?;
+    let stem = safe_stem(stem);
+    let mut files = Vec::new();
+    for fig in
+        [Figure::ComparePath(&stem, runs), Figure::CompareError(&stem, runs), Figure::CompareTorques(&stem, runs)]
+    {
+        let r = render(dir, fig)?;
+        files.extend([r.png_path, r.svg_path]);
+    }
+    Ok(files)
+}
+
+/// Write `compare.html` into `dir`: `title`, the comparison `table_markdown` (Markdown pipe
+/// tables and headings are rendered as HTML) and every PNG among `figures`, inlined (SVGs
+/// among them are linked by file name). Returns its path.
+pub fn write_compare_report(
+    dir: &Path,
+    title: &str,
+    table_markdown: &str,
+    figures: &[PathBuf],
+) -> Result<PathBuf, ReportError> {
+    create_dir(dir)?;
+    let mut shown = Vec::new();
+    for f in figures.iter().filter(|f| f.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))) {
+        let png = std::fs::read(f).map_err(|source| ReportError::Read { path: f.clone(), source })?;
+        let svg = f.with_extension("svg");
+        let svg = figures.contains(&svg).then(|| file_name(&svg));
+        let stem = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        shown.push(html::Shown { id: stem.clone(), caption: compare_caption(&stem), png, svg: svg.flatten() });
+    }
+    let path = dir.join("compare.html");
+    write(&path, html::compare(title, table_markdown, &shown).as_bytes())?;
+    Ok(path)
+}
+
+/// The caption of a `wmr compare` figure, from its file stem.
+fn compare_caption(stem: &str) -> String {
+    let what = [
+        ("_path", "paths of the runs over their world"),
+        ("_error_norm", "position error norm |e| = hypot(e_x, e_y) against time"),
+        ("_torques", "wheel torques of the runs against time"),
+    ];
+    for (suffix, text) in what {
+        if let Some(name) = stem.strip_suffix(suffix) {
+            return format!("{name}: {text}.");
+        }
+    }
+    stem.to_string()
+}
+
+fn file_name(p: &Path) -> Option<String> {
+    p.file_name().map(|n| n.to_string_lossy().into_owned())
+}
+
+/// A stem usable as a file name: path separators and control characters replaced.
+fn safe_stem(stem: &str) -> String {
+    let s: String =
+        stem.chars().map(|c| if c == '/' || c == '\\' || c.is_control() || c == ':' { '_' } else { c }).collect();
+    if s.is_empty() || s == "." || s == ".." {
+        "compare".into()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,201 +1,373 @@
 //! Physical and geometric validity of a resolved scenario: every finding at once, each naming
-//! its key.
+//! its key and saying what would be valid.
+//!
+//! The checks here are the ones that concern the robot, the clock, the controller and the
+//! observer, and the start position against every obstacle; they avoid exhaustive matches on
+//! the enums other parts extend (obstacle shapes, references, disturbance kinds), whose own
+//! checks live beside their definitions. Finiteness is checked generically: every number of the
+//! scenario, whatever table it is in, must be finite.
 
 use crate::load::Diagnostic;
-use crate::scenario::{DisturbanceTerm, ObstacleCfg, Scenario};
+use crate::scenario::{ObstacleCfg, Scenario};
 
-/// Largest number of obstacles accepted unless `simulation.max_obstacles` says otherwise.
+/// Largest number of obstacles accepted when `simulation.max_obstacles` is not given.
 pub const MAX_OBSTACLES: usize = 10_000;
+
+/// Relative tolerance of "the step divides the duration".
+const DIVIDES_TOL: f64 = 1e-9;
 
 /// Check a resolved scenario. Returns errors and warnings (empty when all is well).
 pub fn validate(s: &Scenario) -> Vec<Diagnostic> {
-    let mut d = Vec::new();
-    let mut positive = |key: &str, v: f64, what: &str| {
-        if !v.is_finite() {
-            d.push(Diagnostic::error(key, format!("{what} must be a finite number, got {v}")));
-        } else if v <= 0.0 {
-            d.push(Diagnostic::error(key, format!("{what} must be positive, got {v}")));
-        }
-    };
-    let sim = &s.simulation;
-    positive("simulation.duration", sim.duration, "the duration (s)");
-    positive("simulation.step", sim.step, "the step (s)");
-    let r = &s.robot;
-    positive("robot.mass", r.mass, "the mass (kg)");
-    positive("robot.inertia", r.inertia, "the moment of inertia (kg m^2)");
-    positive("robot.half_track", r.half_track, "the half track (m)");
-    positive("robot.wheel_radius", r.wheel_radius, "the wheel radius (m)");
-    positive("robot.footprint_radius", r.footprint_radius, "the footprint radius (m)");
-    positive("avoidance.safe_distance", s.avoidance.safe_distance, "d_s (m)");
-    positive("avoidance.detection_distance", s.avoidance.detection_distance, "d_d (m)");
-    if let Some(t) = r.torque_limit {
-        positive("robot.torque_limit", t, "the torque limit (N m)");
-    }
-    let n = &s.nominal;
-    for (key, v) in [
-        ("nominal.mass", n.mass),
-        ("nominal.inertia", n.inertia),
-        ("nominal.half_track", n.half_track),
-        ("nominal.wheel_radius", n.wheel_radius),
-    ] {
-        if let Some(v) = v {
-            positive(key, v, "a nominal parameter");
-        }
-    }
-    let k = &s.controller.kinematic;
-    positive("controller.kinematic.k1", k.k1, "k1 (1/s)");
-    positive("controller.kinematic.k2", k.k2, "k2 (1/s)");
-    positive("controller.eso.k3", s.controller.eso.k3, "k3");
-    positive("controller.eso.delta", s.controller.eso.delta, "the fal band delta");
-    positive("observer.beta01", s.observer.beta01, "beta01 (1/s)");
-    positive("observer.beta02", s.observer.beta02, "beta02");
-    positive("observer.delta", s.observer.delta, "the fal band delta");
-    positive(
-        "controller.pd.filter_time_constant",
-        s.controller.pd.filter_time_constant,
-        "the filter time constant (s)",
-    );
+    let mut v = Checks::default();
+    non_finite(s, &mut v.d);
+    clock(s, &mut v);
+    robot(s, &mut v);
+    control(s, &mut v);
+    world(s, &mut v);
+    crate::validate_world::validate_world(s, &mut v.d);
+    crate::validate_laws::validate_laws(s, &mut v.d);
+    v.d
+}
 
-    let mut errors = |key: &str, msg: String| d.push(Diagnostic::error(key, msg));
-    for (key, v) in [
-        ("robot.com_offset", r.com_offset),
-        ("robot.initial.x", r.initial.x),
-        ("robot.initial.y", r.initial.y),
-        ("robot.initial.heading_deg", r.initial.heading_deg),
-        ("robot.initial.v", r.initial.v),
-        ("robot.initial.omega", r.initial.omega),
-        ("controller.kinematic.sigma", k.sigma),
-        ("controller.kinematic.potential_gain", k.potential_gain),
-        ("controller.pd.kp", s.controller.pd.kp),
-        ("controller.pd.kd", s.controller.pd.kd),
-        ("friction.viscous_v", s.friction.viscous_v),
-        ("friction.coulomb_v", s.friction.coulomb_v),
-        ("friction.viscous_omega", s.friction.viscous_omega),
-        ("friction.coulomb_omega", s.friction.coulomb_omega),
-        ("sensors.noise_std_xy", s.sensors.noise_std_xy),
-        ("sensors.noise_std_heading", s.sensors.noise_std_heading),
-        ("sensors.noise_std_v", s.sensors.noise_std_v),
-        ("sensors.noise_std_omega", s.sensors.noise_std_omega),
-    ] {
-        if !v.is_finite() {
-            errors(key, format!("must be a finite number, got {v}"));
+#[derive(Default)]
+struct Checks {
+    d: Vec<Diagnostic>,
+}
+
+impl Checks {
+    fn error(&mut self, key: &str, msg: impl Into<String>) {
+        self.d.push(Diagnostic::error(key, msg));
+    }
+    fn warning(&mut self, key: &str, msg: impl Into<String>) {
+        self.d.push(Diagnostic::warning(key, msg));
+    }
+    /// `value > 0` (a finite value: non-finite ones are reported once, by [`non_finite`]).
+    fn positive(&mut self, key: &str, value: f64, what: &str) {
+        if value.is_finite() && value <= 0.0 {
+            self.error(key, format!("{what} must be positive, got {value}"));
         }
     }
-    for (key, v) in [
-        ("sensors.noise_std_xy", s.sensors.noise_std_xy),
-        ("sensors.noise_std_heading", s.sensors.noise_std_heading),
-        ("sensors.noise_std_v", s.sensors.noise_std_v),
-        ("sensors.noise_std_omega", s.sensors.noise_std_omega),
-        ("friction.viscous_v", s.friction.viscous_v),
-        ("friction.coulomb_v", s.friction.coulomb_v),
-        ("friction.viscous_omega", s.friction.viscous_omega),
-        ("friction.coulomb_omega", s.friction.coulomb_omega),
-    ] {
-        if v < 0.0 {
-            errors(key, format!("must not be negative, got {v}"));
+    /// `value >= 0`.
+    fn non_negative(&mut self, key: &str, value: f64, what: &str) {
+        if value.is_finite() && value < 0.0 {
+            self.error(key, format!("{what} must not be negative, got {value}"));
         }
     }
-    for (key, v) in [("observer.alpha", s.observer.alpha), ("controller.eso.alpha", s.controller.eso.alpha)] {
-        if !(v > 0.0 && v <= 1.0) {
-            errors(key, format!("the fal exponent must be in (0, 1], got {v}"));
+    /// `lo < value <= hi` or `lo <= value <= hi`.
+    fn within(&mut self, key: &str, value: f64, lo: f64, hi: f64, open_lo: bool, what: &str) {
+        let ok = if open_lo { value > lo } else { value >= lo } && value <= hi;
+        if value.is_finite() && !ok {
+            let l = if open_lo { "(" } else { "[" };
+            self.error(key, format!("{what} must be in {l}{lo}, {hi}], got {value}"));
         }
     }
-    if r.mass > 0.0 && r.inertia > 0.0 && r.inertia < r.mass * r.com_offset * r.com_offset {
-        errors(
-            "robot.inertia",
+}
+
+/// Every non-finite number anywhere in the scenario (TOML accepts `nan` and `inf`).
+fn non_finite(s: &Scenario, d: &mut Vec<Diagnostic>) {
+    fn walk(v: &toml::Value, path: &str, d: &mut Vec<Diagnostic>) {
+        match v {
+            toml::Value::Float(f) if !f.is_finite() => {
+                d.push(Diagnostic::error(
+                    path,
+                    format!("must be a finite number, got {}", crate::load::toml_float(*f)),
+                ));
+            }
+            toml::Value::Array(a) => {
+                for (i, e) in a.iter().enumerate() {
+                    walk(e, &format!("{path}[{i}]"), d);
+                }
+            }
+            toml::Value::Table(t) => {
+                for (k, e) in t {
+                    let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                    walk(e, &p, d);
+                }
+            }
+            _ => {}
+        }
+    }
+    if let Ok(v) = toml::Value::try_from(s) {
+        walk(&v, "", d);
+    }
+}
+
+fn clock(s: &Scenario, v: &mut Checks) {
+    let sim = &s.simulation;
+    v.positive("simulation.duration", sim.duration, "the duration (s)");
+    v.positive("simulation.step", sim.step, "the step (s)");
+    if sim.log_every == 0 {
+        v.error("simulation.log_every", "must be at least 1 (1 logs every tick)");
+    }
+    if !(sim.duration > 0.0 && sim.step > 0.0 && sim.duration.is_finite() && sim.step.is_finite()) {
+        return;
+    }
+    if sim.step > sim.duration {
+        v.error("simulation.step", format!("the step {} s is longer than the duration {} s", sim.step, sim.duration));
+        return;
+    }
+    let n = sim.duration / sim.step;
+    let k = n.round();
+    if (n - k).abs() > DIVIDES_TOL * n.max(1.0) {
+        let lo = n.floor() * sim.step;
+        let hi = n.ceil() * sim.step;
+        v.error(
+            "simulation.step",
             format!(
-                "the inertia about P0 ({}) is less than m d^2 = {} kg m^2; it must contain the centre-of-mass term",
-                r.inertia,
-                r.mass * r.com_offset * r.com_offset
+                "the step {} s does not divide the duration {} s (duration / step = {n:.3})\n\
+                 the nearest durations that it divides are {} s and {} s",
+                sim.step,
+                sim.duration,
+                round_sig(lo),
+                round_sig(hi)
+            ),
+        );
+    } else if k > sim.max_ticks as f64 {
+        let ticks = if k < 1e18 { format!("{}", k as u64) } else { format!("{k:e}") };
+        v.error(
+            "simulation.duration",
+            format!(
+                "{ticks} ticks (duration / step) exceed the limit simulation.max_ticks = {}\n\
+                 this guards against a mistyped step; if the run is meant to be this long, raise the limit: \
+                 `max_ticks = {ticks}` in [simulation], or `--set simulation.max_ticks={ticks}`",
+                sim.max_ticks
             ),
         );
     }
-    if sim.duration > 0.0 && sim.step > 0.0 {
-        let n = sim.duration / sim.step;
-        if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
-            errors(
-                "simulation.step",
-                format!("the step {} s does not divide the duration {} s", sim.step, sim.duration),
-            );
-        } else if n.round() as u64 > sim.max_ticks {
-            errors(
-                "simulation.duration",
-                format!(
-                    "{} ticks exceed simulation.max_ticks = {}; raise max_ticks (e.g. --set simulation.max_ticks={}) if this is intended",
-                    n.round() as u64,
-                    sim.max_ticks,
-                    n.round() as u64
-                ),
-            );
+}
+
+/// `x` printed with at most 12 significant digits (for suggestions).
+fn round_sig(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let p = 10f64.powi(11 - x.abs().log10().floor() as i32);
+    if !p.is_finite() || p == 0.0 {
+        return x;
+    }
+    (x * p).round() / p
+}
+
+fn robot(s: &Scenario, v: &mut Checks) {
+    let r = &s.robot;
+    v.positive("robot.mass", r.mass, "the mass (kg)");
+    v.positive("robot.inertia", r.inertia, "the moment of inertia (kg m^2)");
+    v.positive("robot.half_track", r.half_track, "the half track (m)");
+    v.positive("robot.wheel_radius", r.wheel_radius, "the wheel radius (m)");
+    v.positive("robot.footprint_radius", r.footprint_radius, "the footprint radius (m)");
+    if let Some(t) = r.torque_limit {
+        v.positive("robot.torque_limit", t, "the torque limit (N m)");
+    }
+    let md2 = r.mass * r.com_offset * r.com_offset;
+    if r.mass > 0.0 && r.inertia > 0.0 && md2.is_finite() && r.inertia < md2 {
+        v.error(
+            "robot.inertia",
+            format!(
+                "the inertia about P0 ({} kg m^2) is less than m d^2 = {} kg m^2 (mass {} kg, com_offset {} m)\n\
+                 it is the inertia about the axle midpoint P0, which contains the centre-of-mass term m d^2 \
+                 (parallel-axis theorem): use at least {}",
+                r.inertia,
+                round_sig(md2),
+                r.mass,
+                r.com_offset,
+                round_sig(md2)
+            ),
+        );
+    }
+    let f = &s.friction;
+    for (key, x) in [
+        ("friction.viscous_v", f.viscous_v),
+        ("friction.coulomb_v", f.coulomb_v),
+        ("friction.viscous_omega", f.viscous_omega),
+        ("friction.coulomb_omega", f.coulomb_omega),
+    ] {
+        v.non_negative(key, x, "a friction coefficient");
+    }
+    v.positive("friction.smoothing_v", f.smoothing_v, "the smoothing speed (m/s)");
+    v.positive("friction.smoothing_omega", f.smoothing_omega, "the smoothing turning rate (rad/s)");
+
+    // The nominal model: only where it differs from the robot (else the robot's key says it).
+    let n = &s.nominal;
+    for (key, x, real, what) in [
+        ("nominal.mass", n.mass, r.mass, "the nominal mass (kg)"),
+        ("nominal.inertia", n.inertia, r.inertia, "the nominal inertia (kg m^2)"),
+        ("nominal.half_track", n.half_track, r.half_track, "the nominal half track (m)"),
+        ("nominal.wheel_radius", n.wheel_radius, r.wheel_radius, "the nominal wheel radius (m)"),
+    ] {
+        if let Some(x) = x.filter(|x| x.to_bits() != real.to_bits()) {
+            v.positive(key, x, what);
         }
     }
-    if sim.log_every == 0 {
-        errors("simulation.log_every", "must be at least 1".into());
+    let (m0, j0, d0) = (n.mass.unwrap_or(r.mass), n.inertia.unwrap_or(r.inertia), n.com_offset.unwrap_or(r.com_offset));
+    let differs = m0 != r.mass || j0 != r.inertia || d0 != r.com_offset;
+    if differs && m0 > 0.0 && j0 > 0.0 && j0 < m0 * d0 * d0 {
+        v.warning(
+            "nominal.inertia",
+            format!(
+                "the nominal inertia {j0} kg m^2 is less than m0 d0^2 = {}: no rigid body has it",
+                round_sig(m0 * d0 * d0)
+            ),
+        );
     }
-    if s.avoidance.safe_distance >= s.avoidance.detection_distance {
-        errors("avoidance.safe_distance", "d_s must be smaller than d_d (avoidance.detection_distance)".into());
+
+    let sn = &s.sensors;
+    for (key, x) in [
+        ("sensors.noise_std_xy", sn.noise_std_xy),
+        ("sensors.noise_std_heading", sn.noise_std_heading),
+        ("sensors.noise_std_v", sn.noise_std_v),
+        ("sensors.noise_std_omega", sn.noise_std_omega),
+    ] {
+        v.non_negative(key, x, "a standard deviation");
     }
-    for (i, term) in s.disturbance.v.iter().chain(&s.disturbance.omega).enumerate() {
-        let (chan, j) = if i < s.disturbance.v.len() { ("v", i) } else { ("omega", i - s.disturbance.v.len()) };
-        let vals: Vec<f64> = match *term {
-            DisturbanceTerm::Constant { value } => vec![value],
-            DisturbanceTerm::Sine { amplitude, angular_frequency, phase } => vec![amplitude, angular_frequency, phase],
-            DisturbanceTerm::Step { time, value } => vec![time, value],
-        };
-        if vals.iter().any(|v| !v.is_finite()) {
-            errors(&format!("disturbance.{chan}[{j}]"), "every number must be finite".into());
-        }
+}
+
+fn control(s: &Scenario, v: &mut Checks) {
+    let k = &s.controller.kinematic;
+    v.positive("controller.kinematic.k1", k.k1, "k1 (1/s), the position gain of eq. 12,");
+    v.positive("controller.kinematic.k2", k.k2, "k2 (1/s), the heading gain of eq. 12,");
+    v.within("controller.kinematic.sigma", k.sigma, 0.0, 1.0, false, "the feed-forward weight sigma");
+    v.non_negative("controller.kinematic.potential_gain", k.potential_gain, "the potential gain");
+    if k.potential_gain == 0.0 && !s.obstacles.is_empty() {
+        v.warning(
+            "controller.kinematic.potential_gain",
+            "the potential gain is 0: obstacles are ignored by the controller (avoidance is off)",
+        );
     }
-    if s.obstacles.len() > MAX_OBSTACLES {
-        errors("obstacles", format!("{} obstacles exceed the limit of {MAX_OBSTACLES}", s.obstacles.len()));
+    let e = &s.controller.eso;
+    v.positive("controller.eso.k3", e.k3, "k3 (1/s), the gain of the dynamic law (eq. 15),");
+    v.within("controller.eso.alpha", e.alpha, 0.0, 1.0, true, "the fal exponent");
+    v.positive("controller.eso.delta", e.delta, "the fal linear band delta");
+    let p = &s.controller.pd;
+    v.positive("controller.pd.kp", p.kp, "the proportional gain Kp (1/s)");
+    v.non_negative("controller.pd.kd", p.kd, "the derivative gain Kd");
+    v.positive("controller.pd.filter_time_constant", p.filter_time_constant, "the filter time constant Tf (s)");
+    let o = &s.observer;
+    v.positive("observer.beta01", o.beta01, "the observer gain beta01 (1/s)");
+    v.positive("observer.beta02", o.beta02, "the observer gain beta02");
+    v.within("observer.alpha", o.alpha, 0.0, 1.0, true, "the fal exponent");
+    v.positive("observer.delta", o.delta, "the fal linear band delta");
+    let h = o.beta01 * s.simulation.step;
+    if h.is_finite() && h >= 1.0 && s.simulation.step > 0.0 {
+        v.warning(
+            "observer.beta01",
+            format!(
+                "beta01 * step = {} >= 1: the observer's Euler update overshoots (it is unstable from 2 on); \
+                 use a smaller step or a smaller beta01",
+                round_sig(h)
+            ),
+        );
     }
-    let mut warnings = Vec::new();
+}
+
+fn world(s: &Scenario, v: &mut Checks) {
+    let a = &s.avoidance;
+    let r = &s.robot;
+    v.positive("avoidance.safe_distance", a.safe_distance, "d_s (m)");
+    v.positive("avoidance.detection_distance", a.detection_distance, "d_d (m)");
+    if a.safe_distance.is_finite() && a.detection_distance.is_finite() && a.safe_distance >= a.detection_distance {
+        v.error(
+            "avoidance.safe_distance",
+            format!(
+                "d_s = {} m must be smaller than d_d = {} m (avoidance.detection_distance): the potential rises \
+                 from 0 at d_d to infinity at d_s",
+                a.safe_distance, a.detection_distance
+            ),
+        );
+    }
+    if r.footprint_radius.is_finite() && a.safe_distance.is_finite() && r.footprint_radius > a.safe_distance {
+        v.warning(
+            "avoidance.safe_distance",
+            format!(
+                "the footprint radius {} m is larger than d_s = {} m: the avoidance region is inside the robot's \
+                 footprint, so avoidance cannot prevent contact",
+                r.footprint_radius, a.safe_distance
+            ),
+        );
+    }
+    let max = s.simulation.max_obstacles;
+    if s.obstacles.len() as u64 > max {
+        v.error(
+            "obstacles",
+            format!(
+                "{} obstacles exceed the limit simulation.max_obstacles = {max}\n\
+                 if this is intended, raise the limit: `max_obstacles = {}` in [simulation], or \
+                 `--set simulation.max_obstacles={}`",
+                s.obstacles.len(),
+                s.obstacles.len(),
+                s.obstacles.len()
+            ),
+        );
+        return;
+    }
     let start = [r.initial.x, r.initial.y];
+    let mut names: Vec<&str> = Vec::new();
     for (i, o) in s.obstacles.iter().enumerate() {
         let key = format!("obstacles[{i}]");
-        let (d_s, d_d) = o.radii(&s.avoidance);
-        match o {
-            ObstacleCfg::Circle { center, radius, .. } => {
-                if !(center[0].is_finite() && center[1].is_finite()) {
-                    errors(&format!("{key}.center"), "the centre must be finite".into());
-                }
-                if !radius.is_finite() || *radius < 0.0 {
-                    errors(
-                        &format!("{key}.radius"),
-                        format!("the radius must be finite and not negative, got {radius}"),
-                    );
-                }
+        let name = o.name();
+        if names.contains(&name) {
+            v.warning(
+                &format!("{key}.name"),
+                format!("another obstacle is already named `{name}`; messages and figures will not tell them apart"),
+            );
+        }
+        names.push(name);
+        #[allow(irrefutable_let_patterns)]
+        if let ObstacleCfg::Circle { radius, .. } = o {
+            v.non_negative(&format!("{key}.radius"), *radius, "the radius (m)");
+        }
+        let (d_s, d_d) = o.radii(a);
+        let own = d_s != a.safe_distance || d_d != a.detection_distance;
+        if own {
+            v.positive(&format!("{key}.safe_distance"), d_s, "d_s (m)");
+            v.positive(&format!("{key}.detection_distance"), d_d, "d_d (m)");
+            if d_s.is_finite() && d_d.is_finite() && d_s >= d_d {
+                v.error(
+                    &format!("{key}.safe_distance"),
+                    format!("d_s = {d_s} m of `{name}` must be smaller than its d_d = {d_d} m"),
+                );
             }
-        }
-        if !(d_s > 0.0 && d_s < d_d && d_d.is_finite()) {
-            errors(&format!("{key}.safe_distance"), format!("needs 0 < d_s < d_d, got d_s = {d_s}, d_d = {d_d}"));
-        }
-        if start.iter().all(|v| v.is_finite()) {
-            let l = o.shape().distance(start);
-            if l < r.footprint_radius {
-                errors(
-                    "robot.initial",
+            if r.footprint_radius.is_finite() && d_s.is_finite() && r.footprint_radius > d_s && d_s != a.safe_distance {
+                v.warning(
+                    &format!("{key}.safe_distance"),
                     format!(
-                        "the robot starts inside `{}` (surface distance {l:.3} m < footprint {} m)",
-                        o.name(),
+                        "the footprint radius {} m is larger than d_s = {d_s} m of `{name}`: avoidance cannot \
+                         prevent contact with it",
                         r.footprint_radius
                     ),
                 );
-            } else if l <= d_s {
-                errors("robot.initial", format!("the robot starts inside the avoidance region of `{}` (surface distance {l:.3} m <= d_s = {d_s} m)", o.name()));
             }
         }
-        if r.footprint_radius > d_s {
-            warnings.push(Diagnostic::warning(
-                key.clone(),
+        if !start.iter().all(|c| c.is_finite()) || !d_s.is_finite() {
+            continue;
+        }
+        let l = o.shape().distance(start);
+        if !l.is_finite() {
+            continue;
+        }
+        if l < r.footprint_radius {
+            let how = if l <= 0.0 {
+                "inside it".to_string()
+            } else {
+                format!("{l:.3} m from its surface, less than the footprint radius {} m", r.footprint_radius)
+            };
+            v.error(
+                "robot.initial",
                 format!(
-                    "the footprint radius {} m is larger than d_s = {d_s} m of `{}`: avoidance cannot prevent contact",
-                    r.footprint_radius,
-                    o.name()
+                    "the robot starts inside obstacle `{name}` ({key}): P0 = ({}, {}) is {how}\n\
+                     move robot.initial.x / robot.initial.y, or the obstacle",
+                    start[0], start[1]
                 ),
-            ));
+            );
+        } else if l <= d_s {
+            v.error(
+                "robot.initial",
+                format!(
+                    "the robot starts inside the avoidance region of obstacle `{name}` ({key}): P0 = ({}, {}) is \
+                     {l:.3} m from its surface, not more than d_s = {d_s} m, where the potential is not defined \
+                     (SPEC S5)\nmove robot.initial.x / robot.initial.y, or make d_s smaller than {l:.3}",
+                    start[0], start[1]
+                ),
+            );
         }
     }
-    d.extend(warnings);
-    d
 }

@@ -1,0 +1,375 @@
+//! The self-contained HTML pages: `report.html` of a run and `compare.html`. No script, no
+//! external reference: styles are inline and images are base64 data URIs.
+
+use std::fmt::Write as _;
+
+use base64::Engine as _;
+use wmr_sim::{Status, Summary};
+
+use crate::ReportInput;
+
+/// A figure as a page shows it.
+pub(crate) struct Shown {
+    /// Anchor of the figure in the page (its file stem).
+    pub id: String,
+    /// Caption under the image.
+    pub caption: String,
+    /// PNG bytes, inlined.
+    pub png: Vec<u8>,
+    /// File name of the SVG beside the page, linked (relative, so it works offline).
+    pub svg: Option<String>,
+}
+
+/// Escape text for HTML content and attribute values.
+pub(crate) fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + s.len() / 16);
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+const STYLE: &str = r#"
+:root { --ink: #1e1e1e; --muted: #5f6368; --line: #dadce0; --bg: #ffffff; --panel: #f6f7f9;
+        --ok: #1a7f37; --bad: #c62828; --accent: #0072b2; }
+* { box-sizing: border-box; }
+body { margin: 0; background: var(--bg); color: var(--ink);
+       font: 16px/1.5 system-ui, -apple-system, "Segoe UI", "DejaVu Sans", Roboto, Arial, sans-serif; }
+main { max-width: 1240px; margin: 0 auto; padding: 28px 24px 48px; }
+h1 { font-size: 28px; margin: 0 0 4px; }
+h2 { font-size: 21px; margin: 36px 0 12px; padding-bottom: 4px; border-bottom: 1px solid var(--line); }
+p.lead { color: var(--muted); margin: 0 0 16px; font-size: 17px; }
+.status { display: inline-block; padding: 6px 14px; border-radius: 6px; font-weight: 600; }
+.status.ok { background: #e6f4ea; color: var(--ok); border: 1px solid #b7dfc1; }
+.status.bad { background: #fdecea; color: var(--bad); border: 1px solid #f5c2bd; }
+.facts { color: var(--muted); margin: 10px 0 0; }
+.facts b { color: var(--ink); font-weight: 600; }
+table { border-collapse: collapse; width: 100%; font-size: 15px; }
+th, td { text-align: left; padding: 6px 10px; border-bottom: 1px solid var(--line); vertical-align: top; }
+th { background: var(--panel); font-weight: 600; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td code, th code, p code { font: 14px ui-monospace, "DejaVu Sans Mono", Menlo, Consolas, monospace; }
+tr.flag td { background: #fdecea; }
+td.unit { color: var(--muted); white-space: nowrap; }
+figure { margin: 0 0 28px; }
+figure img { display: block; width: 100%; height: auto; border: 1px solid var(--line); border-radius: 4px; }
+figcaption { color: var(--muted); font-size: 15px; margin-top: 6px; }
+figcaption a { color: var(--accent); }
+pre { background: var(--panel); border: 1px solid var(--line); border-radius: 4px; padding: 14px;
+      overflow-x: auto; font: 13.5px/1.45 ui-monospace, "DejaVu Sans Mono", Menlo, Consolas, monospace; }
+footer { color: var(--muted); font-size: 13px; margin-top: 40px; }
+"#;
+
+fn page(title: &str, body: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<main>\n{body}\
+         <footer>Written by wmr-report {} - a self-contained page: the images are inlined, nothing is loaded from the network.</footer>\n\
+         </main>\n</body>\n</html>\n",
+        escape(title),
+        env!("CARGO_PKG_VERSION"),
+    )
+}
+
+fn figures(out: &mut String, figs: &[Shown]) {
+    let b64 = base64::engine::general_purpose::STANDARD;
+    for f in figs {
+        let svg = f.svg.as_ref().map(|s| format!(" <a href=\"{}\">SVG</a>", escape(s))).unwrap_or_default();
+        let _ = write!(
+            out,
+            "<figure id=\"{id}\">\n<img alt=\"{alt}\" src=\"data:image/png;base64,{data}\">\n<figcaption>{cap}{svg}</figcaption>\n</figure>\n",
+            id = escape(&f.id),
+            alt = escape(&f.caption),
+            data = b64.encode(&f.png),
+            cap = escape(&f.caption),
+        );
+    }
+}
+
+/// One metric row: SPEC S9's name, unit and meaning.
+struct Metric {
+    name: &'static str,
+    unit: &'static str,
+    meaning: &'static str,
+}
+
+const fn m(name: &'static str, unit: &'static str, meaning: &'static str) -> Metric {
+    Metric { name, unit, meaning }
+}
+
+/// The metrics of [`Summary`] in the report's order (any field not listed here is appended).
+const METRICS: &[Metric] = &[
+    m("status", "", "how the run ended"),
+    m("reason", "", "why the run stopped early"),
+    m("stopped_at", "s", "time at which the run stopped early"),
+    m("rms_e_x", "m", "RMS of e_x = x - x_ref over all ticks"),
+    m("rms_e_y", "m", "RMS of e_y = y - y_ref over all ticks"),
+    m("rms_e_theta", "rad", "RMS of e_theta = wrap(theta - theta_ref)"),
+    m("max_e_xy", "m", "largest hypot(e_x, e_y)"),
+    m("final_e_x", "m", "mean e_x over the last 5 s (Table I)"),
+    m("final_e_y", "m", "mean e_y over the last 5 s (Table I)"),
+    m("final_abs_e_theta", "rad", "mean |e_theta| over the last 5 s (Table I)"),
+    m("min_clearance", "m", "smallest L minus the footprint radius, over ticks and obstacles"),
+    m("collided", "", "the footprint overlapped an obstacle (L < footprint radius)"),
+    m("avoidance_violated", "", "the avoidance region was entered (L <= d_s)"),
+    m("time_in_detection", "s", "time with some L < d_d"),
+    m("jitter", "N m/s", "total variation of the wheel torques per second (Table I)"),
+    m("max_abs_tau", "N m", "largest |tau_r| or |tau_l|"),
+    m("effort", "N\u{b2} m\u{b2} s", "integral of tau_r\u{b2} + tau_l\u{b2}"),
+    m("eso_rms_error_v", "m/s", "RMS of the ESO's velocity estimate minus v"),
+    m("eso_rms_error_omega", "rad/s", "RMS of the ESO's turning-rate estimate minus omega"),
+    m("eso_rms_error_f_v", "m/s\u{b2}", "RMS of the ESO's lumped-term estimate minus the true term (forward)"),
+    m("eso_rms_error_f_omega", "rad/s\u{b2}", "RMS of the ESO's lumped-term estimate minus the true term (turning)"),
+    m("steps", "", "integration steps taken"),
+    m("wall_seconds", "s", "wall-clock time of the run"),
+];
+
+/// A number for a table: four significant digits, exponent form when very large or small.
+pub(crate) fn number(x: f64) -> String {
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "\u{221e}".into() } else { "-\u{221e}".into() };
+    }
+    let a = x.abs();
+    if a == 0.0 {
+        return "0".into();
+    }
+    if !(1e-3..1e6).contains(&a) {
+        return format!("{x:.3e}");
+    }
+    let d = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+    format!("{x:.d$}")
+}
+
+fn value_text(name: &str, v: &serde_json::Value) -> (String, bool) {
+    use serde_json::Value;
+    match v {
+        Value::Null => {
+            let why = if name.starts_with("eso_") {
+                "none (no observer)"
+            } else if name == "min_clearance" {
+                "none (no obstacles)"
+            } else if METRICS.iter().any(|m| m.name == name) && name != "stopped_at" {
+                // a plain number that is not finite (serde writes NaN and infinities as null)
+                "NaN (not finite)"
+            } else {
+                "none"
+            };
+            (why.into(), false)
+        }
+        Value::Bool(b) => {
+            let bad = *b && matches!(name, "collided" | "avoidance_violated");
+            ((if *b { "yes" } else { "no" }).into(), bad)
+        }
+        Value::Number(n) => match (n.as_u64(), n.as_i64(), n.as_f64()) {
+            (Some(u), _, _) => (u.to_string(), false),
+            (_, Some(i), _) => (i.to_string(), false),
+            (_, _, Some(f)) => (number(f), false),
+            _ => (n.to_string(), false),
+        },
+        Value::String(s) => (s.clone(), name == "status" && s != "completed"),
+        other => (other.to_string(), false),
+    }
+}
+
+fn metrics_table(summary: &Summary) -> String {
+    let json = serde_json::to_value(summary).unwrap_or(serde_json::Value::Null);
+    let map = json.as_object().cloned().unwrap_or_default();
+    let mut out = String::from(
+        "<table class=\"metrics\">\n<thead><tr><th>metric</th><th>value</th><th>unit</th><th>meaning</th></tr></thead>\n<tbody>\n",
+    );
+    let mut row = |name: &str, unit: &str, meaning: &str, v: &serde_json::Value| {
+        let (text, flag) = value_text(name, v);
+        let _ = writeln!(
+            out,
+            "<tr{}><td><code>{}</code></td><td class=\"num\">{}</td><td class=\"unit\">{}</td><td>{}</td></tr>",
+            if flag { " class=\"flag\"" } else { "" },
+            escape(name),
+            escape(&text),
+            escape(unit),
+            escape(meaning),
+        );
+    };
+    for m in METRICS {
+        match map.get(m.name) {
+            Some(v) => row(m.name, m.unit, m.meaning, v),
+            // absent optional fields: only the reason and stop time of a completed run
+            None if matches!(m.name, "reason" | "stopped_at") => {}
+            None => row(m.name, m.unit, m.meaning, &serde_json::Value::Null),
+        }
+    }
+    for (k, v) in &map {
+        if !METRICS.iter().any(|m| m.name == k) {
+            row(k, "", "", v);
+        }
+    }
+    out.push_str("</tbody>\n</table>\n");
+    out
+}
+
+fn status_html(s: &Summary) -> String {
+    match s.status {
+        Status::Completed => "<span class=\"status ok\">completed</span>".into(),
+        Status::Diverged => {
+            let at = s.stopped_at.map(|t| format!(" at t = {} s", number(t))).unwrap_or_default();
+            let why = s.reason.as_deref().map(|r| format!(": {r}")).unwrap_or_default();
+            format!("<span class=\"status bad\">diverged{}{}</span>", escape(&at), escape(&why))
+        }
+    }
+}
+
+fn flags(s: &Summary) -> String {
+    let mut v = Vec::new();
+    if s.collided {
+        v.push("collision");
+    }
+    if s.avoidance_violated {
+        v.push("avoidance region entered");
+    }
+    if v.is_empty() {
+        String::new()
+    } else {
+        format!(" <span class=\"status bad\">{}</span>", escape(&v.join(", ")))
+    }
+}
+
+/// `report.html` of one run.
+pub(crate) fn report(input: &ReportInput, figs: &[Shown]) -> String {
+    let s = input.scenario;
+    let sm = input.summary;
+    let mut b = String::new();
+    let _ = writeln!(b, "<h1>wmr report: {}</h1>", escape(input.title));
+    if !s.description.is_empty() {
+        let _ = writeln!(b, "<p class=\"lead\">{}</p>", escape(&s.description));
+    }
+    let _ = writeln!(b, "<div>{}{}</div>", status_html(sm), flags(sm));
+    let law =
+        serde_json::to_value(s.controller.law).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+    let _ = writeln!(
+        b,
+        "<p class=\"facts\">scenario <b>{}</b> &middot; law <b>{}</b> &middot; T = <b>{} s</b>, Ts = <b>{} s</b> &middot; \
+         {} obstacle(s) &middot; {} figure rows</p>",
+        escape(&s.name),
+        escape(&law),
+        crate::figures::num(s.simulation.duration),
+        crate::figures::num(s.simulation.step),
+        s.obstacles.len(),
+        input.rows.len(),
+    );
+    b.push_str("<h2 id=\"metrics\">Summary metrics</h2>\n");
+    b.push_str(&metrics_table(sm));
+    b.push_str("<h2 id=\"figures\">Figures</h2>\n");
+    figures(&mut b, figs);
+    b.push_str("<h2 id=\"scenario\">Scenario (resolved)</h2>\n<p class=\"facts\">Every value the run used; saved as a file, it reruns identically.</p>\n");
+    let _ = writeln!(b, "<pre>{}</pre>", escape(input.scenario_toml));
+    page(&format!("wmr report: {}", input.title), &b)
+}
+
+/// Inline Markdown: `code` spans; everything else escaped.
+fn inline(s: &str) -> String {
+    let mut out = String::new();
+    for (i, part) in s.split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<code>{}</code>", escape(part));
+        } else {
+            out.push_str(&escape(part));
+        }
+    }
+    out
+}
+
+fn cells(line: &str) -> Vec<String> {
+    let t = line.trim();
+    let t = t.strip_prefix('|').unwrap_or(t);
+    let t = t.strip_suffix('|').unwrap_or(t);
+    t.split('|').map(|c| c.trim().to_string()).collect()
+}
+
+fn is_separator(line: &str) -> bool {
+    let c = cells(line);
+    !c.is_empty() && c.iter().all(|c| !c.is_empty() && c.chars().all(|ch| matches!(ch, '-' | ':' | ' ')))
+}
+
+/// A small Markdown subset to HTML: `#` headings, pipe tables, paragraphs, `code`.
+/// A heading equal to `skip` (the page's own title) is left out.
+pub(crate) fn markdown(md: &str, skip: &str) -> String {
+    let lines: Vec<&str> = md.lines().collect();
+    let mut out = String::new();
+    let mut para: Vec<&str> = Vec::new();
+    let flush = |para: &mut Vec<&str>, out: &mut String| {
+        if !para.is_empty() {
+            let _ = writeln!(out, "<p>{}</p>", inline(&para.join(" ")));
+            para.clear();
+        }
+    };
+    let mut i = 0;
+    while i < lines.len() {
+        let l = lines[i].trim_end();
+        if l.trim_start().starts_with('|') {
+            flush(&mut para, &mut out);
+            let mut block = Vec::new();
+            while i < lines.len() && lines[i].trim_start().starts_with('|') {
+                block.push(lines[i]);
+                i += 1;
+            }
+            let header = block.len() > 1 && is_separator(block[1]);
+            out.push_str("<table>\n");
+            for (k, row) in block.iter().enumerate() {
+                if header && k == 1 {
+                    continue;
+                }
+                let tag = if header && k == 0 { "th" } else { "td" };
+                out.push_str("<tr>");
+                for c in cells(row) {
+                    let num = tag == "td" && c.parse::<f64>().is_ok();
+                    let _ = write!(out, "<{tag}{}>{}</{tag}>", if num { " class=\"num\"" } else { "" }, inline(&c));
+                }
+                out.push_str("</tr>\n");
+            }
+            out.push_str("</table>\n");
+            continue;
+        }
+        let t = l.trim_start();
+        if let Some(h) = t.strip_prefix('#') {
+            flush(&mut para, &mut out);
+            let level = 1 + h.chars().take_while(|&c| c == '#').count();
+            let text = h.trim_start_matches('#').trim();
+            if text == skip.trim() {
+                i += 1;
+                continue;
+            }
+            // the page already has the title as h1: headings start at h2
+            let level = (level + 1).min(6);
+            let _ = writeln!(out, "<h{level}>{}</h{level}>", inline(text));
+        } else if t.is_empty() {
+            flush(&mut para, &mut out);
+        } else {
+            para.push(t);
+        }
+        i += 1;
+    }
+    flush(&mut para, &mut out);
+    out
+}
+
+/// `compare.html`.
+pub(crate) fn compare(title: &str, table_markdown: &str, figs: &[Shown]) -> String {
+    let mut b = String::new();
+    let _ = writeln!(b, "<h1>{}</h1>", escape(title));
+    b.push_str(&markdown(table_markdown, title));
+    if !figs.is_empty() {
+        b.push_str("<h2 id=\"figures\">Figures</h2>\n");
+        figures(&mut b, figs);
+    }
+    page(title, &b)
+}
