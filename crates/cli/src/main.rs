@@ -1,2 +1,172 @@
-//! The `wmr` command-line tool.
-fn main() {}
+//! The `wmr` command-line tool: run scenarios, reproduce Table I, validate and show scenario
+//! files. Exit codes: 0 success, 1 a run that failed (diverged, output not writable, avoidance
+//! violated when the scenario asks to fail on it), 2 usage and scenario errors.
+
+mod compare;
+mod fail;
+mod run;
+
+use std::io::Read;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use fail::Fail;
+
+/// Trajectory tracking and obstacle avoidance of a nonholonomic wheeled mobile robot, at the
+/// torque level with an extended state observer.
+#[derive(Debug, Parser)]
+#[command(name = "wmr", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+/// Options shared by the commands that load a scenario.
+#[derive(Debug, Clone, clap::Args)]
+struct ScenarioArgs {
+    /// Override a scenario key, e.g. `--set robot.mass=12.5` (repeatable; validated like the file).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario and write trajectory.csv, summary.json, figures and report.html.
+    Run {
+        /// A shipped scenario name, a scenario file (.toml), or `-` for standard input.
+        #[arg(default_value = "paper")]
+        scenario: String,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        /// Replace the scenario's controller with a named law preset (`wmr laws` lists them).
+        #[arg(long, value_name = "NAME")]
+        law: Option<String>,
+        #[command(flatten)]
+        args: ScenarioArgs,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// List the shipped scenarios.
+    Scenarios,
+    /// List the control-law presets that `--law` and `compare --laws` accept.
+    Laws,
+    /// Run scenarios under several laws with the same seeds and tabulate the results
+    /// (`wmr compare table1` reproduces the paper's Table I).
+    Compare {
+        /// Shipped names or files (default: table1).
+        scenarios: Vec<String>,
+        /// Laws to compare, comma-separated (default: the scenario's `[compare] laws`, else every law).
+        #[arg(long, value_delimiter = ',')]
+        laws: Vec<String>,
+        /// Output folder (default: out/compare-<names>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        #[command(flatten)]
+        args: ScenarioArgs,
+    },
+    /// Print the fully resolved scenario as TOML (running the output gives identical results).
+    Show {
+        /// A shipped scenario name, a file, or `-`.
+        scenario: String,
+        #[command(flatten)]
+        args: ScenarioArgs,
+    },
+    /// Validate scenario files without running them; reports every error at once.
+    Check {
+        /// Files (or shipped names) to check.
+        #[arg(required = true)]
+        files: Vec<String>,
+        #[command(flatten)]
+        args: ScenarioArgs,
+    },
+}
+
+/// Read standard input if a scenario argument is `-`.
+fn stdin_if(names: &[&str]) -> Result<Option<String>, Fail> {
+    if names.contains(&"-") {
+        let mut s = String::new();
+        std::io::stdin().read_to_string(&mut s).map_err(|e| Fail::Usage(format!("cannot read standard input: {e}")))?;
+        Ok(Some(s))
+    } else {
+        Ok(None)
+    }
+}
+
+/// Load a scenario, printing its warnings to stderr.
+pub(crate) fn load(name: &str, set: &[String], quiet: bool) -> Result<wmr_sim::load::Loaded, Fail> {
+    let stdin = stdin_if(&[name])?;
+    let loaded = wmr_sim::load::load(name, set, stdin.as_deref()).map_err(Fail::Scenario)?;
+    if !quiet {
+        for w in &loaded.warnings {
+            eprintln!("{}", wmr_sim::load::render(&loaded.origin, &loaded.source, w));
+        }
+    }
+    Ok(loaded)
+}
+
+fn real_main() -> Result<(), Fail> {
+    let cli = Cli::try_parse().map_err(Fail::Clap)?;
+    match cli.command.unwrap_or(Command::Run {
+        scenario: "paper".into(),
+        out: None,
+        law: None,
+        args: ScenarioArgs { set: vec![] },
+        quiet: false,
+    }) {
+        Command::Run { scenario, out, law, args, quiet } => {
+            run::run_command(&scenario, out, law.as_deref(), &args.set, quiet)
+        }
+        Command::Laws => {
+            let width = wmr_sim::laws::LAWS.iter().map(|l| l.name.len()).max().unwrap_or(0);
+            for l in wmr_sim::laws::LAWS {
+                println!("{:width$}  {}", l.name, l.description);
+            }
+            Ok(())
+        }
+        Command::Scenarios => {
+            let width = wmr_sim::shipped::SHIPPED.iter().map(|s| s.name.len()).max().unwrap_or(0);
+            for s in wmr_sim::shipped::SHIPPED {
+                println!("{:width$}  {}", s.name, s.summary);
+            }
+            Ok(())
+        }
+        Command::Compare { scenarios, laws, out, args } => compare::compare_command(&scenarios, &laws, out, &args.set),
+        Command::Show { scenario, args } => {
+            let loaded = load(&scenario, &args.set, false)?;
+            print!("{}", loaded.scenario.to_toml());
+            Ok(())
+        }
+        Command::Check { files, args } => {
+            let mut failed = 0;
+            for f in &files {
+                match load(f, &args.set, false) {
+                    Ok(l) => println!(
+                        "ok: {} ({} warning{})",
+                        f,
+                        l.warnings.len(),
+                        if l.warnings.len() == 1 { "" } else { "s" }
+                    ),
+                    Err(e) => {
+                        e.report();
+                        failed += 1;
+                    }
+                }
+            }
+            if failed > 0 {
+                Err(Fail::Quiet(2))
+            } else {
+                Ok(())
+            }
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match real_main() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => f.report(),
+    }
+}

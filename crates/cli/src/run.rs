@@ -1,0 +1,152 @@
+//! `wmr run`: one scenario into an output folder (SPEC S11).
+
+use std::path::{Path, PathBuf};
+
+use wmr_sim::output::{write_atomic, AtomicFile};
+use wmr_sim::sink::Tee;
+use wmr_sim::{CsvSink, Decimator, Row, Scenario, Simulation, Status, Summary};
+
+use crate::fail::Fail;
+
+/// Most rows kept in memory for the figures, however long the run.
+pub const FIGURE_ROWS: u64 = 20_000;
+
+/// What one run produced.
+pub struct RunOutput {
+    /// The metrics.
+    pub summary: Summary,
+    /// The decimated trajectory used for the figures.
+    pub rows: Vec<Row>,
+}
+
+/// Create `dir` (and its parents) or say why it cannot be.
+pub fn create_dir(dir: &Path) -> Result<(), Fail> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Fail::Run(format!("cannot create the output folder {}: {e}", dir.display())))?;
+    if !dir.is_dir() {
+        return Err(Fail::Run(format!("the output path {} is not a folder", dir.display())));
+    }
+    Ok(())
+}
+
+/// `summary.json`: the S9 metrics under their names, then the resolved scenario.
+pub fn summary_json(summary: &Summary, scenario: &Scenario) -> String {
+    let mut v = serde_json::to_value(summary).unwrap_or_default();
+    if let serde_json::Value::Object(m) = &mut v {
+        m.insert("wmr_version".into(), env!("CARGO_PKG_VERSION").into());
+        m.insert("scenario".into(), serde_json::to_value(scenario).unwrap_or_default());
+    }
+    let mut s = serde_json::to_string_pretty(&v).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+/// Run a (loaded, validated) scenario, writing every S11 output into `dir`.
+pub fn run_to_dir(scenario: &Scenario, dir: &Path) -> Result<RunOutput, Fail> {
+    create_dir(dir)?;
+    let io = |what: &Path, e: std::io::Error| Fail::Run(format!("cannot write {}: {e}", what.display()));
+    let traj = dir.join("trajectory.csv");
+    let file = AtomicFile::create(&traj).map_err(|e| io(&traj, e))?;
+    let mut csv = CsvSink::new(file).map_err(|e| io(&traj, e))?;
+    let mut sim = Simulation::new(scenario);
+    let logged = sim.steps() / scenario.simulation.log_every.max(1) + 2;
+    let mut keep = Decimator::for_rows(logged, FIGURE_ROWS);
+    let summary = sim.run(&mut Tee(&mut csv, &mut keep)).map_err(|e| io(&traj, e.0))?;
+    csv.into_inner().and_then(AtomicFile::commit).map_err(|e| io(&traj, e))?;
+    let resolved = &sim.scenario;
+    let summary_path = dir.join("summary.json");
+    write_atomic(&summary_path, summary_json(&summary, resolved).as_bytes()).map_err(|e| io(&summary_path, e))?;
+    let toml = resolved.to_toml();
+    let scenario_path = dir.join("scenario.toml");
+    write_atomic(&scenario_path, toml.as_bytes()).map_err(|e| io(&scenario_path, e))?;
+    let input = wmr_report::ReportInput {
+        title: &resolved.name,
+        scenario: resolved,
+        summary: &summary,
+        rows: &keep.rows,
+        scenario_toml: &toml,
+    };
+    wmr_report::write_report(dir, &input).map_err(|e| Fail::Run(e.to_string()))?;
+    Ok(RunOutput { summary, rows: keep.rows })
+}
+
+/// A number with its unit, or `none`.
+fn opt(x: Option<f64>, unit: &str) -> String {
+    x.map_or("none".to_string(), |v| format!("{v:.4} {unit}"))
+}
+
+/// The short human summary printed after a run.
+pub fn describe(name: &str, dir: &Path, s: &Summary) -> String {
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    let status = match s.status {
+        Status::Completed => format!("completed {} steps in {:.2} s", s.steps, s.wall_seconds),
+        Status::Diverged => format!(
+            "DIVERGED at t = {:.3} s: {}",
+            s.stopped_at.unwrap_or(f64::NAN),
+            s.reason.as_deref().unwrap_or("unknown reason")
+        ),
+    };
+    format!(
+        "wmr run {name} -> {dir}\n  {status}\n  final e_x {:.4} m, e_y {:.4} m, |e_theta| {:.4} rad (means over the last 5 s)\n  min clearance {}, collided {}, avoidance violated {}, time in detection {:.3} s\n  jitter {:.4} N m/s, max |tau| {:.4} N m, effort {:.4} N^2 m^2 s\n  open {}",
+        s.final_e_x,
+        s.final_e_y,
+        s.final_abs_e_theta,
+        opt(s.min_clearance, "m"),
+        yes(s.collided),
+        yes(s.avoidance_violated),
+        s.time_in_detection,
+        s.jitter,
+        s.max_abs_tau,
+        s.effort,
+        dir.join("report.html").display(),
+        dir = dir.display(),
+    )
+}
+
+/// Why a finished run counts as failed (exit status 1), if it does.
+pub fn failure(scenario: &Scenario, s: &Summary) -> Option<String> {
+    if s.status == Status::Diverged {
+        return Some(format!(
+            "the run diverged at t = {:.3} s: {}",
+            s.stopped_at.unwrap_or(f64::NAN),
+            s.reason.as_deref().unwrap_or("unknown reason")
+        ));
+    }
+    if s.avoidance_violated && scenario.simulation.fail_on_avoidance_violation {
+        return Some(
+            "the avoidance region was entered (L <= d_s) and simulation.fail_on_avoidance_violation is set".into(),
+        );
+    }
+    None
+}
+
+/// `wmr run SCENARIO [--out DIR] [--law NAME] [--set k=v]...`
+pub fn run_command(
+    name: &str,
+    out: Option<PathBuf>,
+    law: Option<&str>,
+    set: &[String],
+    quiet: bool,
+) -> Result<(), Fail> {
+    let loaded = crate::load(name, set, quiet)?;
+    let mut scenario = loaded.scenario;
+    let default_dir = match law {
+        Some(l) => {
+            crate::compare::apply_law(&mut scenario, l).map_err(Fail::Usage)?;
+            Path::new("out").join(format!("{}-{l}", scenario.name))
+        }
+        None => Path::new("out").join(&scenario.name),
+    };
+    let dir = out.unwrap_or(default_dir);
+    let result = run_to_dir(&scenario, &dir)?;
+    if !quiet {
+        println!("{}", describe(name, &dir, &result.summary));
+    }
+    if result.summary.avoidance_violated && !quiet {
+        eprintln!("warning: the avoidance region (L <= d_s) was entered during the run (see summary.json)");
+    }
+    match failure(&scenario, &result.summary) {
+        Some(m) => Err(Fail::Run(m)),
+        None => Ok(()),
+    }
+}
