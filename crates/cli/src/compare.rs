@@ -11,7 +11,9 @@ use wmr_sim::{Scenario, Summary};
 use crate::fail::Fail;
 use crate::run::{run_to_dir, RunOutput};
 
-/// Table I of the paper: law, e_x (m), e_y (m), e_theta (rad), jitter.
+/// Table I of the paper: law, e_x (m), e_y (m), e_theta (rad), jitter. The 3.1400 is the
+/// paper's printed value, not an approximation of pi.
+#[allow(clippy::approx_constant)]
 pub const PAPER_TABLE1: [(&str, f64, f64, f64, &str); 2] =
     [("PD", 0.447, 0.446, 3.1400, "Yes"), ("This paper", 0.400, 0.400, 3.1400, "No")];
 
