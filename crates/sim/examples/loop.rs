@@ -1,0 +1,23 @@
+//! Run a shipped scenario's closed loop without logging, `REPEATS` times (for profilers:
+//! `valgrind --tool=callgrind target/release/examples/loop paper 1`).
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let name = args.next().unwrap_or_else(|| "paper".into());
+    let repeats: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(1);
+    let scenario = match wmr_sim::load::from_shipped(&name) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let t = std::time::Instant::now();
+    let mut ticks = 0;
+    for _ in 0..repeats {
+        let s = wmr_sim::Simulation::new(&scenario).run(&mut wmr_sim::NullSink).expect("NullSink cannot fail");
+        ticks += s.steps + 1;
+    }
+    let secs = t.elapsed().as_secs_f64();
+    println!("{name}: {ticks} ticks in {secs:.3} s = {:.0} ticks/s", ticks as f64 / secs);
+}
