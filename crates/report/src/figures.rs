@@ -10,8 +10,8 @@ use wmr_sim::{Row, Scenario, Summary};
 use crate::geometry::{bounds, circle, outline};
 use crate::plot::{
     break_jumps, clip_polygon, colour, corner_counts, dashed, entry, extent, figure_title, finite, hline, join, legend,
-    line, mark_stop, message_panel, padded, panel, plot_dims, quiet_corner, stride, text, thin, tick, time_range, Axes,
-    Chart, Drawn, Entry, PlotError, Swatch,
+    line, mark_stop, message_panel, note_if_empty, padded, panel, plot_dims, quiet_corner, stride, text, thin, tick,
+    time_range, Axes, Chart, Drawn, Entry, PlotError, Swatch,
 };
 use crate::{CompareRun, ReportInput};
 
@@ -430,7 +430,7 @@ pub(crate) fn fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
     if rows.is_empty() {
         chart.plotting_area().draw(&Text::new(
             "no trajectory rows".to_string(),
-            (0.5 * (x.0 + x.1), 0.5 * (y.0 + y.1)),
+            (0.5 * (x.0 + x.1), y.1 - 0.08 * (y.1 - y.0)),
             text(22, &colour::GREY, HPos::Center, VPos::Center),
         ))?;
     }
@@ -544,8 +544,9 @@ fn draw_zoom<'a, DB: DrawingBackend + 'a>(
         .axis_style(colour::GREY)
         .draw()?;
     let fine = every / 2.0;
+    let gain = if plan.gain < 100.0 { format!("{:.1}", plan.gain) } else { num(plan.gain) };
     area.draw(&Text::new(
-        format!("zoom \u{d7}{:.1} (m): footprint every {} s", plan.gain, num(fine)),
+        format!("zoom \u{d7}{} (m): footprint every {} s", gain, num(fine)),
         (aw as i32 / 2, 8),
         crate::plot::bold(16, &colour::INK, HPos::Center, VPos::Top),
     ))?;
@@ -599,8 +600,8 @@ pub(crate) fn fig6<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
         &Axes { title: "position errors", x_label: "t (s)", y_label: "e_x, e_y (m)", x: t, y, legend: &legend },
     )?;
     hline(&mut c, 0.0, colour::GREY.stroke_width(1), None, r)?;
-    line(&mut c, &ex, sx, None, r)?;
-    line(&mut c, &ey, sy, None, r)?;
+    let drawn = line(&mut c, &ex, sx, None, r)? | line(&mut c, &ey, sy, None, r)?;
+    note_if_empty(&mut c, drawn, r)?;
     if let Some((ts, what)) = &stop {
         mark_stop(&mut c, *ts, what, r)?;
     }
@@ -629,17 +630,30 @@ pub(crate) fn fig6<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
         hline(&mut c, pi, sp, None, r)?;
         hline(&mut c, -pi, sp, None, r)?;
     }
-    line(&mut c, &et, se, None, r)?;
+    let drawn = line(&mut c, &et, se, None, r)?;
+    note_if_empty(&mut c, drawn, r)?;
     if let Some((ts, what)) = &stop {
         mark_stop(&mut c, *ts, what, r)?;
     }
     Ok(())
 }
 
-/// True if the run had an observer: the summary says so and some estimate is not zero.
-fn has_observer(input: &ReportInput) -> bool {
-    input.summary.eso_rms_error_v.is_some()
-        && input.rows.iter().any(|r| r.eso_v != 0.0 || r.eso_omega != 0.0 || r.eso_f_v != 0.0 || r.eso_f_omega != 0.0)
+/// Why Fig. 7 has no observer errors to show, if it has none: no observer (the summary has no
+/// ESO metrics, or every logged estimate is zero), or no rows.
+fn no_observer_errors(input: &ReportInput) -> Option<&'static str> {
+    if input.summary.eso_rms_error_v.is_none() {
+        Some("no observer: this control law has no ESO, so there is nothing to estimate")
+    } else if input.rows.is_empty() {
+        Some("no trajectory rows")
+    } else if input
+        .rows
+        .iter()
+        .all(|r| r.eso_v == 0.0 && r.eso_omega == 0.0 && r.eso_f_v == 0.0 && r.eso_f_omega == 0.0)
+    {
+        Some("no observer: every logged estimate is zero")
+    } else {
+        None
+    }
 }
 
 /// Fig. 7: observer estimation errors and the distance to the nearest obstacle.
@@ -660,15 +674,11 @@ pub(crate) fn fig7<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
     let stop = stop_label(sm);
     let velocity_title = "ESO velocity estimation error";
     let lumped_title = "ESO estimation error of the lumped unknown term x2";
-    if !has_observer(input) {
+    if let Some(why) = no_observer_errors(input) {
         // one short panel says so; the distance gets the room
         let (_, h) = body.dim_in_pixel();
         let (note, rest) = body.split_vertically(h / 4);
-        message_panel(
-            &note,
-            "ESO estimation errors",
-            "no observer: this control law has no ESO, so there is nothing to estimate",
-        )?;
+        message_panel(&note, "ESO estimation errors", why)?;
         return distance_panel(&rest, input, t, stop.as_ref());
     }
     let panels = body.split_evenly((3, 1));
@@ -688,8 +698,8 @@ pub(crate) fn fig7<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
             &Axes { title: velocity_title, x_label: "t (s)", y_label: "error (m/s, rad/s)", x: t, y, legend: &legend },
         )?;
         hline(&mut c, 0.0, colour::GREY.stroke_width(1), None, r)?;
-        line(&mut c, &ev, sa, None, r)?;
-        line(&mut c, &ew, sb, None, r)?;
+        let drawn = line(&mut c, &ev, sa, None, r)? | line(&mut c, &ew, sb, None, r)?;
+        note_if_empty(&mut c, drawn, r)?;
         if let Some((ts, what)) = &stop {
             mark_stop(&mut c, *ts, what, r)?;
         }
@@ -717,8 +727,8 @@ pub(crate) fn fig7<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
             },
         )?;
         hline(&mut c, 0.0, colour::GREY.stroke_width(1), None, r)?;
-        line(&mut c, &fv, sa, None, r)?;
-        line(&mut c, &fw, sb, None, r)?;
+        let drawn = line(&mut c, &fv, sa, None, r)? | line(&mut c, &fw, sb, None, r)?;
+        note_if_empty(&mut c, drawn, r)?;
         if let Some((ts, what)) = &stop {
             mark_stop(&mut c, *ts, what, r)?;
         }
@@ -737,7 +747,13 @@ fn distance_panel<DB: DrawingBackend>(
     let obs = obstacles(input.scenario);
     let dist = series(input.rows, |r| r.distance);
     if obs.is_empty() || !dist.iter().any(|p| p.1.is_finite()) {
-        let why = if obs.is_empty() { "no obstacles in this scenario" } else { "no finite distance logged" };
+        let why = if obs.is_empty() {
+            "no obstacles in this scenario"
+        } else if input.rows.is_empty() {
+            "no trajectory rows"
+        } else {
+            "no finite distance logged"
+        };
         return message_panel(area, title, why);
     }
     // thresholds: every distinct (d_s, d_d) pair
@@ -846,8 +862,8 @@ pub(crate) fn torques<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: 
         hline(&mut c, l, s_lim, None, r)?;
         hline(&mut c, -l, s_lim, None, r)?;
     }
-    line(&mut c, &tr, sr, None, r)?;
-    line(&mut c, &tl, sl, None, r)?;
+    let drawn = line(&mut c, &tr, sr, None, r)? | line(&mut c, &tl, sl, None, r)?;
+    note_if_empty(&mut c, drawn, r)?;
     if let Some((ts, what)) = stop_label(sm) {
         mark_stop(&mut c, ts, &what, r)?;
     }
@@ -939,7 +955,8 @@ pub(crate) fn compare_error<DB: DrawingBackend>(
     let sets: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| series(r.rows, |r| r.e_x.hypot(r.e_y))).collect();
     let refs: Vec<&[(f64, f64)]> = sets.iter().map(|s| s.as_slice()).collect();
     let y = y_range(&refs, &[0.0]);
-    let y = (0.0f64.min(y.0), y.1);
+    // a norm: the axis starts at zero
+    let y = (0.0, y.1.max(1e-3));
     let r = (t, y);
     let legend: Vec<Entry> = runs
         .iter()
@@ -1000,10 +1017,14 @@ pub(crate) fn compare_torques<DB: DrawingBackend>(
     for (k, (area, (title, ylab, pick))) in panels.iter().zip(wheels).enumerate() {
         let sets: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| series(r.rows, pick)).collect();
         let refs: Vec<&[(f64, f64)]> = sets.iter().map(|s| s.as_slice()).collect();
-        let y = y_range(&refs, &[0.0]);
+        let (y, cut) = overlay_range(&refs);
         let r = (t, y);
         let shown: &[Entry] = if k == 0 { &legend } else { &[] };
-        let mut c = panel(area, &Axes { title, x_label: "t (s)", y_label: ylab, x: t, y, legend: shown })?;
+        let title = match cut {
+            Some(c) => format!("{title} (axis cut at \u{b1}{} N m: higher peaks clipped)", num(c)),
+            None => title.to_string(),
+        };
+        let mut c = panel(area, &Axes { title: &title, x_label: "t (s)", y_label: ylab, x: t, y, legend: shown })?;
         hline(&mut c, 0.0, colour::GREY.stroke_width(1), None, r)?;
         // the first run on top: draw in reverse order
         for (i, s) in sets.iter().enumerate().rev() {
@@ -1011,6 +1032,39 @@ pub(crate) fn compare_torques<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+/// The smallest of 1, 2, 2.5, 5 times a power of ten at or above `x` (x itself if not positive).
+fn nice_ceil(x: f64) -> f64 {
+    if x.is_nan() || x <= 0.0 || !x.is_finite() {
+        return x;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0].into_iter().map(|m| m * p).find(|&v| v >= x * (1.0 - 1e-12)).unwrap_or(10.0 * p)
+}
+
+/// The y range of overlaid runs, cut when one run's rare peaks would flatten the others to a
+/// line: at three times the largest 95th percentile of |value| over the runs, if the peaks go
+/// beyond one and a half times that. Returns the range and the cut, if any.
+fn overlay_range(sets: &[&[(f64, f64)]]) -> ((f64, f64), Option<f64>) {
+    let full = y_range(sets, &[0.0]);
+    let q95 = |s: &[(f64, f64)]| {
+        let mut a: Vec<f64> = s.iter().map(|p| p.1.abs()).filter(|v| v.is_finite()).collect();
+        if a.is_empty() {
+            return None;
+        }
+        a.sort_by(f64::total_cmp);
+        Some(a[((a.len() - 1) as f64 * 0.95).round() as usize])
+    };
+    let Some(typical) = sets.iter().filter_map(|s| q95(s)).reduce(f64::max) else {
+        return (full, None);
+    };
+    let cut = nice_ceil(3.0 * typical);
+    let peak = full.0.abs().max(full.1.abs());
+    if sets.len() < 2 || cut <= 0.0 || peak <= 1.5 * cut {
+        return (full, None);
+    }
+    ((full.0.max(-cut), full.1.min(cut)), Some(cut))
 }
 
 /// Message for an error from a figure.
@@ -1051,5 +1105,22 @@ mod tests {
         assert_eq!(heading_interval(60.0), 5.0);
         assert_eq!(heading_interval(10.0), 1.0);
         assert_eq!(heading_interval(f64::NAN), 1.0);
+        assert_eq!(nice_ceil(3.166), 5.0);
+        assert_eq!(nice_ceil(0.21), 0.25);
+        assert_eq!(nice_ceil(100.0), 100.0);
+    }
+
+    #[test]
+    fn overlays_cut_rare_peaks() {
+        let calm: Vec<(f64, f64)> = (0..1000).map(|i| (i as f64, (i as f64 * 0.1).sin())).collect();
+        let mut spiky = calm.clone();
+        spiky[500].1 = 4000.0;
+        let (y, cut) = overlay_range(&[&spiky, &calm]);
+        assert_eq!(cut, Some(5.0));
+        assert!(y.1 <= 5.0 && y.0 >= -5.0);
+        // without a rare peak, nothing is cut
+        let (y, cut) = overlay_range(&[&calm, &calm]);
+        assert_eq!(cut, None);
+        assert!(y.1 >= 1.0);
     }
 }

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// The font family every text uses; [`crate::register_font`] maps it to the embedded DejaVu Sans.
+/// The font family every text uses; [`crate::register_fonts`] maps it to the embedded DejaVu Sans.
 pub(crate) const FONT: &str = "sans-serif";
 
 /// Largest magnitude an axis shows; beyond it numbers are not meaningful on a figure.
@@ -536,17 +536,71 @@ pub(crate) fn line<'a, DB: DrawingBackend + 'a>(
     label: Option<&str>,
     (x, y): ((f64, f64), (f64, f64)),
 ) -> Result<bool, PlotError> {
-    let pieces = clip_polyline(pts.iter().copied(), x, y);
+    let mut pieces = clip_polyline(pts.iter().copied(), x, y);
+    if style.stroke_width > 1 {
+        let px: Vec<Vec<(i32, i32)>> =
+            pieces.iter().map(|p| p.iter().map(|q| chart.backend_coord(q)).collect()).collect();
+        pieces = pieces.into_iter().zip(px).flat_map(|(p, px)| split_sharp(p, &px)).collect();
+    }
     let mut label = label;
     let mut drawn = false;
     for piece in pieces {
-        let ann = chart.draw_series(LineSeries::new(piece, style))?;
+        let ann = if piece.len() == 1 {
+            // a lone point (one row, or isolated by non-finite neighbours) as a dot
+            let dot = style.filled();
+            chart.draw_series(piece.into_iter().map(|p| Circle::new(p, 3, dot)))?
+        } else {
+            chart.draw_series(LineSeries::new(piece, style))?
+        };
         drawn = true;
         if let Some(l) = label.take() {
             ann.label(l).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 26, y)], style.stroke_width(3)));
         }
     }
     Ok(drawn)
+}
+
+/// Cut a polyline at its sharp turns (more than 150 degrees, in pixels `px`). plotters joins
+/// the segments of a wide line with unlimited miters, and a turn back on itself (a spike of
+/// a min/max-thinned series) would draw a miter far beyond the plot; pieces have no such joins.
+fn split_sharp(pts: Vec<(f64, f64)>, px: &[(i32, i32)]) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut cur: Vec<(f64, f64)> = Vec::with_capacity(pts.len());
+    let mut dir: Option<(f64, f64)> = None;
+    for (i, p) in pts.iter().enumerate() {
+        if i > 0 {
+            let d = (f64::from(px[i].0 - px[i - 1].0), f64::from(px[i].1 - px[i - 1].1));
+            let n = d.0.hypot(d.1);
+            if n > 0.0 {
+                let d = (d.0 / n, d.1 / n);
+                if dir.is_some_and(|o| o.0 * d.0 + o.1 * d.1 < -0.866) {
+                    let last = cur.last().copied();
+                    out.push(std::mem::take(&mut cur));
+                    cur.extend(last);
+                }
+                dir = Some(d);
+            }
+        }
+        cur.push(*p);
+    }
+    out.push(cur);
+    out
+}
+
+/// Say "no finite values" in the middle of a chart on which no series could be drawn.
+pub(crate) fn note_if_empty<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    drawn: bool,
+    (x, y): ((f64, f64), (f64, f64)),
+) -> Drawn {
+    if !drawn {
+        chart.plotting_area().draw(&Text::new(
+            "no finite values".to_string(),
+            (0.5 * (x.0 + x.1), 0.5 * (y.0 + y.1)),
+            text(20, &colour::GREY, HPos::Center, VPos::Center),
+        ))?;
+    }
+    Ok(())
 }
 
 /// Like [`line`], dashed.
@@ -680,6 +734,48 @@ mod tests {
         assert!(t.windows(2).all(|w| w[0].0 < w[1].0));
         let s = stride(&pts, 1000);
         assert!(s.len() <= 1001 && s.last() == pts.last());
+    }
+
+    /// A spike drawn with a wide line stays inside the plotting area (plotters' miter joins
+    /// would otherwise draw far beyond it).
+    #[test]
+    fn spikes_stay_inside_the_plot() {
+        assert!(crate::register_fonts());
+        let (w, h) = (400u32, 300u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        let rect;
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let ax = Axes { title: "t", x_label: "x", y_label: "y", x: (0.0, 1.0), y: (-1.0, 1.0), legend: &[] };
+            let mut c = panel(&root, &ax).unwrap();
+            let spike = [(0.0, 0.0), (0.5, 1.0), (0.5005, -1.0), (0.501, 1.0), (1.0, 0.0)];
+            line(&mut c, &spike, colour::BLUE.stroke_width(2), None, (ax.x, ax.y)).unwrap();
+            let (x0, y0) = c.plotting_area().get_base_pixel();
+            let (pw, ph) = c.plotting_area().dim_in_pixel();
+            rect = (x0 - 2, y0 - 2, x0 + pw as i32 + 2, y0 + ph as i32 + 2);
+            root.present().unwrap();
+        }
+        let blue = [colour::BLUE.0, colour::BLUE.1, colour::BLUE.2];
+        let mut outside = 0;
+        for y in 0..h as i32 {
+            for x in 0..w as i32 {
+                let i = ((y * w as i32 + x) * 3) as usize;
+                let inside = x >= rect.0 && x <= rect.2 && y >= rect.1 && y <= rect.3;
+                if !inside && buf[i..i + 3] == blue {
+                    outside += 1;
+                }
+            }
+        }
+        assert_eq!(outside, 0, "line pixels outside the plot");
+    }
+
+    #[test]
+    fn sharp_turns_are_cut() {
+        let pts = vec![(0.0, 0.0), (1.0, 0.0), (2.0, 1.0), (2.1, -5.0), (3.0, -5.0)];
+        let px = [(0, 0), (10, 0), (11, -60), (12, 60), (30, 60)];
+        let pieces = split_sharp(pts, &px);
+        // the turn at (2, 1) goes back down: cut there, the vertex kept in both pieces
+        assert_eq!(pieces, vec![vec![(0.0, 0.0), (1.0, 0.0), (2.0, 1.0)], vec![(2.0, 1.0), (2.1, -5.0), (3.0, -5.0)]]);
     }
 
     #[test]

@@ -45,6 +45,13 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+/// Remove a test's folder, unless `WMR_REPORT_KEEP` is set (to look at the figures).
+fn clean_up(dir: &Path) {
+    if std::env::var_os("WMR_REPORT_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
 const STEMS: [&str; 4] = ["fig5_path", "fig6_errors", "fig7_eso_distance", "torques"];
 
 /// Decode a PNG: (width, height, RGB bytes).
@@ -135,7 +142,7 @@ fn paper_report_has_every_file_and_metric() {
     let fig7 = std::fs::read_to_string(dir.join("fig7_eso_distance.svg")).unwrap();
     assert!(fig7.contains("d_s = 0.3 m") && fig7.contains("d_d = 0.6 m"));
     assert!(!fig7.contains("no observer"));
-    let _ = std::fs::remove_dir_all(&dir);
+    clean_up(&dir);
 }
 
 #[test]
@@ -146,7 +153,7 @@ fn write_figures_writes_only_figures() {
     assert_eq!(files.len(), 8);
     check_figures(&dir, &files);
     assert!(!dir.join("report.html").exists());
-    let _ = std::fs::remove_dir_all(&dir);
+    clean_up(&dir);
 }
 
 #[test]
@@ -162,7 +169,7 @@ fn pd_run_says_no_observer() {
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     check_html(&html);
     assert!(html.contains("none (no observer)"));
-    let _ = std::fs::remove_dir_all(&dir);
+    clean_up(&dir);
 }
 
 #[test]
@@ -177,7 +184,7 @@ fn noisy_run_renders() {
         let len = std::fs::metadata(dir.join(format!("{stem}.svg"))).unwrap().len();
         assert!(len < 2_000_000, "{stem}.svg is {len} bytes");
     }
-    let _ = std::fs::remove_dir_all(&dir);
+    clean_up(&dir);
 }
 
 fn summary_like(s: &Summary) -> Summary {
@@ -248,7 +255,7 @@ fn odd_data_never_panics() {
             let fig7 = std::fs::read_to_string(dir.join("fig7_eso_distance.svg")).unwrap();
             assert!(fig7.contains("no obstacles"));
         }
-        let _ = std::fs::remove_dir_all(&dir);
+        clean_up(&dir);
     }
 }
 
@@ -262,7 +269,7 @@ fn errors_name_the_file() {
     assert!(err.to_string().contains("not-a-dir"), "{err}");
     let err = write_compare_report(&dir, "t", "", &[dir.join("missing.png")]).unwrap_err();
     assert!(matches!(err, ReportError::Read { .. }) && err.to_string().contains("missing.png"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
+    clean_up(&dir);
 }
 
 #[test]
@@ -286,16 +293,17 @@ fn compare_figures_and_page() {
     // no runs at all still draws
     let empty = write_compare_figures(&dir, "none/at all", &[]).unwrap();
     assert!(empty.iter().all(|p| p.parent() == Some(dir.as_path())));
-    let md = "# wmr compare: table1\n\nTable I of the paper, `final` means.\n\n| law | final_e_x (m) | jitter |\n|---|---:|---|\n| pd | -0.4 | 12.5 |\n| eso | -0.4 | 0.3 |\n";
+    let md = "# wmr compare: table1\n\nTable I of the paper, `final` means.\n\n| law | final_e_x (m) | max \\|tau\\| |\n|---|---:|---|\n| pd | -0.4 | 12.5 |\n| eso | -0.4 | 0.3 |\n";
     let page = write_compare_report(&dir, "wmr compare: table1", md, &figs).unwrap();
     assert_eq!(page, dir.join("compare.html"));
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(!html.contains("http://") && !html.contains("https://"));
     assert_eq!(html.matches("data:image/png;base64,").count(), 3);
     assert!(html.contains("<th>final_e_x (m)</th>") && html.contains("<td class=\"num\">12.5</td>"));
+    assert!(html.contains("<th>max |tau|</th>"), "escaped bars stay in their cell");
     assert!(html.contains("<code>final</code>"));
     assert_eq!(html.matches("wmr compare: table1</h").count(), 1, "title shown once");
-    let _ = std::fs::remove_dir_all(&dir);
+    clean_up(&dir);
 }
 
 #[test]
