@@ -114,6 +114,7 @@ const METRICS: &[Metric] = &[
     m("rms_e_y", "m", "RMS of e_y = y - y_ref over all ticks"),
     m("rms_e_theta", "rad", "RMS of e_theta = wrap(theta - theta_ref)"),
     m("max_e_xy", "m", "largest hypot(e_x, e_y)"),
+    m("iae_e_xy", "m s", "integral of hypot(e_x, e_y) over time"),
     m("final_e_x", "m", "mean e_x over the last 5 s (Table I)"),
     m("final_e_y", "m", "mean e_y over the last 5 s (Table I)"),
     m("final_abs_e_theta", "rad", "mean |e_theta| over the last 5 s (Table I)"),
@@ -121,6 +122,8 @@ const METRICS: &[Metric] = &[
     m("collided", "", "the footprint overlapped an obstacle (L < footprint radius)"),
     m("avoidance_violated", "", "the avoidance region was entered (L <= d_s)"),
     m("time_in_detection", "s", "time with some L < d_d"),
+    m("stuck", "", "no progress along the reference for a while, away from it"),
+    m("stuck_at", "s", "start of the first interval without progress"),
     m("jitter", "N m/s", "total variation of the wheel torques per second (Table I)"),
     m("max_abs_tau", "N m", "largest |tau_r| or |tau_l|"),
     m("effort", "N\u{b2} m\u{b2} s", "integral of tau_r\u{b2} + tau_l\u{b2}"),
@@ -159,7 +162,9 @@ fn value_text(name: &str, v: &serde_json::Value) -> (String, bool) {
                 "none (no observer)"
             } else if name == "min_clearance" {
                 "none (no obstacles)"
-            } else if METRICS.iter().any(|m| m.name == name) && name != "stopped_at" {
+            } else if name == "stuck_at" {
+                "none (never stuck)"
+            } else if METRICS.iter().any(|m| m.name == name) && !matches!(name, "stopped_at" | "reason") {
                 // a plain number that is not finite (serde writes NaN and infinities as null)
                 "NaN (not finite)"
             } else {
@@ -168,7 +173,7 @@ fn value_text(name: &str, v: &serde_json::Value) -> (String, bool) {
             (why.into(), false)
         }
         Value::Bool(b) => {
-            let bad = *b && matches!(name, "collided" | "avoidance_violated");
+            let bad = *b && matches!(name, "collided" | "avoidance_violated" | "stuck");
             ((if *b { "yes" } else { "no" }).into(), bad)
         }
         Value::Number(n) => match (n.as_u64(), n.as_i64(), n.as_f64()) {
@@ -200,12 +205,11 @@ fn metrics_table(summary: &Summary) -> String {
             escape(meaning),
         );
     };
+    // a field this Summary does not have (or an absent optional one: the reason and stop time
+    // of a completed run) is left out
     for m in METRICS {
-        match map.get(m.name) {
-            Some(v) => row(m.name, m.unit, m.meaning, v),
-            // absent optional fields: only the reason and stop time of a completed run
-            None if matches!(m.name, "reason" | "stopped_at") => {}
-            None => row(m.name, m.unit, m.meaning, &serde_json::Value::Null),
+        if let Some(v) = map.get(m.name) {
+            row(m.name, m.unit, m.meaning, v);
         }
     }
     for (k, v) in &map {
@@ -235,6 +239,10 @@ fn flags(s: &Summary) -> String {
     }
     if s.avoidance_violated {
         v.push("avoidance region entered");
+    }
+    // a flag only some versions of the summary have
+    if serde_json::to_value(s).ok().and_then(|j| j.get("stuck").and_then(|b| b.as_bool())) == Some(true) {
+        v.push("stuck");
     }
     if v.is_empty() {
         String::new()
