@@ -614,6 +614,9 @@ pub fn load(name_or_path: &str, overrides: &[String], stdin: Option<&str>) -> Re
     from_str(&text, name_or_path, overrides)
 }
 
+/// Deepest `--set` key path accepted (the deepest scenario key has four parts).
+const MAX_SET_DEPTH: usize = 32;
+
 /// Apply one `--set key.path=value` (the `i`-th) to the tree. The value is read as a TOML value
 /// (`1.5`, `true`, `[1, 2]`, `"text"`, `{ kind = "circle", ... }`); anything that is not one
 /// is taken as a string, so `--set controller.law=pd` works without quotes.
@@ -628,6 +631,13 @@ fn apply_set(root: &mut Node, i: usize, arg: &str, ids: &mut Ids) -> Result<(), 
     let key = key_raw.trim();
     let value = value_raw.trim();
     let value_start = PREFIX + key_raw.len() + 1 + (value_raw.len() - value_raw.trim_start().len());
+    if key.split('.').count() > MAX_SET_DEPTH {
+        return Err(Diagnostic::error(
+            "",
+            format!("the key path has more than {MAX_SET_DEPTH} parts; no scenario key is that deep"),
+        )
+        .at(Some(key_start..key_start + key.len()), set));
+    }
     // Segments with their spans in `--set <arg>`.
     let mut segs = Vec::new();
     let mut off = key_start;

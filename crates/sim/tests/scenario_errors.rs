@@ -213,6 +213,8 @@ cases! {
         ["in `--set controller.law=pdd`", "did you mean `pd`?"];
     set_bad_index: "--set", "", ["obstacles[x].radius=1"],
         ["in `--set obstacles[x].radius=1`", "bad index in `obstacles[x]`"];
+    set_path_too_deep: "--set", "", ["a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q.r.s.t.u.v.w.x.y.z.a.b.c.d.e.f.g=1"],
+        ["in `--set a.b.c.d", "the key path has more than 32 parts"];
 }
 
 #[test]
