@@ -360,3 +360,20 @@ fn error_table_in_docs_is_current() {
          `WMR_BLESS=1 cargo test -p wmr-sim --test scenario_errors`"
     );
 }
+
+/// Every table of the format rejects unknown keys (a struct without `deny_unknown_fields`
+/// would silently ignore a typo, and its keys would be missing from `known_keys`).
+#[test]
+fn every_table_rejects_unknown_keys() {
+    let mut parents: Vec<String> = load::known_keys()
+        .iter()
+        .map(|k| k.path.rsplit_once('.').map_or(String::new(), |(p, _)| p.replace("[]", "[0]")))
+        .collect();
+    parents.dedup();
+    assert!(parents.len() > 10, "{parents:?}");
+    for p in parents {
+        let key = if p.is_empty() { "zzz_unknown".to_string() } else { format!("{p}.zzz_unknown") };
+        let e = load::from_str("", "x.toml", &[format!("{key}=1")]).expect_err(&key).to_string();
+        assert!(e.contains("unknown key `zzz_unknown`"), "{key}:\n{e}");
+    }
+}
