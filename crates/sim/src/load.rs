@@ -418,6 +418,9 @@ fn structural(root: &Node, e: &DeError) -> Diagnostic {
                 msg.push_str(&format!("; did you mean `{s}`?"));
             } else if let Some(elsewhere) = elsewhere(field, &parent_path) {
                 msg.push_str(&format!("; `{field}` belongs in {elsewhere}"));
+                if elsewhere.contains("the top level") {
+                    msg.push_str(" (top-level keys go before the first `[table]` header)");
+                }
             }
             match variant {
                 Some(v) => msg.push_str(&format!("\nthe keys of a `{v}` are: `kind`, {}", list(expected))),
@@ -493,19 +496,28 @@ fn describe_lit(l: &Lit) -> String {
     }
 }
 
-/// Where else a key of this name is valid, as `[table]` (for "belongs in").
+/// Where else a key (or table) of this name is valid, as `[table]` (for "belongs in").
 fn elsewhere(field: &str, here: &str) -> Option<String> {
     let here = generic_path(here);
-    let hits: Vec<String> = known_keys()
-        .iter()
-        .filter_map(|k| {
-            let (parent, leaf) = match k.path.rsplit_once('.') {
-                Some((p, l)) => (p.to_string(), l),
-                None => (String::new(), k.path.as_str()),
-            };
-            (leaf == field && parent != here).then(|| table_name(&parent))
-        })
-        .collect();
+    let mut hits: Vec<String> = Vec::new();
+    for k in known_keys() {
+        // Every prefix of a known path is a (parent, name) pair: `obstacles[].kind` gives
+        // ("", "obstacles") and ("obstacles[]", "kind").
+        let mut parent = String::new();
+        for seg in k.path.split('.') {
+            let name = seg.trim_end_matches("[]");
+            if name == field && parent != here {
+                let t = table_name(&parent);
+                if !hits.contains(&t) {
+                    hits.push(t);
+                }
+            }
+            parent = child_path(&parent, name);
+            if seg.ends_with("[]") {
+                parent.push_str("[]");
+            }
+        }
+    }
     if hits.is_empty() {
         None
     } else {

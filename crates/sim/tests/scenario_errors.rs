@@ -120,6 +120,10 @@ cases! {
         ["bad.toml:3:1:", "`disturbance.v[0].amplitud`", "did you mean `amplitude`?", "the keys of a `sine` are"];
     unknown_key_other_table: "unknown key", "[simulation]\nmass = 10.0\n", [],
         ["bad.toml:2:1:", "`simulation.mass`", "`mass` belongs in `[robot]`"];
+    top_level_key_in_a_table: "unknown key", "[robot]\nmass = 10.0\nobstacles = []\n", [],
+        ["bad.toml:3:1:", "`robot.obstacles`", "`obstacles` belongs in the top level (top-level keys go before the first `[table]` header)"];
+    type_in_nested_array: "wrong type", "[reference]\nkind = \"waypoints\"\npoints = [[0.0, 1.0, 1.0], [5.0, 2.0]]\n", [],
+        ["bad.toml:3:28:", "`reference.points[1]`", "expected an array of 3 numbers, found an array of 2 elements"];
     unknown_table: "unknown key", "[robto]\nmass = 10.0\n", [],
         ["bad.toml:1:2:", "`robto`", "unknown key `robto` in the top level; did you mean `robot`?"];
     unknown_keys_all_at_once: "unknown key",

@@ -349,59 +349,44 @@ fn at_key(e: &Entry) -> At {
 
 /// Give an error that surfaced at `node` without a location one: the most precise node below
 /// `node` that it can be about (serde buffers internally tagged enums, so errors from inside
-/// `[[obstacles]]` arrive here without one), else `node` itself.
+/// `[[obstacles]]` arrive here without one), else `node` itself. Among several candidates the
+/// deepest is taken: errors arise at leaves.
 fn locate(node: &Node, mut e: DeError) -> DeError {
     if e.at.is_some() {
         return e;
     }
-    let mut found: Option<At> = None;
-    match &e.kind {
+    let is: Box<dyn Fn(&Node) -> bool + '_> = match &e.kind {
         Kind::UnknownField { field, .. } => {
             if let Some(en) = node.entry(field) {
-                found = Some(at_key(en));
+                e.at = Some(at_key(en));
+                return e;
             }
+            Box::new(|_| false)
         }
-        Kind::InvalidType { unexp, .. } | Kind::InvalidValue { unexp, .. } => {
-            let mut hit = None;
-            for c in node.children() {
-                c.walk(&mut |n| {
-                    if hit.is_none() && unexp.matches(n) {
-                        hit = Some(at_node(n));
-                    }
-                });
-            }
-            found = hit;
+        Kind::InvalidType { unexp, .. } | Kind::InvalidValue { unexp, .. } => Box::new(move |n| unexp.matches(n)),
+        Kind::InvalidLength { len, .. } => Box::new(move |n| matches!(&n.val, Val::Array(a) if a.len() == *len)),
+        // A string with that value, or a one-key table `{ variant = ... }`.
+        Kind::UnknownVariant { variant, .. } => Box::new(move |n| match &n.val {
+            Val::Str(s) => s == variant,
+            Val::Table(t) => t.len() == 1 && t[0].key == *variant,
+            _ => false,
+        }),
+        _ => Box::new(|_| false),
+    };
+    let mut best: Option<(usize, &Node)> = None;
+    fn deepest<'a>(n: &'a Node, depth: usize, is: &dyn Fn(&Node) -> bool, best: &mut Option<(usize, &'a Node)>) {
+        if is(n) && best.is_none_or(|(d, _)| depth > d) {
+            *best = Some((depth, n));
         }
-        Kind::UnknownVariant { variant, .. } => {
-            // A string with that value, or a one-key table `{ variant = ... }`.
-            let mut hit = None;
-            for c in node.children() {
-                c.walk(&mut |n| {
-                    let is = match &n.val {
-                        Val::Str(s) => s == variant,
-                        Val::Table(t) => t.len() == 1 && t[0].key == *variant,
-                        _ => false,
-                    };
-                    if hit.is_none() && is {
-                        hit = Some(at_node(n));
-                    }
-                });
-            }
-            found = hit;
+        for c in n.children() {
+            deepest(c, depth + 1, is, best);
         }
-        Kind::InvalidLength { len, .. } => {
-            let mut hit = None;
-            for c in node.children() {
-                c.walk(&mut |n| {
-                    if hit.is_none() && matches!(&n.val, Val::Array(a) if a.len() == *len) {
-                        hit = Some(at_node(n));
-                    }
-                });
-            }
-            found = hit;
-        }
-        _ => {}
     }
+    for c in node.children() {
+        deepest(c, 1, &*is, &mut best);
+    }
+    let found = best.map(|(_, n)| at_node(n));
+    drop(is);
     e.at = Some(found.unwrap_or_else(|| at_node(node)));
     e
 }
