@@ -65,11 +65,11 @@ pub struct Simulation {
 
 /// The core's parameter structs for a scenario.
 pub fn controller_params(s: &Scenario) -> ControllerParams {
+    use crate::scenario::KinematicLawKind;
+    use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, KanayamaParams, KinematicLaw, LadrcParams, PdParams};
     let r = &s.robot;
     let n = &s.nominal;
     let c = &s.controller;
-    use crate::scenario::KinematicLawKind;
-    use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, KanayamaParams, KinematicLaw, LadrcParams, PdParams};
     let nominal = RobotParams {
         mass: n.mass.unwrap_or(r.mass),
         inertia: n.inertia.unwrap_or(r.inertia),
@@ -182,7 +182,7 @@ impl Simulation {
             plant: plant(&scenario),
             disturbance: Disturbance::from_cfg(&scenario.disturbance, scenario.simulation.seed),
             reference: Reference::from_cfg(&scenario.reference),
-            world: World::new(obstacles(&scenario), scenario.sensors.detection_range),
+            world: World::new(obstacles(&scenario), scenario.sensors.detection_range, scenario.robot.footprint_radius),
             footprint: scenario.robot.footprint_radius,
             sensors,
             arc: 0.0,
@@ -233,7 +233,7 @@ impl Simulation {
         self.world.sense([s.x, s.y], t);
         // 3. reference (2, 4, 5 are inside the controller's step)
         let r = self.reference.sample(t);
-        let cmd = self.controller.step(&m, &r, self.world.known(), t, dt);
+        let cmd = self.controller.step(&m, &r, &self.world, t, dt);
         // the plant turns the wheel torques into generalized forces with its true geometry
         let tau_bar = self.plant.robot.wheels_to_generalized(cmd.wheels);
         let d0 = self.disturbance.eval(t);
