@@ -4,7 +4,9 @@
 //! cost of one evaluation per shape kind.
 //! Run: `cargo bench -p wmr-core --bench potential`.
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
 use wmr_core::potential::{Polygon, Segment};
 use wmr_core::{Avoidance, Obstacle, PotentialField, Shape};
 
