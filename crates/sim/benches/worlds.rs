@@ -2,6 +2,7 @@
 //! paper's run with 1, 10 and 200 obstacles: the paper's obstacle plus circles, boxes,
 //! pentagons and walls on a 2 m grid away from the robot's path, which the bounding-circle
 //! test skips; and the shipped `complex` and `corridor` worlds.
+//! Also the grid's potential and contact query alone.
 //! Run: `cargo bench -p wmr-sim --bench worlds` (throughput is in ticks, "elem/s").
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -74,5 +75,24 @@ fn worlds(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, worlds);
+/// The controller's potential and the true-world contact through the grid of
+/// [`wmr_sim::world::World`], at a point in the paper obstacle's detection region.
+fn grid(c: &mut Criterion) {
+    use wmr_core::PotentialField;
+    let mut g = c.benchmark_group("world");
+    let z = [3.0, 2.3];
+    for n in [1usize, 10, 200] {
+        let s = paper_with(n);
+        let w = wmr_sim::world::World::new(wmr_sim::sim::obstacles(&s), None, 0.25);
+        g.bench_function(format!("potential_{n}_obstacles"), |b| {
+            b.iter(|| std::hint::black_box(&w).potential(std::hint::black_box(z), [0.1, -0.05], 0.0))
+        });
+        g.bench_function(format!("contact_{n}_obstacles"), |b| {
+            b.iter(|| std::hint::black_box(&w).contact(std::hint::black_box(z), 0.0, 0.25))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, grid, worlds);
 criterion_main!(benches);
