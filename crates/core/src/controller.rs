@@ -166,13 +166,26 @@ impl Controller {
         t: f64,
         dt: f64,
     ) -> Command {
+        self.step_sincos(m, libm::sincos(m.theta), reference, world, t, dt)
+    }
+
+    /// [`step`](Self::step) with `(sin, cos)` of the measured heading already known.
+    #[inline]
+    pub fn step_sincos<W: PotentialField + ?Sized>(
+        &mut self,
+        m: &Measurement,
+        sincos: (f64, f64),
+        reference: &RefSample,
+        world: &W,
+        t: f64,
+        dt: f64,
+    ) -> Command {
         let p = &self.params;
         let y = [m.v, m.omega];
         let uses_observer = p.law.uses_observer();
         if uses_observer {
             self.state.eso.step(y, self.state.u_prev, dt);
         }
-        let sincos = libm::sincos(m.theta);
         let zdot = [m.v * sincos.1, m.v * sincos.0];
         let potential = world.potential([m.x, m.y], zdot, t);
         let kin = match p.kinematic {

@@ -63,7 +63,8 @@ pub fn pow_exact(x: f64, p: f64) -> f64 {
 /// Wrap an angle to `(-pi, pi]` as `atan2(sin a, cos a)` (SPEC S6).
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
-    libm::atan2(libm::sin(a), libm::cos(a))
+    let (s, c) = libm::sincos(a);
+    libm::atan2(s, c)
 }
 
 /// Euclidean norm of a two-vector.

@@ -152,8 +152,15 @@ impl Plant {
     /// The state derivative at `s` (eq. 3 kinematics and eq. 5 dynamics).
     #[inline]
     pub fn derivative(&self, s: &PlantState, tau_bar: Vec2, tau_d: Vec2) -> PlantState {
+        self.derivative_sincos(s, libm::sincos(s.theta), tau_bar, tau_d)
+    }
+
+    /// [`derivative`](Self::derivative) with `(sin theta, cos theta)` already known (the
+    /// simulator shares them with the controller when the heading is measured exactly).
+    #[inline]
+    pub fn derivative_sincos(&self, s: &PlantState, sincos: (f64, f64), tau_bar: Vec2, tau_d: Vec2) -> PlantState {
         let a = self.acceleration(s.v, s.omega, tau_bar, tau_d);
-        let (sin, cos) = libm::sincos(s.theta);
+        let (sin, cos) = sincos;
         PlantState { x: s.v * cos, y: s.v * sin, theta: s.omega, v: a[0], omega: a[1] }
     }
 

@@ -156,7 +156,7 @@ impl Metrics {
         self.sq[0] += r.e_x * r.e_x;
         self.sq[1] += r.e_y * r.e_y;
         self.sq[2] += r.e_theta * r.e_theta;
-        let e_xy = libm::hypot(r.e_x, r.e_y);
+        let e_xy = wmr_core::math::norm([r.e_x, r.e_y]);
         self.max_e_xy = self.max_e_xy.max(e_xy);
         if f.integrates {
             self.iae += e_xy * self.dt;
@@ -279,12 +279,12 @@ impl StuckDetector {
     #[inline]
     pub fn add(&mut self, t: f64, z: [f64; 2], z_r: [f64; 2]) {
         let e = [z[0] - z_r[0], z[1] - z_r[1]];
-        let en = libm::hypot(e[0], e[1]);
+        let en = wmr_core::math::norm(e);
         match self.prev {
             None => self.checkpoint = (t, 0.0, 0.0),
             Some((z0, r0)) => {
                 let dr = [z_r[0] - r0[0], z_r[1] - r0[1]];
-                let drn = libm::hypot(dr[0], dr[1]);
+                let drn = wmr_core::math::norm(dr);
                 let dir = if drn > 1e-12 {
                     [dr[0] / drn, dr[1] / drn]
                 } else if en > 0.0 {
@@ -300,7 +300,8 @@ impl StuckDetector {
         let (t0, p0, a0) = self.checkpoint;
         let made = self.progress - p0;
         let adv = self.advance - a0;
-        let need = if adv > 0.0 { self.p.min_progress.min(self.p.progress_fraction * adv) } else { self.p.min_progress };
+        let need =
+            if adv > 0.0 { self.p.min_progress.min(self.p.progress_fraction * adv) } else { self.p.min_progress };
         if en <= self.p.tolerance || (made > 0.0 && made >= need) {
             self.checkpoint = (t, self.progress, self.advance);
         } else if t - t0 >= self.p.window && self.stuck_at.is_none() {

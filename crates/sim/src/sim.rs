@@ -49,6 +49,9 @@ pub struct Simulation {
     pub scenario: Scenario,
     plant: Plant,
     disturbance: Disturbance,
+    /// `tau_d(t_k)` of the current tick when the previous RK4 step already evaluated it at its
+    /// last stage (`t_k-1 + Ts`, computed as `k Ts`): the disturbance is evaluated once per time.
+    d_next: Option<[f64; 2]>,
     reference: Reference,
     world: World,
     footprint: f64,
@@ -66,7 +69,9 @@ pub struct Simulation {
 /// The core's parameter structs for a scenario.
 pub fn controller_params(s: &Scenario) -> ControllerParams {
     use crate::scenario::KinematicLawKind;
-    use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, KanayamaParams, KinematicLaw, LadrcParams, PdParams};
+    use wmr_core::controller::{
+        ComputedTorqueParams, EsoLawParams, KanayamaParams, KinematicLaw, LadrcParams, PdParams,
+    };
     let r = &s.robot;
     let n = &s.nominal;
     let c = &s.controller;
@@ -181,6 +186,7 @@ impl Simulation {
         Self {
             plant: plant(&scenario),
             disturbance: Disturbance::from_cfg(&scenario.disturbance, scenario.simulation.seed),
+            d_next: None,
             reference: Reference::from_cfg(&scenario.reference),
             world: World::new(obstacles(&scenario), scenario.sensors.detection_range, scenario.robot.footprint_radius),
             footprint: scenario.robot.footprint_radius,
@@ -233,11 +239,15 @@ impl Simulation {
         self.world.sense([s.x, s.y], t);
         // 3. reference (2, 4, 5 are inside the controller's step)
         let r = self.reference.sample(t);
-        let cmd = self.controller.step(&m, &r, &self.world, t, dt);
+        // sin and cos of the heading serve the controller and the first RK4 stage alike when
+        // the heading is measured exactly
+        let sc = libm::sincos(s.theta);
+        let sc_m = if m.theta == s.theta { sc } else { libm::sincos(m.theta) };
+        let cmd = self.controller.step_sincos(&m, sc_m, &r, &self.world, t, dt);
         // the plant turns the wheel torques into generalized forces with its true geometry
         let tau_bar = self.plant.robot.wheels_to_generalized(cmd.wheels);
-        let d0 = self.disturbance.eval(t);
-        let k1 = self.plant.derivative(&s, tau_bar, d0);
+        let d0 = self.d_next.take().unwrap_or_else(|| self.disturbance.eval(t));
+        let k1 = self.plant.derivative_sincos(&s, sc, tau_bar, d0);
         // true surface distances (collisions are judged against the true world)
         let contact = self.world.contact([s.x, s.y], t, self.footprint);
         let distance = contact.distance;
@@ -276,11 +286,20 @@ impl Simulation {
         // 7. integrate to t_k+1 under the held input
         if facts.integrates {
             let h = dt;
+            // each stage's heading is theta_k + delta with |delta| = O(Ts omega): its sine and
+            // cosine by the angle-addition formula need no second argument reduction
+            let (s0, c0) = sc;
+            let turn = |delta: f64| {
+                let (sd, cd) = libm::sincos(delta);
+                (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
+            };
             let dm = self.disturbance.eval(t + 0.5 * h);
-            let k2 = self.plant.derivative(&s.add_scaled(&k1, 0.5 * h), tau_bar, dm);
-            let k3 = self.plant.derivative(&s.add_scaled(&k2, 0.5 * h), tau_bar, dm);
-            let d1 = self.disturbance.eval(t + h);
-            let k4 = self.plant.derivative(&s.add_scaled(&k3, h), tau_bar, d1);
+            let k2 = self.plant.derivative_sincos(&s.add_scaled(&k1, 0.5 * h), turn(0.5 * h * k1.theta), tau_bar, dm);
+            let k3 = self.plant.derivative_sincos(&s.add_scaled(&k2, 0.5 * h), turn(0.5 * h * k2.theta), tau_bar, dm);
+            // the last stage is at t_k+1 = (k + 1) Ts, the next tick's time, which reuses it
+            let d1 = self.disturbance.eval((k + 1) as f64 * dt);
+            self.d_next = Some(d1);
+            let k4 = self.plant.derivative_sincos(&s.add_scaled(&k3, h), turn(h * k3.theta), tau_bar, d1);
             let w = h / 6.0;
             self.state = PlantState {
                 x: s.x + w * (k1.x + 2.0 * k2.x + 2.0 * k3.x + k4.x),
