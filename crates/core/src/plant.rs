@@ -213,7 +213,9 @@ mod tests {
         fn property2_skew(omega in -10.0f64..10.0) {
             let b = Plant::default().coriolis_matrix(omega);
             let m = [[-2.0 * b[0][0], -2.0 * b[0][1]], [-2.0 * b[1][0], -2.0 * b[1][1]]];
-            for i in 0..2 { for j in 0..2 { prop_assert!((m[i][j] + m[j][i]).abs() < 1e-12); } }
+            // skew: zero diagonal, opposite off-diagonal entries
+            prop_assert!(m[0][0] == 0.0 && m[1][1] == 0.0);
+            prop_assert!((m[0][1] + m[1][0]).abs() < 1e-12);
             // and nu^T B nu = 0: the Coriolis terms do no work.
             let nu = [omega.sin(), 0.3 * omega];
             let bn = [b[0][0] * nu[0] + b[0][1] * nu[1], b[1][0] * nu[0] + b[1][1] * nu[1]];
