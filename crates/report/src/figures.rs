@@ -20,7 +20,7 @@ const BUCKETS: usize = 1200;
 /// Points per path after thinning.
 const PATH_POINTS: usize = 6000;
 /// Height of a figure's title strip, px.
-const TITLE: u32 = 72;
+pub(crate) const TITLE: u32 = 72;
 
 /// A rectangle in data coordinates: x range, y range.
 type Ranges = ((f64, f64), (f64, f64));
@@ -95,7 +95,7 @@ fn rows_note(rows: &[Row], s: &Summary) -> String {
 }
 
 /// Join non-empty parts with "; ".
-fn parts(p: &[&str]) -> String {
+pub(crate) fn parts(p: &[&str]) -> String {
     p.iter().filter(|s| !s.is_empty()).copied().collect::<Vec<_>>().join("; ")
 }
 

@@ -1,5 +1,5 @@
-//! The self-contained HTML pages: `report.html` of a run and `compare.html`. No script, no
-//! external reference: styles are inline and images are base64 data URIs.
+//! The self-contained HTML pages: `report.html` of a run or of a sweep, and `compare.html`. No
+//! script, no external reference: styles are inline and images are base64 data URIs.
 
 use std::fmt::Write as _;
 
@@ -57,6 +57,10 @@ th { background: var(--panel); font-weight: 600; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 td code, th code, p code { font: 14px ui-monospace, "DejaVu Sans Mono", Menlo, Consolas, monospace; }
 tr.flag td { background: #fdecea; }
+td.bad { color: var(--bad); font-weight: 600; }
+tr.first td { border-top: 2px solid var(--line); }
+div.meaning { color: var(--muted); font-size: 13.5px; }
+p.facts a { color: var(--accent); }
 td.unit { color: var(--muted); white-space: nowrap; }
 figure { margin: 0 0 28px; }
 figure img { display: block; width: 100%; height: auto; border: 1px solid var(--line); border-radius: 4px; }
@@ -394,5 +398,184 @@ pub(crate) fn compare(title: &str, table_markdown: &str, figs: &[Shown]) -> Stri
         b.push_str("<h2 id=\"figures\">Figures</h2>\n");
         figures(&mut b, figs);
     }
+    page(title, &b)
+}
+
+/// Caption of the sweep's final error histogram.
+pub(crate) const FINAL_ERROR_CAPTION: &str =
+    "Final position error |e| = hypot(final_e_x, final_e_y) (the mean errors over the last 5 s) of \
+     the valid episodes, a histogram per law, overlaid (the first law on top); dashed lines: the medians.";
+
+/// Caption of the sweep's clearance histogram.
+pub(crate) const CLEARANCE_CAPTION: &str =
+    "Smallest clearance (distance to the nearest obstacle minus the footprint radius) of the valid \
+     episodes, a histogram per law, overlaid; below 0 m the footprint overlapped an obstacle.";
+
+/// Caption of the scatter plot of the `k`-th varied key.
+pub(crate) fn scatter_caption(k: usize, key: &str) -> String {
+    format!(
+        "Varied key {k}, {key}: the final position error of every valid episode against the value \
+         it sampled, coloured by law; collisions ringed in red, diverged episodes at the top edge."
+    )
+}
+
+/// What a distributed metric is: SPEC S9's meaning, or the sweep's own columns.
+fn meaning(name: &str) -> &'static str {
+    match name {
+        "final_e_xy" => "hypot(final_e_x, final_e_y): the final position error (Table I)",
+        _ => METRICS.iter().find(|m| m.name == name).map_or("", |m| m.meaning),
+    }
+}
+
+/// A unit as the page shows it (`N^2` as N²).
+fn unit(u: &str) -> String {
+    u.replace("^2", "\u{b2}")
+}
+
+/// A cell with a count, flagged when the count is a failure and not zero.
+fn count_cell(n: usize, bad: bool) -> String {
+    format!("<td class=\"num{}\">{n}</td>", if bad && n > 0 { " bad" } else { "" })
+}
+
+/// The aggregate table: one row per law.
+fn aggregate_table(aggs: &[wmr_sweep::aggregate::LawAggregate]) -> String {
+    let mut out = String::from(
+        "<table class=\"aggregate\">\n<thead><tr><th>law</th><th>episodes</th><th>invalid</th>\
+         <th>success rate</th><th>95 % interval (Wilson)</th><th>collisions</th><th>violations</th>\
+         <th>diverged</th></tr></thead>\n<tbody>\n",
+    );
+    for a in aggs {
+        let valid = a.episodes.saturating_sub(a.invalid);
+        let rate = if valid == 0 { "none valid".to_string() } else { format!("{:.1} %", 100.0 * a.success_rate) };
+        let _ = writeln!(
+            out,
+            "<tr><td><code>{}</code></td>{}{}<td class=\"num\">{}</td><td class=\"num\">[{:.1} %, {:.1} %]</td>{}{}{}</tr>",
+            escape(&a.law),
+            count_cell(a.episodes, false),
+            count_cell(a.invalid, true),
+            escape(&rate),
+            100.0 * a.success_interval[0],
+            100.0 * a.success_interval[1],
+            count_cell(a.collisions, true),
+            count_cell(a.avoidance_violations, true),
+            count_cell(a.diverged, true),
+        );
+    }
+    out.push_str("</tbody>\n</table>\n");
+    out
+}
+
+/// The percentiles table: per metric (in the aggregate's order), one row per law.
+fn percentile_table(aggs: &[wmr_sweep::aggregate::LawAggregate]) -> String {
+    let mut names: Vec<&str> = wmr_sweep::aggregate::DISTRIBUTED
+        .iter()
+        .map(|d| d.0)
+        .filter(|n| aggs.iter().any(|a| a.metrics.contains_key(*n)))
+        .collect();
+    for a in aggs {
+        for k in a.metrics.keys() {
+            if !names.contains(&k.as_str()) {
+                names.push(k);
+            }
+        }
+    }
+    let mut out = String::from(
+        "<table class=\"percentiles\">\n<thead><tr><th>metric</th><th>unit</th><th>law</th><th>n</th>\
+         <th>p5</th><th>p50</th><th>p95</th></tr></thead>\n<tbody>\n",
+    );
+    for name in names {
+        let rows: Vec<(&str, &wmr_sweep::aggregate::Distribution)> =
+            aggs.iter().filter_map(|a| a.metrics.get(name).map(|d| (a.law.as_str(), d))).collect();
+        for (i, (law, d)) in rows.iter().enumerate() {
+            out.push_str(if i == 0 { "<tr class=\"first\">" } else { "<tr>" });
+            if i == 0 {
+                let m = meaning(name);
+                let m =
+                    if m.is_empty() { String::new() } else { format!("<div class=\"meaning\">{}</div>", escape(m)) };
+                let _ = write!(
+                    out,
+                    "<td rowspan=\"{n}\"><code>{}</code>{m}</td><td class=\"unit\" rowspan=\"{n}\">{}</td>",
+                    escape(name),
+                    escape(&unit(d.unit)),
+                    n = rows.len(),
+                );
+            }
+            let p = |x: f64| if d.n == 0 { "\u{2013}".to_string() } else { escape(&number(x)) };
+            let _ = writeln!(
+                out,
+                "<td><code>{}</code></td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td></tr>",
+                escape(law),
+                d.n,
+                p(d.p5),
+                p(d.p50),
+                p(d.p95),
+            );
+        }
+    }
+    out.push_str("</tbody>\n</table>\n");
+    out
+}
+
+/// `report.html` of a sweep.
+pub(crate) fn sweep(
+    title: &str,
+    data: &crate::sweep::SweepData,
+    aggs: &[wmr_sweep::aggregate::LawAggregate],
+    figs: &[Shown],
+) -> String {
+    let mut b = String::new();
+    let _ = writeln!(b, "<h1>{}</h1>", escape(title));
+    let mut episodes: Vec<u64> = data.episodes.iter().map(|e| e.episode).collect();
+    episodes.sort_unstable();
+    episodes.dedup();
+    let invalid = data.invalid_total();
+    let invalid = if invalid > 0 {
+        format!(" &middot; <b>{invalid}</b> invalid (scenario could not be built: left out of the rates and figures)")
+    } else {
+        String::new()
+    };
+    let _ = writeln!(
+        b,
+        "<p class=\"facts\"><b>{}</b> records &middot; <b>{}</b> law(s) &middot; <b>{}</b> varied key(s){invalid}</p>",
+        data.records,
+        data.laws.len(),
+        data.keys.len(),
+    );
+    b.push_str(
+        "<p class=\"facts\">Per-episode results (the sampled values and every metric): \
+         <a href=\"episodes.csv\">episodes.csv</a>.</p>\n",
+    );
+    b.push_str("<h2 id=\"aggregate\">Aggregate per law</h2>\n");
+    if aggs.is_empty() {
+        b.push_str("<p class=\"facts\">No aggregate: the sweep has no law or no episode.</p>\n");
+    } else {
+        b.push_str(
+            "<p class=\"facts\">Success as the sweep file defines it (a completed run, and by default no collision \
+             and no avoidance violation), over the valid episodes, with its 95 % Wilson score interval.</p>\n",
+        );
+        b.push_str(&aggregate_table(aggs));
+        b.push_str(
+            "<h2 id=\"percentiles\">Metrics over the valid episodes</h2>\n<p class=\"facts\">5th, 50th (median) \
+             and 95th percentiles; n counts the episodes with a finite value.</p>\n",
+        );
+        b.push_str(&percentile_table(aggs));
+    }
+    b.push_str("<h2 id=\"keys\">Varied keys</h2>\n");
+    if data.keys.is_empty() {
+        b.push_str("<p class=\"facts\">None: every episode differs only by its seed.</p>\n");
+    } else {
+        b.push_str("<table class=\"keys\">\n<thead><tr><th>n</th><th>key</th><th>values</th><th>figure</th></tr></thead>\n<tbody>\n");
+        for (k, key) in data.keys.iter().enumerate() {
+            let _ = writeln!(
+                b,
+                "<tr><td class=\"num\">{k}</td><td><code>{}</code></td><td>{}</td><td><a href=\"#sweep_scatter_{k}\">sweep_scatter_{k}</a></td></tr>",
+                escape(&key.name),
+                escape(&key.describe()),
+            );
+        }
+        b.push_str("</tbody>\n</table>\n");
+    }
+    b.push_str("<h2 id=\"figures\">Figures</h2>\n");
+    figures(&mut b, figs);
     page(title, &b)
 }

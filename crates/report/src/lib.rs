@@ -13,6 +13,10 @@
 //!
 //! File names are fixed: `fig5_path`, `fig6_errors`, `fig7_eso_distance`, `torques`, each as
 //! `.png` and `.svg`, and `report.html`.
+//!
+//! A sweep ([`write_sweep_report`]) gets `sweep_final_error_hist`, `sweep_clearance_hist` and
+//! `sweep_scatter_<n>` (one per varied key) and a `report.html` with the aggregate table; a
+//! tuning run ([`write_convergence`]) gets `convergence`.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -26,6 +30,7 @@ mod figures;
 pub mod geometry;
 mod html;
 mod plot;
+mod sweep;
 
 /// Everything the report of one run shows.
 #[derive(Clone, Copy, Debug)]
@@ -114,6 +119,9 @@ enum Figure<'a> {
     ComparePath(&'a str, &'a [CompareRun<'a>]),
     CompareError(&'a str, &'a [CompareRun<'a>]),
     CompareTorques(&'a str, &'a [CompareRun<'a>]),
+    SweepHist(&'a sweep::SweepData, sweep::Hist),
+    SweepScatter(&'a sweep::SweepData, usize),
+    Convergence(&'a [(f64, f64, f64)]),
 }
 
 impl Figure<'_> {
@@ -124,6 +132,8 @@ impl Figure<'_> {
             Figure::Errors(_) | Figure::CompareTorques(..) => (1200, 900),
             Figure::EsoDistance(_) => (1200, 1200),
             Figure::Torques(_) | Figure::CompareError(..) => (1200, 760),
+            Figure::SweepHist(..) | Figure::Convergence(_) => (1200, 760),
+            Figure::SweepScatter(..) => (1200, 820),
         }
     }
 
@@ -137,6 +147,10 @@ impl Figure<'_> {
             Figure::ComparePath(s, _) => format!("{s}_path"),
             Figure::CompareError(s, _) => format!("{s}_error_norm"),
             Figure::CompareTorques(s, _) => format!("{s}_torques"),
+            Figure::SweepHist(_, sweep::Hist::FinalError) => "sweep_final_error_hist".into(),
+            Figure::SweepHist(_, sweep::Hist::Clearance) => "sweep_clearance_hist".into(),
+            Figure::SweepScatter(_, n) => format!("sweep_scatter_{n}"),
+            Figure::Convergence(_) => "convergence".into(),
         }
     }
 
@@ -149,6 +163,9 @@ impl Figure<'_> {
             Figure::ComparePath(s, r) => figures::compare_path(root, s, r),
             Figure::CompareError(s, r) => figures::compare_error(root, s, r),
             Figure::CompareTorques(s, r) => figures::compare_torques(root, s, r),
+            Figure::SweepHist(d, h) => sweep::histogram(root, d, h),
+            Figure::SweepScatter(d, k) => sweep::scatter(root, d, k),
+            Figure::Convergence(h) => sweep::convergence(root, h),
         }
     }
 }
@@ -262,22 +279,75 @@ pub fn write_figures(dir: &Path, input: &ReportInput) -> Result<Vec<PathBuf>, Re
 /// resolved scenario. Returns every file written (the figures, then the report).
 pub fn write_report(dir: &Path, input: &ReportInput) -> Result<Vec<PathBuf>, ReportError> {
     create_dir(dir)?;
-    let mut files = Vec::new();
-    let mut shown = Vec::new();
-    for (fig, caption) in report_figures(input).into_iter().zip(CAPTIONS) {
-        let r = render(dir, fig)?;
-        shown.push(html::Shown {
-            id: fig.stem(),
-            caption: caption.to_string(),
-            png: r.png,
-            svg: file_name(&r.svg_path),
-        });
-        files.extend([r.png_path, r.svg_path]);
-    }
+    let (mut files, shown) = render_shown(dir, report_figures(input).into_iter().zip(CAPTIONS.map(String::from)))?;
     let path = dir.join("report.html");
     write(&path, html::report(input, &shown).as_bytes())?;
     files.push(path);
     Ok(files)
+}
+
+/// Draw each figure into `dir` for a page: the files written (PNG, SVG of each) and the
+/// figures as the page shows them, with their captions.
+fn render_shown<'a>(
+    dir: &Path,
+    figs: impl IntoIterator<Item = (Figure<'a>, String)>,
+) -> Result<(Vec<PathBuf>, Vec<html::Shown>), ReportError> {
+    let mut files = Vec::new();
+    let mut shown = Vec::new();
+    for (fig, caption) in figs {
+        let r = render(dir, fig)?;
+        shown.push(html::Shown { id: fig.stem(), caption, png: r.png, svg: file_name(&r.svg_path) });
+        files.extend([r.png_path, r.svg_path]);
+    }
+    Ok((files, shown))
+}
+
+/// Draw the figures of a sweep and write its `report.html` into `dir` (created if missing).
+///
+/// `header` names the fields of every record (as `wmr_sweep::Plan::header` gives them: the
+/// varied keys are the columns between `reason` and `obstacles`); `laws` are the laws in table
+/// order (a record's `law_index` points into it); `aggregates` are
+/// `wmr_sweep::aggregate::aggregate` of the same records. Figures, each as PNG and SVG:
+/// `sweep_final_error_hist` and `sweep_clearance_hist` (histograms per law, overlaid), and
+/// `sweep_scatter_<n>` for the `n`-th varied key (its value against the final error, coloured
+/// by law, collisions ringed). Invalid episodes are left out of the figures and counted in
+/// their notes. The page shows `title`, the aggregate table with the 5th, 50th and 95th
+/// percentiles of every metric, the figures inlined, and links `episodes.csv` beside it.
+/// Returns the files written (the figures, then the page). Odd data (no records, all invalid,
+/// NaN) gives figures that say so, never a panic.
+pub fn write_sweep_report(
+    dir: &Path,
+    title: &str,
+    header: &[String],
+    records: &[wmr_sweep::Record],
+    laws: &[String],
+    aggregates: &[wmr_sweep::aggregate::LawAggregate],
+) -> Result<Vec<PathBuf>, ReportError> {
+    create_dir(dir)?;
+    let data = sweep::SweepData::new(header, records, laws);
+    let mut figs = vec![
+        (Figure::SweepHist(&data, sweep::Hist::FinalError), html::FINAL_ERROR_CAPTION.to_string()),
+        (Figure::SweepHist(&data, sweep::Hist::Clearance), html::CLEARANCE_CAPTION.to_string()),
+    ];
+    for (k, key) in data.keys.iter().enumerate() {
+        figs.push((Figure::SweepScatter(&data, k), html::scatter_caption(k, &key.name)));
+    }
+    let (mut files, shown) = render_shown(dir, figs)?;
+    let path = dir.join("report.html");
+    write(&path, html::sweep(title, &data, aggregates, &shown).as_bytes())?;
+    files.push(path);
+    Ok(files)
+}
+
+/// Draw `convergence.png` and `convergence.svg` of a tuning run into `dir` (created if
+/// missing): the cost of every evaluation as a dot and the best cost so far as a staircase,
+/// against the evaluation number, on a log axis when the costs span two decades or more.
+/// `history` holds `(evaluation number, cost, best cost so far)`, in any order; points with
+/// non-finite values are left out and counted. Returns the two files.
+pub fn write_convergence(dir: &Path, history: &[(f64, f64, f64)]) -> Result<Vec<PathBuf>, ReportError> {
+    create_dir(dir)?;
+    let r = render(dir, Figure::Convergence(history))?;
+    Ok(vec![r.png_path, r.svg_path])
 }
 
 /// Draw the overlays of `wmr compare` for the runs of one scenario (or several) into `dir`:

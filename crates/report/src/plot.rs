@@ -10,6 +10,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 /// The font family every text uses; [`crate::register_fonts`] maps it to the embedded DejaVu Sans.
 pub(crate) const FONT: &str = "sans-serif";
 
+/// Opacity of a histogram's bars (and of their legend blocks).
+pub(crate) const HIST_FILL: f64 = 0.28;
+
 /// Largest magnitude an axis shows; beyond it numbers are not meaningful on a figure.
 const LIMIT: f64 = 1e12;
 
@@ -305,6 +308,12 @@ pub(crate) enum Swatch {
     Dashed(ShapeStyle),
     /// A filled dot.
     Dot(RGBColor),
+    /// A ring (an open circle), e.g. the mark of a collision.
+    Ring(RGBColor),
+    /// An open triangle, e.g. a point drawn at the edge because it is off the axis.
+    Triangle(RGBColor),
+    /// A translucent block with a solid border, e.g. the bars of a histogram.
+    Block(RGBColor),
 }
 
 /// One entry of a header legend.
@@ -378,10 +387,109 @@ pub(crate) fn tick(v: f64) -> String {
     s
 }
 
+/// How an axis maps values to its coordinate.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Scale<'s> {
+    /// The coordinate is the value.
+    Linear,
+    /// The coordinate is log10 of the value; the ticks show the values, with a light grid at
+    /// 2 to 9 times each power of ten.
+    Log10,
+    /// The coordinate is the index of a category; the ticks show the names.
+    Categories(&'s [String]),
+}
+
+impl Scale<'_> {
+    /// The axis coordinate of a value (NaN where a log axis has none).
+    pub(crate) fn to_axis(self, v: f64) -> f64 {
+        match self {
+            Scale::Log10 if v > 0.0 => v.log10(),
+            Scale::Log10 => f64::NAN,
+            _ => v,
+        }
+    }
+
+    /// How many tick labels to ask plotters for on `range`; `linear` for a linear axis. A log
+    /// axis asks for about one per decade (so that the ticks fall on powers of ten), a
+    /// category axis for one per category.
+    fn labels(self, range: (f64, f64), linear: usize) -> usize {
+        match self {
+            Scale::Linear => linear,
+            Scale::Log10 => {
+                let decades = (range.1.floor() - range.0.ceil() + 1.0).max(2.0);
+                (decades as usize).min(linear.max(2))
+            }
+            Scale::Categories(names) => names.len().clamp(1, 24),
+        }
+    }
+
+    /// The tick label at coordinate `v`.
+    fn tick(self, v: f64) -> String {
+        match self {
+            Scale::Linear => tick(v),
+            Scale::Log10 => log_tick(v),
+            Scale::Categories(names) => {
+                let i = v.round();
+                if (v - i).abs() > 1e-6 || i < 0.0 || i as usize >= names.len() {
+                    return String::new();
+                }
+                let name = &names[i as usize];
+                if name.chars().count() > 16 {
+                    format!("{}\u{2026}", name.chars().take(15).collect::<String>())
+                } else {
+                    name.clone()
+                }
+            }
+        }
+    }
+
+    /// The light grid of a log axis: 2 to 9 times each power of ten inside `range`.
+    fn minor(self, range: (f64, f64)) -> Vec<f64> {
+        let span = range.1 - range.0;
+        if !matches!(self, Scale::Log10) || span.is_nan() || span > 40.0 {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        let mut k = range.0.floor();
+        while k <= range.1 {
+            out.extend((2..10).map(|m| k + f64::from(m).log10()).filter(|v| *v > range.0 && *v < range.1));
+            k += 1.0;
+        }
+        out
+    }
+}
+
+/// The tick label at `v` on a log10 axis: the value `10^v`, plainly near one, in exponent
+/// form otherwise.
+pub(crate) fn log_tick(v: f64) -> String {
+    let x = 10f64.powf(v);
+    let e = v.round();
+    if (v - e).abs() < 1e-9 && e.abs() <= 300.0 {
+        return if (-3.0..=4.0).contains(&e) { tick(10f64.powi(e as i32)) } else { format!("1e{}", e as i32) };
+    }
+    if (1e-3..1e5).contains(&x) {
+        // two significant digits
+        let d = (1 - x.log10().floor() as i32).max(0) as usize;
+        tick(format!("{x:.d$}").parse().unwrap_or(x))
+    } else {
+        format!("{x:.1e}")
+    }
+}
+
 /// A panel on `area`: title, legend, grid, ticks, labels; returns the chart to draw series on.
 pub(crate) fn panel<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     ax: &Axes,
+) -> Result<Chart<'a, DB>, PlotError> {
+    panel_scaled(area, ax, (Scale::Linear, Scale::Linear))
+}
+
+/// Like [`panel`], with the axes' coordinates mapped by `(x scale, y scale)`: the ranges of
+/// `ax` are in axis coordinates (log10 of the values on a log axis, category indices).
+pub(crate) fn panel_scaled<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    ax: &Axes,
+    (xs, ys): (Scale, Scale),
 ) -> Result<Chart<'a, DB>, PlotError> {
     let (w, _) = area.dim_in_pixel();
     let plot_w = w.saturating_sub(LEFT + RIGHT + Y_LABELS).max(1);
@@ -389,19 +497,34 @@ pub(crate) fn panel<'a, DB: DrawingBackend>(
     let rows = slots.iter().map(|s| s.1 + 1).max().unwrap_or(0);
     let top = TITLE_ROW + rows * LEGEND_ROW + Y_LABEL_ROW;
     let mut chart = builder(area, top).build_cartesian_2d(ax.x.0..ax.x.1, ax.y.0..ax.y.1)?;
-    chart
-        .configure_mesh()
-        .x_desc(ax.x_label)
-        .x_labels(12)
-        .y_labels(8)
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+    let (fx, fy) = (|v: &f64| xs.tick(*v), |v: &f64| ys.tick(*v));
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(ax.x_label)
+        .x_labels(xs.labels(ax.x, 12))
+        .y_labels(ys.labels(ax.y, 8))
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
         .label_style((FONT, 17).into_font().color(&colour::INK))
         .axis_desc_style((FONT, 19).into_font().color(&colour::INK))
         .bold_line_style(colour::GRID)
         .light_line_style(colour::GRID_LIGHT)
-        .axis_style(colour::GREY)
-        .draw()?;
+        .axis_style(colour::GREY);
+    // light lines between the ticks of a log or category axis would fall between decades or
+    // categories and mean nothing
+    if !matches!(xs, Scale::Linear) {
+        mesh.x_max_light_lines(0);
+    }
+    if !matches!(ys, Scale::Linear) {
+        mesh.y_max_light_lines(0);
+    }
+    mesh.draw()?;
+    let grid = colour::GRID_LIGHT.stroke_width(1);
+    for v in xs.minor(ax.x) {
+        chart.draw_series(std::iter::once(PathElement::new(vec![(v, ax.y.0), (v, ax.y.1)], grid)))?;
+    }
+    for v in ys.minor(ax.y) {
+        chart.draw_series(std::iter::once(PathElement::new(vec![(ax.x.0, v), (ax.x.1, v)], grid)))?;
+    }
     let (bx, by) = area.get_base_pixel();
     let (px, py) = chart.plotting_area().get_base_pixel();
     let (px, py) = (px - bx, py - by);
@@ -419,6 +542,12 @@ pub(crate) fn panel<'a, DB: DrawingBackend>(
                 area.draw(&PathElement::new(vec![(x + 18, y), (x + 28, y)], s))?;
             }
             Swatch::Dot(c) => area.draw(&Circle::new((x + 14, y), 6, c.filled()))?,
+            Swatch::Ring(c) => area.draw(&Circle::new((x + 14, y), 8, c.stroke_width(2)))?,
+            Swatch::Triangle(c) => area.draw(&TriangleMarker::new((x + 14, y), 8, c.stroke_width(2)))?,
+            Swatch::Block(c) => {
+                area.draw(&Rectangle::new([(x + 2, y - 8), (x + 26, y + 8)], c.mix(HIST_FILL).filled()))?;
+                area.draw(&Rectangle::new([(x + 2, y - 8), (x + 26, y + 8)], c.stroke_width(2)))?;
+            }
         }
         area.draw(&Text::new(e.label.clone(), (x + 36, y), legend_style()))?;
     }
@@ -456,18 +585,29 @@ pub(crate) fn message_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, t
 }
 
 /// The figure's title across the top of `area` (which it fills white first).
+/// A line too wide for the figure is drawn smaller, down to `MIN_TITLE` px.
 pub(crate) fn figure_title<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, subtitle: &str) -> Drawn {
     let (w, _) = area.dim_in_pixel();
-    area.draw(&Text::new(title.to_string(), (w as i32 / 2, 10), bold(26, &colour::INK, HPos::Center, VPos::Top)))?;
+    let room = w.saturating_sub(24).max(1);
+    let fit = |s: &str, size: u32, style: fn(u32) -> TextStyle<'static>| {
+        let wide = area.estimate_text_size(s, &style(size)).map_or(0, |e| e.0);
+        if wide <= room {
+            size
+        } else {
+            ((f64::from(size) * f64::from(room) / f64::from(wide)).floor() as u32).max(MIN_TITLE)
+        }
+    };
+    let heading = |size| bold(size, &colour::INK, HPos::Center, VPos::Top);
+    area.draw(&Text::new(title.to_string(), (w as i32 / 2, 10), heading(fit(title, 26, heading))))?;
     if !subtitle.is_empty() {
-        area.draw(&Text::new(
-            subtitle.to_string(),
-            (w as i32 / 2, 44),
-            text(18, &colour::GREY, HPos::Center, VPos::Top),
-        ))?;
+        let sub = |size| text(size, &colour::GREY, HPos::Center, VPos::Top);
+        area.draw(&Text::new(subtitle.to_string(), (w as i32 / 2, 44), sub(fit(subtitle, 18, sub))))?;
     }
     Ok(())
 }
+
+/// Smallest size of a figure's title or subtitle, px.
+const MIN_TITLE: u32 = 12;
 
 /// How many of `pts` fall in each corner box of `fx` by `fy` of the plot (x range `x`, y range
 /// `y`): upper right, upper left, lower right, lower left.

@@ -64,35 +64,43 @@ fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
     (info.width, info.height, buf)
 }
 
-/// Check the four figures in `dir`: non-trivial PNGs with ink in the title strip (the
-/// embedded font rendered), SVGs with text.
+/// Check the four figures in `dir`.
 fn check_figures(dir: &Path, files: &[PathBuf]) {
     for stem in STEMS {
-        let png = dir.join(format!("{stem}.png"));
-        let svg = dir.join(format!("{stem}.svg"));
-        assert!(files.contains(&png) && files.contains(&svg), "{stem} missing from {files:?}");
-        let bytes = std::fs::read(&png).unwrap();
-        assert!(bytes.len() > 20_000, "{stem}.png is only {} bytes", bytes.len());
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-        let (w, h, rgb) = decode(&png);
-        assert!((1000..=1400).contains(&w) && (700..=1300).contains(&h), "{stem}: {w}x{h}");
-        // the title is text: dark pixels in the top 40 rows
-        let dark = rgb[..(w * 40 * 3) as usize].chunks(3).filter(|p| p.iter().all(|&c| c < 100)).count();
-        assert!(dark > 200, "{stem}: no title text drawn ({dark} dark pixels)");
-        let text = std::fs::read_to_string(&svg).unwrap();
-        assert!(
-            text.starts_with("<svg") && text.contains("<text") && text.trim_end().ends_with("</svg>"),
-            "{stem}.svg"
-        );
-        assert!(!dir.join(format!("{stem}.png.tmp")).exists());
+        check_figure(dir, stem, files);
     }
 }
 
+/// Check one figure in `dir`: listed in `files`, a non-trivial PNG with ink in the title strip
+/// (the embedded font rendered), an SVG with text. Returns the SVG's text.
+fn check_figure(dir: &Path, stem: &str, files: &[PathBuf]) -> String {
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    assert!(files.contains(&png) && files.contains(&svg), "{stem} missing from {files:?}");
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.len() > 20_000, "{stem}.png is only {} bytes", bytes.len());
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let (w, h, rgb) = decode(&png);
+    assert!((1000..=1400).contains(&w) && (700..=1300).contains(&h), "{stem}: {w}x{h}");
+    // the title is text: dark pixels in the top 40 rows
+    let dark = rgb[..(w * 40 * 3) as usize].chunks(3).filter(|p| p.iter().all(|&c| c < 100)).count();
+    assert!(dark > 200, "{stem}: no title text drawn ({dark} dark pixels)");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("<text") && text.trim_end().ends_with("</svg>"), "{stem}.svg");
+    assert!(!dir.join(format!("{stem}.png.tmp")).exists());
+    text
+}
+
 fn check_html(html: &str) {
+    check_page(html, 4);
+}
+
+/// A self-contained page with `figures` inlined PNGs.
+fn check_page(html: &str, figures: usize) {
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(!html.contains("http://") && !html.contains("https://"), "the report references the network");
     assert!(!html.contains("<script"), "no script needed");
-    assert_eq!(html.matches("data:image/png;base64,").count(), 4);
+    assert_eq!(html.matches("data:image/png;base64,").count(), figures);
 }
 
 #[test]
@@ -314,4 +322,260 @@ fn numbers_for_tables() {
     assert_eq!(html::number(1.5e-7), "1.500e-7");
     assert_eq!(html::number(f64::NAN), "NaN");
     assert_eq!(html::escape("<a href='x'>&\"</a>"), "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
+}
+
+/// A small sweep: the paper's world for 5 s under the paper's and the enhanced law, a mass
+/// that is sometimes negative (invalid episodes), a grid, a choice of booleans, random
+/// obstacles near the start (collisions).
+const SWEEP: &str = r#"
+base = "paper"
+episodes = 16
+seed = 7
+laws = ["paper", "enhanced"]
+
+[set]
+"simulation.duration" = 5.0
+"avoidance.safe_distance" = 0.01
+"avoidance.detection_distance" = 0.02
+
+[[vary]]
+key = "robot.mass"
+dist = "uniform"
+low = -3.0
+high = 14.0
+
+[[vary]]
+key = "observer.beta01"
+dist = "grid"
+values = [40.0, 60.0]
+
+[[vary]]
+key = "simulation.fail_on_avoidance_violation"
+dist = "choice"
+values = [true, false]
+
+[random_obstacles]
+count = 4
+region = [[1.2, 1.4], [2.2, 2.6]]
+radius = [0.05, 0.15]
+"#;
+
+/// The header, records, laws and aggregates of [`SWEEP`], run once.
+struct Swept {
+    header: Vec<String>,
+    records: Vec<wmr_sweep::Record>,
+    laws: Vec<String>,
+    aggregates: Vec<wmr_sweep::aggregate::LawAggregate>,
+}
+
+fn swept() -> &'static Swept {
+    static SWEPT: OnceLock<Swept> = OnceLock::new();
+    SWEPT.get_or_init(|| {
+        let plan = wmr_sweep::Plan {
+            spec: wmr_sweep::SweepSpec::parse(SWEEP).unwrap(),
+            base_text: wmr_sim::shipped::find("paper").unwrap().text.into(),
+            base_origin: "paper".into(),
+            laws: vec!["paper".into(), "enhanced".into()],
+            law_fn: &|s, n| wmr_sim::laws::apply_law(s, n),
+            shard: None,
+        };
+        let records = plan.run(&Default::default(), None, &|| {}).unwrap();
+        let header = plan.header();
+        let aggregates = wmr_sweep::aggregate::aggregate(&header, &records, &plan.laws);
+        Swept { header, records, laws: plan.laws.clone(), aggregates }
+    })
+}
+
+const SWEEP_STEMS: [&str; 5] =
+    ["sweep_final_error_hist", "sweep_clearance_hist", "sweep_scatter_0", "sweep_scatter_1", "sweep_scatter_2"];
+
+#[test]
+fn sweep_report_has_every_figure_and_the_aggregate() {
+    let s = swept();
+    let col = |name: &str| s.header.iter().position(|h| h == name).unwrap();
+    let invalid = s.records.iter().filter(|r| r.fields[col("status")] == "invalid").count();
+    let collisions: usize = s.aggregates.iter().map(|a| a.collisions).sum();
+    assert!(collisions > 0, "the sweep has some collisions");
+    assert!(invalid > 0 && invalid < s.records.len(), "the sweep has some invalid episodes: {invalid}");
+    let dir = temp_dir("sweep");
+    let files = write_sweep_report(&dir, "wmr sweep: test <&>", &s.header, &s.records, &s.laws, &s.aggregates).unwrap();
+    assert_eq!(files.len(), 2 * SWEEP_STEMS.len() + 1);
+    assert_eq!(files.last(), Some(&dir.join("report.html")));
+    for stem in SWEEP_STEMS {
+        let svg = check_figure(&dir, stem, &files);
+        assert!(svg.contains("paper (") && svg.contains("enhanced ("), "{stem}: a legend entry per law");
+        assert!(svg.contains(&format!("{invalid} invalid episodes excluded")), "{stem}: the invalid note");
+    }
+    let hist = std::fs::read_to_string(dir.join("sweep_clearance_hist.svg")).unwrap();
+    assert!(hist.contains("0 m: collision below"), "the collision line of the clearance histogram");
+    let scatter = std::fs::read_to_string(dir.join("sweep_scatter_0.svg")).unwrap();
+    assert!(scatter.contains("robot.mass") && scatter.contains(&format!("collision ({collisions})")));
+    // the grid and the booleans are categories
+    let grid = std::fs::read_to_string(dir.join("sweep_scatter_1.svg")).unwrap();
+    assert!(grid.contains("\n40.0\n") && grid.contains("\n60.0\n"), "grid values as category ticks");
+    let choice = std::fs::read_to_string(dir.join("sweep_scatter_2.svg")).unwrap();
+    assert!(choice.contains("\ntrue\n") && choice.contains("\nfalse\n"), "booleans as category ticks");
+
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    check_page(&html, SWEEP_STEMS.len());
+    assert!(html.contains("<h1>wmr sweep: test &lt;&amp;&gt;</h1>"));
+    assert!(html.contains("<a href=\"episodes.csv\">episodes.csv</a>"));
+    for a in &s.aggregates {
+        let row = format!("<tr><td><code>{}</code></td><td class=\"num\">{}</td>", a.law, a.episodes);
+        assert!(html.contains(&row), "aggregate row of {}", a.law);
+        let rate = format!("{:.1} %", 100.0 * a.success_rate);
+        let interval = format!("[{:.1} %, {:.1} %]", 100.0 * a.success_interval[0], 100.0 * a.success_interval[1]);
+        assert!(html.contains(&rate) && html.contains(&interval), "{}: {rate} {interval}", a.law);
+        for (name, d) in &a.metrics {
+            assert!(html.contains(&format!("<code>{name}</code>")), "metric {name}");
+            if d.n > 0 {
+                assert!(html.contains(&format!(">{}<", html::number(d.p50))), "median of {name}");
+            }
+        }
+    }
+    for h in ["p5", "p50", "p95", "95 % interval", "collisions", "violations", "diverged", "invalid"] {
+        assert!(html.contains(&format!("<th>{h}")), "column {h}");
+    }
+    assert!(html.contains("N\u{b2} m\u{b2} s"), "units shown");
+    for k in ["robot.mass", "observer.beta01", "simulation.fail_on_avoidance_violation"] {
+        assert!(html.contains(&format!("<code>{k}</code>")), "varied key {k} listed");
+    }
+    for stem in SWEEP_STEMS {
+        assert!(html.contains(&format!("<figure id=\"{stem}\">")) && html.contains(&format!("{stem}.svg")));
+    }
+    clean_up(&dir);
+}
+
+/// A good law (1e-4 m) against the paper's (0.5 m): the final error goes on a log axis, and a
+/// few far outliers of the clearance cut its linear axis.
+#[test]
+fn sweep_values_spanning_decades_go_on_a_log_axis() {
+    let s = swept();
+    let h = &s.header;
+    let status = h.iter().position(|c| c == "status").unwrap();
+    let outlier = s.records.iter().position(|r| r.fields[status] != "invalid").unwrap();
+    let records: Vec<_> = s
+        .records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let e = if r.law_index == 0 { 0.5 + 0.01 * (i % 7) as f64 } else { 1e-4 * (1.0 + (i % 5) as f64) };
+            let c = if i == outlier { -40.0 } else { 0.1 + 0.002 * (i % 11) as f64 };
+            edited(r, h, &[("final_e_xy", &e.to_string()), ("min_clearance", &c.to_string())])
+        })
+        .collect();
+    let dir = temp_dir("sweep-decades");
+    let aggs = wmr_sweep::aggregate::aggregate(h, &records, &s.laws);
+    let files = write_sweep_report(&dir, "decades", h, &records, &s.laws, &aggs).unwrap();
+    let hist = check_figure(&dir, "sweep_final_error_hist", &files);
+    assert!(hist.contains("log x axis: values span 3.") && hist.contains("\n0.001\n"), "log axis, ticks on decades");
+    let scatter = check_figure(&dir, "sweep_scatter_0", &files);
+    assert!(scatter.contains("log y axis"));
+    let clearance = check_figure(&dir, "sweep_clearance_hist", &files);
+    assert!(clearance.contains("x axis cut to") && clearance.contains("counted in the end bins"));
+    clean_up(&dir);
+}
+
+/// A record of the test sweep with some fields replaced.
+fn edited(r: &wmr_sweep::Record, header: &[String], set: &[(&str, &str)]) -> wmr_sweep::Record {
+    let mut r = r.clone();
+    for (name, v) in set {
+        if let Some(i) = header.iter().position(|h| h == name) {
+            r.fields[i] = v.to_string();
+        }
+    }
+    r
+}
+
+/// Odd sweeps: nothing may panic, every file must be written.
+#[test]
+fn sweep_odd_data_never_panics() {
+    let s = swept();
+    let h = &s.header;
+    let all_invalid: Vec<_> = s.records.iter().map(|r| edited(r, h, &[("status", "invalid")])).collect();
+    let one_law: Vec<_> = s.records.iter().filter(|r| r.law_index == 0).cloned().collect();
+    let nan: Vec<_> = s
+        .records
+        .iter()
+        .map(|r| edited(r, h, &[("final_e_xy", "NaN"), ("min_clearance", ""), ("robot.mass", "inf")]))
+        .collect();
+    let mut strange = s.records.clone();
+    strange[0].law_index = 7; // a law not in the list: added by name
+    strange[0] = edited(&strange[0], h, &[("law", "other")]);
+    strange[1].fields.truncate(3); // a short record
+    strange[2] = edited(&strange[2], h, &[("final_e_xy", "0"), ("status", "diverged")]);
+    let same: Vec<_> =
+        s.records.iter().map(|r| edited(r, h, &[("final_e_xy", "0.25"), ("min_clearance", "-0.1")])).collect();
+    let no_keys: Vec<String> = ["episode", "law", "status", "final_e_xy"].iter().map(|x| x.to_string()).collect();
+    let laws = &s.laws;
+    let one = &s.laws[..1];
+    type Case<'a> = (&'a str, &'a [String], &'a [wmr_sweep::Record], &'a [String], usize);
+    let cases: [Case; 7] = [
+        ("none", h, &[], laws, 3),
+        ("all-invalid", h, &all_invalid, laws, 3),
+        ("one-law", h, &one_law, one, 3),
+        ("nan", h, &nan, laws, 3),
+        ("strange", h, &strange, laws, 3),
+        ("same", h, &same, laws, 3),
+        ("no-keys", &no_keys, &s.records, &[], 0),
+    ];
+    for (name, header, records, laws, keys) in cases {
+        let dir = temp_dir(&format!("sweep-odd-{name}"));
+        let aggs = wmr_sweep::aggregate::aggregate(header, records, laws);
+        let files =
+            write_sweep_report(&dir, name, header, records, laws, &aggs).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(files.len(), 2 * (2 + keys) + 1, "{name}: {files:?}");
+        for f in &files {
+            assert!(std::fs::metadata(f).unwrap().len() > 0, "{name}: {} empty", f.display());
+        }
+        let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+        check_page(&html, 2 + keys);
+        let hist = std::fs::read_to_string(dir.join("sweep_final_error_hist.svg")).unwrap();
+        match name {
+            "none" => assert!(hist.contains("no episodes")),
+            "all-invalid" => assert!(hist.contains("no finite values") && hist.contains("invalid episodes excluded")),
+            "nan" => assert!(hist.contains("no finite values")),
+            "strange" => assert!(hist.contains("other (n = 1")),
+            _ => {}
+        }
+        clean_up(&dir);
+    }
+}
+
+#[test]
+fn convergence_figure() {
+    // a tuning run: costs from 50 down to 0.02, one collision penalty of 1e4
+    let mut history: Vec<(f64, f64, f64)> = Vec::new();
+    let mut best = f64::INFINITY;
+    for n in 1..=60 {
+        let cost = if n == 17 { 1e4 } else { 0.02 + 50.0 / (n as f64).powi(2) * (1.0 + 0.5 * (n as f64).sin()) };
+        best = best.min(cost);
+        history.push((n as f64, cost, best));
+    }
+    history.swap(3, 40); // in any order
+    let dir = temp_dir("convergence");
+    let files = write_convergence(&dir, &history).unwrap();
+    assert_eq!(files, vec![dir.join("convergence.png"), dir.join("convergence.svg")]);
+    let svg = check_figure(&dir, "convergence", &files);
+    assert!(svg.contains("log y axis") && svg.contains("best so far") && svg.contains("60 evaluations"));
+    type History = Vec<(f64, f64, f64)>;
+    let odd: [(&str, History); 5] = [
+        ("empty", vec![]),
+        ("one", vec![(1.0, 3.0, 3.0)]),
+        ("nan", vec![(1.0, f64::NAN, f64::NAN), (f64::NAN, 2.0, 2.0), (3.0, f64::INFINITY, 1.0)]),
+        ("negative", vec![(1.0, -5.0, -5.0), (2.0, 3.0, -5.0), (3.0, -1e9, -1e9)]),
+        ("flat", vec![(1.0, 0.0, 0.0), (2.0, 0.0, 0.0)]),
+    ];
+    for (name, h) in odd {
+        let dir = dir.join(name);
+        let files = write_convergence(&dir, &h).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (w, _, _) = decode(&files[0]);
+        assert_eq!(w, 1200, "{name}");
+        let svg = std::fs::read_to_string(&files[1]).unwrap();
+        assert!(svg.contains("Tuning convergence") && svg.trim_end().ends_with("</svg>"), "{name}");
+        if name == "empty" {
+            assert!(svg.contains("no evaluations"));
+        }
+    }
+    clean_up(&dir);
 }
