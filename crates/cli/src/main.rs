@@ -4,6 +4,7 @@
 
 mod compare;
 mod fail;
+mod many;
 mod run;
 
 use std::io::Read;
@@ -74,6 +75,63 @@ enum Command {
         #[command(flatten)]
         args: ScenarioArgs,
     },
+    /// Monte Carlo sweep: a base scenario, distributions over its keys, episodes, laws; in
+    /// parallel, resumable, byte-identical whatever the thread count.
+    Sweep {
+        /// The sweep file (TOML).
+        file: std::path::PathBuf,
+        /// Output folder (default: out/sweep-<file stem>, or .../shard-I-of-N).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run only the deterministic slice I of N (episodes with index % N == I).
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Fixed override for every episode, e.g. `--set simulation.duration=30` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Merge the folders of a sharded sweep into the result a single run would give.
+    Merge {
+        /// The sweep file the shards ran.
+        file: std::path::PathBuf,
+        /// The shard folders.
+        #[arg(required = true)]
+        shards: Vec<std::path::PathBuf>,
+        /// Output folder (default: out/sweep-<file stem>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+    },
+    /// Tune gains over a sweep's episodes with a configurable cost (argmin).
+    Tune {
+        /// The tune file (TOML).
+        file: std::path::PathBuf,
+        /// Output folder (default: out/tune-<file stem>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Ticks per second of the closed loop, with and without logging, and sweep throughput.
+    Bench {
+        /// A shipped scenario name or a file.
+        #[arg(default_value = "paper")]
+        scenario: String,
+        /// Print one JSON object (top-level `ticks_per_second`: the loop without logging).
+        #[arg(long)]
+        json: bool,
+        /// Timed runs per configuration (after one warm-up run).
+        #[arg(long, default_value_t = 7)]
+        repeats: usize,
+        /// Episodes of the sweep-throughput measurement.
+        #[arg(long, default_value_t = 40)]
+        episodes: usize,
+        #[command(flatten)]
+        args: ScenarioArgs,
+    },
     /// Validate scenario files without running them; reports every error at once.
     Check {
         /// Files (or shipped names) to check.
@@ -134,6 +192,12 @@ fn real_main() -> Result<(), Fail> {
             Ok(())
         }
         Command::Compare { scenarios, laws, out, args } => compare::compare_command(&scenarios, &laws, out, &args.set),
+        Command::Sweep { file, out, threads, shard, set } => many::sweep_command(&file, out, threads, shard, &set),
+        Command::Merge { file, shards, out } => many::merge_command(&file, &shards, out),
+        Command::Tune { file, out, threads } => many::tune_command(&file, out, threads),
+        Command::Bench { scenario, json, repeats, episodes, args } => {
+            many::bench_command(&scenario, json, repeats, episodes, &args.set)
+        }
         Command::Show { scenario, args } => {
             let loaded = load(&scenario, &args.set, false)?;
             print!("{}", loaded.scenario.to_toml());

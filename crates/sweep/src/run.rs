@@ -99,18 +99,26 @@ impl Plan<'_> {
         (0..self.spec.episodes).filter(|e| self.shard.is_none_or(|(i, n)| e % n == i)).collect()
     }
 
-    /// The scenario of an episode under a law, or why it cannot be built.
+    /// The scenario of an episode under a law, or why it cannot be built. The law preset is
+    /// applied first and the overrides (`set`, the sampled values) after it, so a sweep or a
+    /// tuner can vary the gains of a preset.
     pub fn scenario(&self, episode: u64, law: &str) -> Result<(Scenario, usize), String> {
+        let messages = |e: wmr_sim::load::ScenarioError| {
+            e.diagnostics.iter().map(|d| format!("{}: {}", d.key, d.message)).collect::<Vec<_>>().join("; ")
+        };
+        let law_text;
+        let text = if law == OWN_LAW {
+            self.base_text.as_str()
+        } else {
+            let mut base = wmr_sim::load::from_str(&self.base_text, &self.base_origin, &[]).map_err(messages)?.scenario;
+            (self.law_fn)(&mut base, law)?;
+            law_text = base.to_toml();
+            law_text.as_str()
+        };
         let sampled = sample(&self.spec, episode);
         let o = overrides(&self.spec, &sampled, episode);
-        let loaded = wmr_sim::load::from_str(&self.base_text, &self.base_origin, &o).map_err(|e| {
-            e.diagnostics.iter().map(|d| format!("{}: {}", d.key, d.message)).collect::<Vec<_>>().join("; ")
-        })?;
-        let mut s = loaded.scenario;
+        let mut s = wmr_sim::load::from_str(text, &self.base_origin, &o).map_err(messages)?.scenario;
         let n = add_random_obstacles(&self.spec, &mut s, episode)?;
-        if law != OWN_LAW {
-            (self.law_fn)(&mut s, law)?;
-        }
         let s = s.resolve();
         let errors: Vec<String> = wmr_sim::validate::validate(&s)
             .into_iter()

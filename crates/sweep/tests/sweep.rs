@@ -129,3 +129,27 @@ fn resume_skips_finished_episodes() {
     other.spec.seed = 6;
     assert!(run_dir(&other, &dir, &|| {}, &|_, _| {}).is_err());
 }
+
+#[test]
+fn overrides_apply_on_top_of_the_law_preset() {
+    // a preset sets the gains; a sweep (or the tuner) must be able to vary them
+    let mut spec =
+        SweepSpec::parse("base = 'paper'\nepisodes = 1\nlaws = ['pd']\n[set]\n'controller.pd.kp' = 9.5\n").unwrap();
+    spec.laws = vec!["pd".into()];
+    let law = |s: &mut Scenario, _: &str| -> Result<(), String> {
+        s.controller.law = LawKind::Pd;
+        s.controller.pd.kp = 1.0;
+        Ok(())
+    };
+    let plan = Plan {
+        spec,
+        base_text: wmr_sim::shipped::find("paper").unwrap().text.to_string(),
+        base_origin: "paper".into(),
+        laws: vec!["pd".into()],
+        law_fn: &law,
+        shard: None,
+    };
+    let (s, _) = plan.scenario(0, "pd").unwrap();
+    assert_eq!(s.controller.law, LawKind::Pd);
+    assert_eq!(s.controller.pd.kp, 9.5);
+}
