@@ -36,12 +36,12 @@ fn fmt_opt(x: Option<f64>) -> String {
 }
 
 /// The CSV columns of the comparison table.
-const CSV_HEADER: &str = "scenario,law,status,final_e_x,final_e_y,final_abs_e_theta,final_e_xy,rms_e_x,rms_e_y,max_e_xy,min_clearance,collided,avoidance_violated,time_in_detection,jitter,effort,max_abs_tau";
+const CSV_HEADER: &str = "scenario,law,status,final_e_x,final_e_y,final_abs_e_theta,final_e_xy,rms_e_x,rms_e_y,rms_e_xy,rms_e_theta,max_e_xy,min_clearance,collided,avoidance_violated,time_in_detection,jitter,effort,max_abs_tau,stuck,stuck_at";
 
 fn csv_row(e: &Entry) -> String {
     let s = &e.out.summary;
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         e.scenario,
         e.law,
         serde_json::to_value(&s.status).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
@@ -51,6 +51,8 @@ fn csv_row(e: &Entry) -> String {
         s.final_e_x.hypot(s.final_e_y),
         s.rms_e_x,
         s.rms_e_y,
+        s.rms_e_x.hypot(s.rms_e_y),
+        s.rms_e_theta,
         s.max_e_xy,
         fmt_opt(s.min_clearance),
         s.collided,
@@ -58,26 +60,29 @@ fn csv_row(e: &Entry) -> String {
         s.time_in_detection,
         s.jitter,
         s.effort,
-        s.max_abs_tau
+        s.max_abs_tau,
+        s.stuck,
+        fmt_opt(s.stuck_at)
     )
 }
 
 fn markdown(entries: &[Entry]) -> String {
     let mut md = String::new();
-    let _ = writeln!(md, "| scenario | law | final e_x (m) | final e_y (m) | final \\|e_θ\\| (rad) | final \\|e\\| (m) | max \\|e\\| (m) | min clearance (m) | collided | avoidance violated | time in detection (s) | jitter (N m/s) | effort (N² m² s) | max \\|τ\\| (N m) |");
-    let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|---:|");
+    let _ = writeln!(md, "| scenario | law | final e_x (m) | final e_y (m) | final \\|e_θ\\| (rad) | final \\|e\\| (m) | RMS \\|e\\| (m) | max \\|e\\| (m) | min clearance (m) | collided | avoidance violated | time in detection (s) | jitter (N m/s) | effort (N² m² s) | max \\|τ\\| (N m) | stuck |");
+    let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|---:|---|");
     for e in entries {
         let s = &e.out.summary;
         let yes = |b: bool| if b { "**yes**" } else { "no" };
         let _ = writeln!(
             md,
-            "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {:.3} | {:.4} | {:.3} | {:.3} |",
+            "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {:.3} | {:.4} | {:.3} | {:.3} | {} |",
             e.scenario,
             e.law,
             s.final_e_x,
             s.final_e_y,
             s.final_abs_e_theta,
             s.final_e_x.hypot(s.final_e_y),
+            s.rms_e_x.hypot(s.rms_e_y),
             s.max_e_xy,
             s.min_clearance.map_or("–".to_string(), |c| format!("{c:.4}")),
             yes(s.collided),
@@ -85,7 +90,8 @@ fn markdown(entries: &[Entry]) -> String {
             s.time_in_detection,
             s.jitter,
             s.effort,
-            s.max_abs_tau
+            s.max_abs_tau,
+            s.stuck_at.map_or("no".to_string(), |t| format!("**at {t:.1} s**"))
         );
     }
     md
