@@ -19,6 +19,10 @@
 
 use wmr_core::{Obstacle, PotentialEval, PotentialField, Vec2};
 
+/// Up to this many obstacles the world is scanned one by one instead of through the grid
+/// (same obstacles in the same order, so the same sums; a scan of a few is cheaper).
+const SMALL_WORLD: usize = 8;
+
 /// Largest number of grid cells along one axis (the cell size grows to respect it).
 const MAX_CELLS_PER_AXIS: usize = 512;
 
@@ -150,8 +154,9 @@ impl World {
         let n = obstacles.len();
         let reach = obstacles.iter().map(|o| o.avoidance.d_d.max(o.avoidance.d_s)).fold(footprint.max(0.0), f64::max);
         let (movers, statics): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| obstacles[i].velocity != [0.0; 2]);
-        let grid = Grid::new(&obstacles, &statics, reach);
-        // without a grid (degenerate numbers) every obstacle is checked one by one
+        // a few obstacles are cheaper to scan than to look up
+        let grid = if n > SMALL_WORLD { Grid::new(&obstacles, &statics, reach) } else { None };
+        // without a grid (a small world, or degenerate numbers) every obstacle is checked one by one
         let movers = if grid.is_some() { movers } else { (0..n).collect() };
         let (known, unknown) = match range {
             None => (vec![true; n], Vec::new()),
