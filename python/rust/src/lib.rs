@@ -1,0 +1,1019 @@
+//! `wmr._wmr`: the Python extension module behind the `wmr` package.
+//!
+//! Everything here wraps the Rust crates; nothing is reimplemented. Scenarios are read by
+//! `wmr_sim::load` (the same parser, overrides and messages as the CLI's `--set`), runs are
+//! `wmr_sim::Simulation::run` into a sink that keeps one `Vec<f64>` per column (handed to NumPy
+//! without a copy), comparisons and sweeps are `wmr_sim::laws` and `wmr_sweep::Plan`. Every run
+//! releases the GIL (`Python::detach`), so Python threads run episodes in parallel.
+
+use std::collections::HashSet;
+use std::ffi::CString;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use numpy::IntoPyArray;
+use pyo3::exceptions::{PyImportError, PyRuntimeError, PyTypeError, PyUserWarning, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyMapping, PyString, PyTuple};
+use rayon::prelude::*;
+use wmr_sim::metrics::Metrics;
+use wmr_sim::{Row, Scenario, Simulation, Sink, Status, Summary, COLUMNS};
+
+pyo3::create_exception!(
+    wmr,
+    ScenarioError,
+    PyValueError,
+    "A scenario that cannot be used. The message is the one `wmr run` prints: every finding, \
+     located in the file or in the override that caused it. Attributes: `origin` (where the text \
+     came from) and `diagnostics` (a list of dicts with `severity`, `key`, `message`, `set`)."
+);
+
+pyo3::create_exception!(
+    wmr,
+    ScenarioWarning,
+    PyUserWarning,
+    "A scenario that runs, but probably not as meant (the CLI prints these as `warning: ...`)."
+);
+
+// ---------------------------------------------------------------------------------------------
+// Errors
+
+fn scenario_error(py: Python<'_>, e: &wmr_sim::load::ScenarioError) -> PyErr {
+    let err = ScenarioError::new_err(e.to_string());
+    let decorate = || -> PyResult<()> {
+        let value = err.value(py);
+        value.setattr("origin", &e.origin)?;
+        let diags = PyList::empty(py);
+        for d in &e.diagnostics {
+            let item = PyDict::new(py);
+            let severity = match d.severity {
+                wmr_sim::load::Severity::Error => "error",
+                wmr_sim::load::Severity::Warning => "warning",
+            };
+            item.set_item("severity", severity)?;
+            item.set_item("key", &d.key)?;
+            item.set_item("message", &d.message)?;
+            item.set_item("set", d.set.as_deref())?;
+            diags.append(item)?;
+        }
+        value.setattr("diagnostics", diags)?;
+        Ok(())
+    };
+    // Attributes are a convenience; the message is what matters.
+    let _ = decorate();
+    err
+}
+
+fn law_error(msg: String) -> PyErr {
+    PyValueError::new_err(msg)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Overrides: Python values to the text of `--set key=value`
+
+/// True if `k` can be written as a bare TOML key.
+fn bare_key(k: &str) -> bool {
+    !k.is_empty() && k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+}
+
+fn float_text(f: f64) -> String {
+    if f.is_nan() {
+        "nan".into()
+    } else if f.is_infinite() {
+        if f > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        // Debug is the shortest round-trip form and always marks a float ("1.0", "1e-7").
+        format!("{f:?}")
+    }
+}
+
+/// A Python value as TOML text. At the top level (`nested == false`) a `str` is passed through
+/// verbatim, exactly as the text after `=` in `--set key=TEXT`; inside lists and dicts it is
+/// quoted.
+fn toml_text(v: &Bound<'_, PyAny>, nested: bool) -> PyResult<String> {
+    if let Ok(b) = v.cast::<PyBool>() {
+        return Ok(if b.is_true() { "true" } else { "false" }.into());
+    }
+    if let Ok(f) = v.cast::<PyFloat>() {
+        return Ok(float_text(f.value()));
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        let s = s.to_str()?;
+        return Ok(if nested { toml::Value::String(s.to_string()).to_string() } else { s.to_string() });
+    }
+    if let Ok(i) = v.extract::<i64>() {
+        return Ok(i.to_string());
+    }
+    if let Ok(m) = v.cast::<PyMapping>() {
+        let mut parts = Vec::new();
+        for item in m.items()?.iter() {
+            let (k, val): (String, Bound<'_, PyAny>) = item.extract()?;
+            let key = if bare_key(&k) { k } else { toml::Value::String(k).to_string() };
+            parts.push(format!("{key} = {}", toml_text(&val, true)?));
+        }
+        return Ok(format!("{{ {} }}", parts.join(", ")));
+    }
+    if v.cast::<PyList>().is_ok() || v.cast::<PyTuple>().is_ok() {
+        let mut parts = Vec::new();
+        for item in v.try_iter()? {
+            parts.push(toml_text(&item?, true)?);
+        }
+        return Ok(format!("[{}]", parts.join(", ")));
+    }
+    // NumPy scalars and arrays: np.bool_, np.float32, np.ndarray ...
+    if v.hasattr("tolist")? {
+        let plain = v.call_method0("tolist")?;
+        if !plain.is(v) {
+            return toml_text(&plain, nested);
+        }
+    }
+    Err(PyTypeError::new_err(format!(
+        "cannot use a value of type `{}` as a scenario value; use bool, int, float, str, a list or a dict",
+        v.get_type().name()?
+    )))
+}
+
+/// One override as `--set` would receive it.
+fn override_text(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    Ok(format!("{key}={}", toml_text(value, false)?))
+}
+
+/// Overrides from an optional mapping (or a sequence of `"key=value"` strings) and keyword
+/// arguments, whose `__` stands for `.`.
+fn collect_overrides(
+    overrides: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<String>> {
+    let mut out = Vec::new();
+    if let Some(o) = overrides {
+        if o.is_none() {
+        } else if let Ok(m) = o.cast::<PyMapping>() {
+            for item in m.items()?.iter() {
+                let (k, v): (String, Bound<'_, PyAny>) = item.extract()?;
+                out.push(override_text(&k, &v)?);
+            }
+        } else if o.cast::<PyString>().is_ok() {
+            return Err(PyTypeError::new_err(
+                "overrides must be a mapping {\"key.path\": value} or a list of \"key.path=value\" strings, not a str",
+            ));
+        } else {
+            for item in o.try_iter()? {
+                let item = item?;
+                let s: String = item.extract().map_err(|_| {
+                    PyTypeError::new_err("a sequence of overrides must hold \"key.path=value\" strings")
+                })?;
+                out.push(s);
+            }
+        }
+    }
+    if let Some(kw) = kwargs {
+        for (k, v) in kw.iter() {
+            let k: String = k.extract()?;
+            out.push(override_text(&k.replace("__", "."), &v)?);
+        }
+    }
+    Ok(out)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenario
+
+/// A loaded, validated scenario: the text it came from, where from, and the overrides applied
+/// to it (in order). Build one with `wmr.load` or `wmr.loads`.
+#[pyclass(module = "wmr", name = "Scenario")]
+#[derive(Clone)]
+struct PyScenario {
+    source: String,
+    origin: String,
+    overrides: Vec<String>,
+    scenario: Scenario,
+    warnings: Vec<String>,
+}
+
+impl PyScenario {
+    /// Read `source` with `overrides`, exactly as `wmr_sim::load` does for the CLI.
+    fn build(py: Python<'_>, source: String, origin: String, overrides: Vec<String>) -> PyResult<Self> {
+        let loaded = wmr_sim::load::from_str(&source, &origin, &overrides).map_err(|e| scenario_error(py, &e))?;
+        Ok(Self::from_loaded(loaded, overrides))
+    }
+
+    fn from_loaded(loaded: wmr_sim::load::Loaded, overrides: Vec<String>) -> Self {
+        let warnings =
+            loaded.warnings.iter().map(|w| wmr_sim::load::render(&loaded.origin, &loaded.source, w)).collect();
+        Self { source: loaded.source, origin: loaded.origin, overrides, scenario: loaded.scenario, warnings }
+    }
+
+    fn emit_warnings(&self, py: Python<'_>) -> PyResult<()> {
+        let category = py.get_type::<ScenarioWarning>();
+        for w in &self.warnings {
+            let msg = CString::new(w.replace('\0', " ")).unwrap_or_default();
+            PyErr::warn(py, category.as_any(), &msg, 1)?;
+        }
+        Ok(())
+    }
+
+    /// A scenario already resolved (e.g. after a law preset), as its own TOML text.
+    fn resolved(scenario: Scenario) -> Self {
+        let source = scenario.to_toml();
+        Self { origin: scenario.name.clone(), source, overrides: Vec::new(), scenario, warnings: Vec::new() }
+    }
+}
+
+/// A Python argument that is a `Scenario`, a shipped name or a path.
+fn scenario_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyScenario> {
+    if let Ok(s) = obj.cast::<PyScenario>() {
+        return Ok(s.borrow().clone());
+    }
+    let s = load_scenario(py, obj, Vec::new())?;
+    s.emit_warnings(py)?;
+    Ok(s)
+}
+
+fn name_or_path(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(s.to_str()?.to_string());
+    }
+    let p: PathBuf = obj.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "expected a Scenario, a shipped scenario name or a path, not `{}`",
+            obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+        ))
+    })?;
+    Ok(p.to_string_lossy().into_owned())
+}
+
+fn load_scenario(py: Python<'_>, obj: &Bound<'_, PyAny>, overrides: Vec<String>) -> PyResult<PyScenario> {
+    let name = name_or_path(obj)?;
+    let loaded = wmr_sim::load::load(&name, &overrides, None).map_err(|e| scenario_error(py, &e))?;
+    Ok(PyScenario::from_loaded(loaded, overrides))
+}
+
+#[pymethods]
+impl PyScenario {
+    /// The scenario's `name` (the default output folder of `wmr run`).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.scenario.name
+    }
+
+    /// The scenario's one-line `description`.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.scenario.description
+    }
+
+    /// Where the text came from: a shipped name, a path, or the `origin` given to `loads`.
+    #[getter]
+    fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// The overrides applied so far, in order, as the CLI's `--set` arguments (`key=value`).
+    #[getter]
+    fn overrides(&self) -> Vec<String> {
+        self.overrides.clone()
+    }
+
+    /// Warnings found when loading (rendered as the CLI prints them).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// The text the scenario was read from (before overrides).
+    #[getter]
+    fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Override one key, exactly as `--set key=value`; returns the scenario itself.
+    ///
+    /// `key` is a dotted path (`robot.mass`, `obstacles[0].radius`). `value` is a bool, int,
+    /// float, list or dict, written as TOML, or a str passed through as the text after `=`
+    /// (so `"pd"` is the string pd and `"[1, 2]"` an array, as on the command line). The whole
+    /// scenario is validated again; on error `ScenarioError` is raised and nothing changes.
+    fn set<'py>(slf: Bound<'py, Self>, key: &str, value: &Bound<'py, PyAny>) -> PyResult<Bound<'py, Self>> {
+        let py = slf.py();
+        let arg = override_text(key, value)?;
+        let new = {
+            let me = slf.borrow();
+            let mut overrides = me.overrides.clone();
+            overrides.push(arg);
+            PyScenario::build(py, me.source.clone(), me.origin.clone(), overrides)?
+        };
+        new.emit_warnings(py)?;
+        *slf.borrow_mut() = new;
+        Ok(slf)
+    }
+
+    /// A copy of this scenario with more overrides (a mapping and/or keywords, `__` for `.`).
+    #[pyo3(signature = (overrides=None, /, **kwargs))]
+    fn replace(
+        &self,
+        py: Python<'_>,
+        overrides: Option<&Bound<'_, PyAny>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut all = self.overrides.clone();
+        all.extend(collect_overrides(overrides, kwargs)?);
+        let new = PyScenario::build(py, self.source.clone(), self.origin.clone(), all)?;
+        new.emit_warnings(py)?;
+        Ok(new)
+    }
+
+    /// An independent copy.
+    fn copy(&self) -> Self {
+        self.clone()
+    }
+
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    #[pyo3(signature = (_memo=None))]
+    fn __deepcopy__(&self, _memo: Option<&Bound<'_, PyAny>>) -> Self {
+        self.clone()
+    }
+
+    /// The resolved scenario as TOML text (what `wmr show` prints; running it gives identical results).
+    fn to_toml(&self) -> String {
+        self.scenario.to_toml()
+    }
+
+    /// The resolved scenario as nested dicts and lists.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(&self.scenario).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        json_to_py(py, &v)
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PyScenario>().is_ok_and(|o| o.borrow().scenario == self.scenario)
+    }
+
+    fn __repr__(&self) -> String {
+        let mut s = format!("wmr.Scenario({:?}", self.scenario.name);
+        if self.origin != self.scenario.name {
+            s.push_str(&format!(", origin={:?}", self.origin));
+        }
+        if !self.overrides.is_empty() {
+            s.push_str(&format!(", overrides={:?}", self.overrides));
+        }
+        s.push(')');
+        s
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Parts)> {
+        let restore = py.import("wmr")?.getattr("_restore_scenario")?;
+        Ok((restore, (self.source.clone(), self.origin.clone(), self.overrides.clone())))
+    }
+}
+
+/// What a pickled scenario is rebuilt from: its text, origin and overrides.
+type Parts = (String, String, Vec<String>);
+
+/// Rebuild a pickled scenario (used by `Scenario.__reduce__`).
+#[pyfunction]
+fn _scenario_from_parts(
+    py: Python<'_>,
+    source: String,
+    origin: String,
+    overrides: Vec<String>,
+) -> PyResult<PyScenario> {
+    PyScenario::build(py, source, origin, overrides)
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON values to Python
+
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Runs
+
+/// Keeps every logged row, one `Vec<f64>` per column of [`COLUMNS`].
+struct Columns {
+    cols: Vec<Vec<f64>>,
+}
+
+impl Columns {
+    fn with_capacity(rows: usize) -> Self {
+        Self { cols: (0..COLUMNS.len()).map(|_| Vec::with_capacity(rows)).collect() }
+    }
+}
+
+impl Sink for Columns {
+    #[inline]
+    fn row(&mut self, row: &Row) -> io::Result<()> {
+        for (c, v) in self.cols.iter_mut().zip(row.values()) {
+            c.push(v);
+        }
+        Ok(())
+    }
+}
+
+/// Why a finished run counts as failed, as `wmr run` says it (its exit status 1).
+fn failure(scenario: &Scenario, s: &Summary) -> Option<String> {
+    if s.status == Status::Diverged {
+        return Some(format!(
+            "the run diverged at t = {:.3} s: {}",
+            s.stopped_at.unwrap_or(f64::NAN),
+            s.reason.as_deref().unwrap_or("unknown reason")
+        ));
+    }
+    if s.avoidance_violated && scenario.simulation.fail_on_avoidance_violation {
+        return Some(
+            "the avoidance region was entered (L <= d_s) and simulation.fail_on_avoidance_violation is set".into(),
+        );
+    }
+    None
+}
+
+/// What one simulation produced (no Python objects: built without the GIL).
+struct Outcome {
+    scenario: Scenario,
+    summary: Summary,
+    columns: Option<Columns>,
+}
+
+/// Run one scenario (already with its law applied). Needs no GIL.
+fn simulate(s: &Scenario, keep: bool) -> Result<Outcome, String> {
+    let mut sim = Simulation::new(s);
+    let (summary, columns) = if keep {
+        let rows = sim.steps() / sim.scenario.simulation.log_every.max(1) + 2;
+        let mut cols = Columns::with_capacity(usize::try_from(rows).unwrap_or(0).min(1 << 26));
+        let summary = sim.run(&mut cols).map_err(|e| e.to_string())?;
+        (summary, Some(cols))
+    } else {
+        (sim.run(&mut wmr_sim::NullSink).map_err(|e| e.to_string())?, None)
+    };
+    Ok(Outcome { scenario: sim.scenario, summary, columns })
+}
+
+fn with_law(mut s: Scenario, law: Option<&str>) -> PyResult<Scenario> {
+    if let Some(l) = law {
+        wmr_sim::laws::apply_law(&mut s, l).map_err(law_error)?;
+    }
+    Ok(s)
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let v = serde_json::to_value(s).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(json_to_py(py, &v)?.cast_into::<PyDict>()?)
+}
+
+fn trajectory_dict(py: Python<'_>, cols: Columns) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, c) in COLUMNS.iter().zip(cols.cols) {
+        d.set_item(*name, c.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// The outcome of one run: `summary` (SPEC S9's metrics under their names, as in
+/// `summary.json`), `trajectory` (one NumPy float64 array per column of `trajectory.csv`,
+/// SPEC S11), the scenario as run, and whether `wmr run` would have called it a failure.
+#[pyclass(module = "wmr", name = "Result", frozen)]
+struct PyRunResult {
+    /// SPEC S9's metrics (and `status`, `reason`, `stopped_at`, `steps`, `wall_seconds`).
+    #[pyo3(get)]
+    summary: Py<PyDict>,
+    /// Column name to NumPy float64 array, in `wmr.COLUMNS` order (empty if `trajectory=False`).
+    #[pyo3(get)]
+    trajectory: Py<PyDict>,
+    /// The scenario as run: resolved, with the law preset applied.
+    #[pyo3(get)]
+    scenario: Py<PyScenario>,
+    /// The law preset given to `run` (None: the scenario's own controller).
+    #[pyo3(get)]
+    law: Option<String>,
+    /// Why `wmr run` would exit with status 1 (diverged; avoidance violated when the scenario
+    /// fails on it), or None.
+    #[pyo3(get)]
+    failure: Option<String>,
+    status: String,
+    rows: usize,
+    name: String,
+}
+
+fn make_result(py: Python<'_>, o: Outcome, law: Option<String>) -> PyResult<PyRunResult> {
+    let failure = failure(&o.scenario, &o.summary);
+    let summary = summary_dict(py, &o.summary)?;
+    let rows = o.columns.as_ref().map_or(0, |c| c.cols[0].len());
+    let trajectory = match o.columns {
+        Some(c) => trajectory_dict(py, c)?,
+        None => PyDict::new(py),
+    };
+    let status = match o.summary.status {
+        Status::Completed => "completed",
+        Status::Diverged => "diverged",
+    }
+    .to_string();
+    let name = o.scenario.name.clone();
+    let scenario = Py::new(py, PyScenario::resolved(o.scenario))?;
+    Ok(PyRunResult {
+        summary: summary.unbind(),
+        trajectory: trajectory.unbind(),
+        scenario,
+        law,
+        failure,
+        status,
+        rows,
+        name,
+    })
+}
+
+#[pymethods]
+impl PyRunResult {
+    /// `"completed"` or `"diverged"`.
+    #[getter]
+    fn status(&self) -> &str {
+        &self.status
+    }
+
+    /// True unless `failure` says why `wmr run` would fail.
+    #[getter]
+    fn ok(&self) -> bool {
+        self.failure.is_none()
+    }
+
+    /// The trajectory as a `pandas.DataFrame` (needs pandas; the package does not).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = py.import("pandas").map_err(|_| {
+            PyImportError::new_err("Result.to_pandas() needs pandas (pip install pandas); Result.trajectory is a plain dict of NumPy arrays")
+        })?;
+        pd.getattr("DataFrame")?.call1((self.trajectory.bind(py),))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let s = self.summary.bind(py);
+        let get = |k: &str| -> String {
+            s.get_item(k)
+                .ok()
+                .flatten()
+                .and_then(|v| v.extract::<f64>().ok())
+                .map_or_else(|| "-".to_string(), |x| format!("{x:.4}"))
+        };
+        let name = &self.name;
+        let law = self.law.as_deref().map(|l| format!(" under {l}")).unwrap_or_default();
+        Ok(format!(
+            "<wmr.Result {name}{law}: {}, {} rows, final e_x {} m, e_y {} m, min clearance {} m>",
+            self.status,
+            self.rows,
+            get("final_e_x"),
+            get("final_e_y"),
+            get("min_clearance")
+        ))
+    }
+}
+
+/// Run one scenario, as `wmr run` does, and return a `Result`.
+///
+/// `scenario` is a `Scenario` (from `load`/`loads`), a shipped name (`"paper"`) or a path to
+/// a scenario file. `law` replaces the scenario's controller with a preset (`wmr.laws()`), as
+/// `wmr run --law`; an unknown name raises `ValueError`. With `trajectory=False` no row is kept
+/// (the run logs into nothing, for speed and memory) and `Result.trajectory` is empty.
+///
+/// The simulation runs without the GIL: other Python threads run meanwhile, so a
+/// `ThreadPoolExecutor` runs episodes in parallel. A run that diverges returns normally with
+/// `Result.status == "diverged"` and `Result.failure` saying why (the CLI's exit status 1).
+#[pyfunction]
+#[pyo3(signature = (scenario, law=None, *, trajectory=true))]
+fn run(py: Python<'_>, scenario: &Bound<'_, PyAny>, law: Option<&str>, trajectory: bool) -> PyResult<PyRunResult> {
+    let s = with_law(scenario_arg(py, scenario)?.scenario, law)?;
+    let outcome = py.detach(|| simulate(&s, trajectory)).map_err(PyRuntimeError::new_err)?;
+    make_result(py, outcome, law.map(String::from))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Listings
+
+/// The shipped scenarios, as `wmr scenarios` lists them: a dict of name to one-line summary.
+#[pyfunction]
+fn scenarios(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for s in wmr_sim::shipped::SHIPPED {
+        d.set_item(s.name, s.summary)?;
+    }
+    Ok(d)
+}
+
+/// The control-law presets, as `wmr laws` lists them: a dict of name to one-line description.
+/// Any of them runs on any scenario: `wmr.run("complex", law="enhanced")`.
+#[pyfunction]
+fn laws(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for l in wmr_sim::laws::LAWS {
+        d.set_item(l.name, l.description)?;
+    }
+    Ok(d)
+}
+
+/// Load a shipped scenario (`wmr.scenarios()`) or a scenario file, with overrides.
+///
+/// Overrides are the CLI's `--set key.path=value`, with the same keys and validation. Give
+/// them as keywords, where `__` stands for `.` (`robot__mass=12.0`), or as a dict of dotted
+/// keys, either positionally or unpacked: `load("paper", {"obstacles[0].radius": 0.3})`,
+/// `load("paper", **{"robot.mass": 12.0})`. A list of `"key=value"` strings is taken verbatim,
+/// as on the command line. Values: bool, int, float, list, dict (written as TOML), or a str
+/// that is the text after `=` (`"pd"`, `"[1.0, 2.0]"`).
+///
+/// Raises `ScenarioError` (a `ValueError`) with the message `wmr run` prints, and issues a
+/// `ScenarioWarning` for each warning the CLI would print.
+#[pyfunction]
+#[pyo3(signature = (name_or_path, overrides=None, /, **kwargs))]
+fn load(
+    py: Python<'_>,
+    name_or_path: &Bound<'_, PyAny>,
+    overrides: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyScenario> {
+    let o = collect_overrides(overrides, kwargs)?;
+    let s = load_scenario(py, name_or_path, o)?;
+    s.emit_warnings(py)?;
+    Ok(s)
+}
+
+/// Read a scenario from TOML text (the format of `scenarios/*.toml`), with overrides as for
+/// `load`. `origin` names the text in messages. Raises `ScenarioError`.
+#[pyfunction]
+#[pyo3(signature = (text, overrides=None, /, *, origin="<string>".to_string(), **kwargs))]
+fn loads(
+    py: Python<'_>,
+    text: String,
+    overrides: Option<&Bound<'_, PyAny>>,
+    origin: String,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyScenario> {
+    let o = collect_overrides(overrides, kwargs)?;
+    let s = PyScenario::build(py, text, origin, o)?;
+    s.emit_warnings(py)?;
+    Ok(s)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tables of many runs
+
+fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    match threads {
+        None => Ok(None),
+        Some(0) => Err(PyValueError::new_err("threads must be at least 1")),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(Some)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string())),
+    }
+}
+
+fn in_pool<T: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(p) => p.install(f),
+        None => f(),
+    }
+}
+
+/// A column of summary values: a bool, int64 or float64 array when every value fits (None as
+/// NaN in a float column), else (`text`, or strings) a list.
+fn column<'py>(py: Python<'py>, values: &[serde_json::Value], text: bool) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    if !text && !values.is_empty() && values.iter().all(Value::is_boolean) {
+        let v: Vec<bool> = values.iter().map(|x| x.as_bool().unwrap_or(false)).collect();
+        return Ok(v.into_pyarray(py).into_any());
+    }
+    if !text && !values.is_empty() && values.iter().all(|x| x.is_u64() || x.is_i64()) {
+        let v: Vec<i64> = values.iter().map(|x| x.as_i64().unwrap_or(i64::MAX)).collect();
+        return Ok(v.into_pyarray(py).into_any());
+    }
+    if !text && values.iter().all(|x| x.is_number() || x.is_null()) {
+        let v: Vec<f64> = values.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect();
+        return Ok(v.into_pyarray(py).into_any());
+    }
+    let l = PyList::empty(py);
+    for x in values {
+        l.append(json_to_py(py, x)?)?;
+    }
+    Ok(l.into_any())
+}
+
+/// Every key of a serialised [`Summary`], in its order (with the optional ones).
+fn summary_keys() -> Vec<String> {
+    let mut s = Metrics::new(1.0, 1, 1.0, true).summary(0, 1.0, 0.0);
+    s.reason = Some(String::new());
+    s.stopped_at = Some(0.0);
+    match serde_json::to_value(&s) {
+        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+fn law_list(laws: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<String>>> {
+    let Some(l) = laws else { return Ok(None) };
+    if l.is_none() {
+        return Ok(None);
+    }
+    if let Ok(s) = l.cast::<PyString>() {
+        let s = s.to_str()?;
+        return Ok(Some(s.split(',').map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect()));
+    }
+    let mut out = Vec::new();
+    for item in l.try_iter()? {
+        out.push(item?.extract::<String>()?);
+    }
+    Ok(Some(out))
+}
+
+fn scenario_list(py: Python<'_>, scenarios: &Bound<'_, PyAny>) -> PyResult<Vec<PyScenario>> {
+    let single = scenarios.cast::<PyScenario>().is_ok()
+        || scenarios.cast::<PyString>().is_ok()
+        || scenarios.hasattr("__fspath__")?;
+    if single {
+        return Ok(vec![scenario_arg(py, scenarios)?]);
+    }
+    let mut out = Vec::new();
+    for item in scenarios.try_iter()? {
+        out.push(scenario_arg(py, &item?)?);
+    }
+    Ok(out)
+}
+
+/// Every chosen law on every chosen scenario with the same seeds, as `wmr compare` does.
+///
+/// `scenarios`: one or a list of `Scenario`s, names or paths (default: `"table1"`, the paper's
+/// Table I). `laws`: a list of presets or a comma-separated str (default: the scenario's
+/// `[compare] laws`, else every preset). The runs go in parallel on all cores (or `threads`),
+/// without the GIL.
+///
+/// Returns a dict of columns, one entry per (scenario, law) in order: `scenario` and `law`
+/// (lists of str), every metric of `Result.summary` (SPEC S9 names; NumPy arrays: float64 with
+/// NaN for None, bool, int64; `status` and `reason` as lists) and `final_e_xy`. With
+/// `trajectories=True`, also `trajectory`: a list of trajectory dicts as in `Result`.
+/// `pandas.DataFrame(d)` works on it once `trajectory` is left out.
+#[pyfunction]
+#[pyo3(signature = (scenarios=None, laws=None, *, trajectories=false, threads=None))]
+fn compare<'py>(
+    py: Python<'py>,
+    scenarios: Option<&Bound<'py, PyAny>>,
+    laws: Option<&Bound<'py, PyAny>>,
+    trajectories: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let list = match scenarios {
+        Some(s) if !s.is_none() => scenario_list(py, s)?,
+        _ => vec![scenario_arg(py, PyString::new(py, "table1").as_any())?],
+    };
+    let laws = law_list(laws)?;
+    let mut jobs: Vec<(String, String, Scenario)> = Vec::new();
+    for base in &list {
+        let names: Vec<String> = match (&laws, &base.scenario.compare) {
+            (Some(l), _) if !l.is_empty() => l.clone(),
+            (_, Some(c)) => c.laws.clone(),
+            _ => wmr_sim::laws::names().into_iter().map(String::from).collect(),
+        };
+        for law in names {
+            let s = with_law(base.scenario.clone(), Some(&law))?;
+            jobs.push((base.scenario.name.clone(), law, s));
+        }
+    }
+    let pool = pool(threads)?;
+    let outcomes: Vec<Result<Outcome, String>> =
+        py.detach(|| in_pool(&pool, || jobs.par_iter().map(|(_, _, s)| simulate(s, trajectories)).collect()));
+    let mut summaries = Vec::new();
+    let mut trajs = Vec::new();
+    for o in outcomes {
+        let o = o.map_err(PyRuntimeError::new_err)?;
+        let mut v = serde_json::to_value(&o.summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        if let serde_json::Value::Object(m) = &mut v {
+            let exy = o.summary.final_e_x.hypot(o.summary.final_e_y);
+            m.insert(
+                "final_e_xy".into(),
+                serde_json::Number::from_f64(exy).map_or(serde_json::Value::Null, Into::into),
+            );
+        }
+        summaries.push(v);
+        trajs.push(o.columns);
+    }
+    let out = PyDict::new(py);
+    out.set_item("scenario", jobs.iter().map(|j| j.0.clone()).collect::<Vec<_>>())?;
+    out.set_item("law", jobs.iter().map(|j| j.1.clone()).collect::<Vec<_>>())?;
+    let mut keys = summary_keys();
+    keys.push("final_e_xy".into());
+    for k in keys {
+        let values: Vec<serde_json::Value> =
+            summaries.iter().map(|s| s.get(&k).cloned().unwrap_or(serde_json::Value::Null)).collect();
+        let text = matches!(k.as_str(), "status" | "reason");
+        out.set_item(&k, column(py, &values, text)?)?;
+    }
+    if trajectories {
+        let l = PyList::empty(py);
+        for c in trajs.into_iter().flatten() {
+            l.append(trajectory_dict(py, c)?)?;
+        }
+        out.set_item("trajectory", l)?;
+    }
+    Ok(out)
+}
+
+/// A sweep's text, the folder its `base` is relative to, and its name for messages.
+fn sweep_source(obj: &Bound<'_, PyAny>) -> PyResult<(String, PathBuf, String)> {
+    let path: PathBuf = if let Ok(s) = obj.cast::<PyString>() {
+        let s = s.to_str()?;
+        let looks_like_text = s.contains('\n') || (s.contains('=') && !Path::new(s).is_file());
+        if looks_like_text {
+            return Ok((s.to_string(), PathBuf::from("."), "<string>".into()));
+        }
+        PathBuf::from(s)
+    } else {
+        obj.extract().map_err(|_| PyTypeError::new_err("expected a sweep file's path or its TOML text"))?
+    };
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| PyValueError::new_err(format!("cannot read the sweep file {}: {e}", path.display())))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    Ok((text, dir, path.display().to_string()))
+}
+
+/// Run a Monte Carlo sweep (docs/many-runs.md), as `wmr sweep` does, and return its episodes
+/// and aggregates.
+///
+/// `path_or_text` is a sweep file (its `base` is relative to the file's folder) or the TOML
+/// text of one (its `base` relative to the current folder). Overrides (a mapping and/or
+/// keywords, `__` for `.`) are added to the sweep's `[set]`, as `wmr sweep --set`. Episodes run
+/// in parallel on all cores (or `threads`), without the GIL; the results do not depend on the
+/// thread count.
+///
+/// Returns a dict: `base` (the base scenario's origin), `laws` (list), `episodes` (a dict of
+/// the columns of `episodes.csv`: episode, law, status, reason, the varied keys, obstacles,
+/// every metric, final_e_xy, success; NumPy arrays where the values are numbers or booleans,
+/// empty values as NaN, else lists of str as written in the CSV) and `aggregate` (law to its
+/// aggregate, as in `aggregate.json`: success rate and Wilson interval, counts, percentiles).
+///
+/// As with the CLI: a sweep file that cannot be read or parsed, an unreadable base or an
+/// unknown law raise `ValueError` with the CLI's message; a base that does not load with the
+/// fixed overrides raises `ScenarioError`; an episode whose scenario is invalid is recorded
+/// with status `invalid`, and a `ScenarioWarning` says so when episode 0 cannot be built.
+#[pyfunction]
+#[pyo3(signature = (path_or_text, overrides=None, /, *, threads=None, **kwargs))]
+fn sweep<'py>(
+    py: Python<'py>,
+    path_or_text: &Bound<'py, PyAny>,
+    overrides: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (text, dir, origin) = sweep_source(path_or_text)?;
+    let mut spec = wmr_sweep::SweepSpec::parse(&text).map_err(|m| PyValueError::new_err(format!("{origin}: {m}")))?;
+    for s in collect_overrides(overrides, kwargs)? {
+        let Some((k, v)) = s.split_once('=') else {
+            return Err(PyValueError::new_err(format!("--set {s}: expected key.path=value")));
+        };
+        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {v}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(v.to_string()));
+        spec.set.insert(k.trim().to_string(), value);
+    }
+    let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
+        Some(s) => (s.text.to_string(), s.name.to_string()),
+        None => {
+            let p = dir.join(&spec.base);
+            let t = std::fs::read_to_string(&p).map_err(|e| {
+                PyValueError::new_err(format!(
+                    "{origin}: base `{}`: not a shipped scenario, and {}: {e}",
+                    spec.base,
+                    p.display()
+                ))
+            })?;
+            (t, p.display().to_string())
+        }
+    };
+    // as the CLI: the base must load with the fixed overrides, every law must exist
+    let fixed: Vec<String> =
+        spec.set.iter().map(|(k, v)| format!("{k}={}", wmr_sweep::episode::value_text(v))).collect();
+    wmr_sim::load::from_str(&base_text, &base_origin, &fixed).map_err(|e| scenario_error(py, &e))?;
+    let mut probe =
+        wmr_sim::load::from_str(&base_text, &base_origin, &[]).map_err(|e| scenario_error(py, &e))?.scenario;
+    let laws = if spec.laws.is_empty() { vec![wmr_sweep::run::OWN_LAW.to_string()] } else { spec.laws.clone() };
+    for l in &laws {
+        if l != wmr_sweep::run::OWN_LAW {
+            wmr_sim::laws::apply_law(&mut probe, l).map_err(law_error)?;
+        }
+    }
+    let law_fn = |s: &mut Scenario, l: &str| wmr_sim::laws::apply_law(s, l);
+    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &law_fn, shard: None };
+    if let Err(m) = plan.scenario(0, &plan.laws[0]) {
+        let msg = CString::new(format!("episode 0 cannot be built: {m}").replace('\0', " ")).unwrap_or_default();
+        PyErr::warn(py, py.get_type::<ScenarioWarning>().as_any(), &msg, 1)?;
+    }
+    let pool = pool(threads)?;
+    let records = py
+        .detach(|| in_pool(&pool, || plan.run(&HashSet::new(), None, &|| {})))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let header = plan.header();
+    let aggregates = wmr_sweep::aggregate::aggregate(&header, &records, &plan.laws);
+
+    let mut metrics: HashSet<String> = wmr_sweep::run::metric_columns().into_iter().collect();
+    metrics.insert("final_e_xy".into());
+    let episodes = PyDict::new(py);
+    for (i, name) in header.iter().enumerate() {
+        let texts: Vec<&str> = records.iter().map(|r| r.fields.get(i).map_or("", String::as_str)).collect();
+        episodes.set_item(name, text_column(py, &texts, metrics.contains(name))?)?;
+    }
+    let agg = PyDict::new(py);
+    for a in &aggregates {
+        let v = serde_json::to_value(a).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        agg.set_item(&a.law, json_to_py(py, &v)?)?;
+    }
+    let out = PyDict::new(py);
+    out.set_item("base", &plan.base_origin)?;
+    out.set_item("laws", &plan.laws)?;
+    out.set_item("episodes", episodes)?;
+    out.set_item("aggregate", agg)?;
+    Ok(out)
+}
+
+/// A column of `episodes.csv` text: bool, int64 or float64 (empty as NaN) when every value
+/// parses, else a list of str. A `metric` column is never a list (all empty: all NaN).
+fn text_column<'py>(py: Python<'py>, texts: &[&str], metric: bool) -> PyResult<Bound<'py, PyAny>> {
+    let filled: Vec<&&str> = texts.iter().filter(|t| !t.is_empty()).collect();
+    if !filled.is_empty()
+        && filled.iter().all(|t| **t == "true" || **t == "false")
+        && (metric || filled.len() == texts.len())
+    {
+        if filled.len() < texts.len() {
+            // invalid episodes leave flags empty: keep them as NaN in a float column
+            let v: Vec<f64> = texts
+                .iter()
+                .map(|t| match *t {
+                    "true" => 1.0,
+                    "false" => 0.0,
+                    _ => f64::NAN,
+                })
+                .collect();
+            return Ok(v.into_pyarray(py).into_any());
+        }
+        let v: Vec<bool> = texts.iter().map(|t| *t == "true").collect();
+        return Ok(v.into_pyarray(py).into_any());
+    }
+    if !texts.is_empty() && texts.iter().all(|t| t.parse::<i64>().is_ok()) {
+        let v: Vec<i64> = texts.iter().map(|t| t.parse().unwrap_or(0)).collect();
+        return Ok(v.into_pyarray(py).into_any());
+    }
+    let parsed: Vec<Option<f64>> = texts.iter().map(|t| if t.is_empty() { None } else { t.parse().ok() }).collect();
+    let numeric = texts.iter().zip(&parsed).all(|(t, p)| t.is_empty() || p.is_some());
+    if !texts.is_empty() && numeric && (metric || parsed.iter().any(Option::is_some)) {
+        let v: Vec<f64> = parsed.iter().map(|p| p.unwrap_or(f64::NAN)).collect();
+        return Ok(v.into_pyarray(py).into_any());
+    }
+    Ok(PyList::new(py, texts)?.into_any())
+}
+
+// ---------------------------------------------------------------------------------------------
+
+#[pymodule]
+fn _wmr(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("ScenarioWarning", py.get_type::<ScenarioWarning>())?;
+    m.add_class::<PyScenario>()?;
+    m.add_class::<PyRunResult>()?;
+    m.add("COLUMNS", PyTuple::new(py, COLUMNS)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(laws, m)?)?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(loads, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(_scenario_from_parts, m)?)?;
+    Ok(())
+}

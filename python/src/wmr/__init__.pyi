@@ -1,0 +1,137 @@
+"""Type stubs of the wmr package (the extension module ``wmr._wmr``)."""
+
+import os
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+#: The columns of ``Result.trajectory`` and of the CLI's ``trajectory.csv``, in order; the
+#: first 21 are SPEC S11's.
+COLUMNS: Tuple[str, ...]
+
+#: A value for an override: written as TOML, except a top-level ``str``, which is the text
+#: after ``=`` in ``--set key=TEXT``.
+OverrideValue = Union[bool, int, float, str, Sequence[Any], Mapping[str, Any], np.generic, npt.NDArray[Any]]
+#: Overrides as a dict of dotted keys, or a list of ``"key=value"`` strings.
+Overrides = Union[Mapping[str, OverrideValue], Sequence[str]]
+#: Anything that names a scenario.
+ScenarioLike = Union["Scenario", str, os.PathLike[str]]
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; the message is the one ``wmr run`` prints."""
+
+    #: Where the text came from: a shipped name, a path, or ``loads``'s origin.
+    origin: str
+    #: Every finding: dicts with ``severity`` ("error"/"warning"), ``key``, ``message`` and
+    #: ``set`` (the override it is about, or None).
+    diagnostics: List[Dict[str, Optional[str]]]
+
+class ScenarioWarning(UserWarning):
+    """A scenario that runs, but probably not as meant."""
+
+class Scenario:
+    """A loaded, validated scenario (``load``, ``loads``)."""
+
+    @property
+    def name(self) -> str:
+        """The scenario's ``name``."""
+    @property
+    def description(self) -> str:
+        """The scenario's ``description``."""
+    @property
+    def origin(self) -> str:
+        """Where the text came from."""
+    @property
+    def overrides(self) -> List[str]:
+        """The overrides applied so far, as ``--set`` arguments (``key=value``)."""
+    @property
+    def warnings(self) -> List[str]:
+        """Warnings found when loading, as the CLI prints them."""
+    @property
+    def source(self) -> str:
+        """The text the scenario was read from, before overrides."""
+    def set(self, key: str, value: OverrideValue) -> "Scenario":
+        """Override ``key`` as ``--set key=value`` does; validates again, returns ``self``.
+
+        Raises ScenarioError (and changes nothing) if the result is not a valid scenario.
+        """
+    def replace(self, overrides: Optional[Overrides] = None, /, **kwargs: OverrideValue) -> "Scenario":
+        """A copy with more overrides (``__`` in a keyword stands for ``.``)."""
+    def copy(self) -> "Scenario":
+        """An independent copy."""
+    def to_toml(self) -> str:
+        """The resolved scenario as TOML (what ``wmr show`` prints)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The resolved scenario as nested dicts and lists."""
+    def __copy__(self) -> "Scenario": ...
+    def __deepcopy__(self, memo: Optional[Dict[int, Any]] = None) -> "Scenario": ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Result:
+    """The outcome of one run (``run``)."""
+
+    #: SPEC S9's metrics under their names, as in ``summary.json`` (plus ``status``,
+    #: ``reason``/``stopped_at`` when diverged, ``steps``, ``wall_seconds``).
+    summary: Dict[str, Any]
+    #: One float64 array per column of ``COLUMNS``, keyed by SPEC S11's names; empty when
+    #: run with ``trajectory=False``.
+    trajectory: Dict[str, npt.NDArray[np.float64]]
+    #: The scenario as run: resolved, with the law preset applied.
+    scenario: Scenario
+    #: The law preset given to ``run``, or None.
+    law: Optional[str]
+    #: Why ``wmr run`` would exit with status 1, or None.
+    failure: Optional[str]
+    @property
+    def status(self) -> str:
+        """``"completed"`` or ``"diverged"``."""
+    @property
+    def ok(self) -> bool:
+        """True when ``failure`` is None."""
+    def to_pandas(self) -> Any:
+        """The trajectory as a ``pandas.DataFrame`` (needs pandas)."""
+
+def scenarios() -> Dict[str, str]:
+    """The shipped scenarios: name to one-line summary."""
+
+def laws() -> Dict[str, str]:
+    """The control-law presets: name to one-line description."""
+
+def load(name_or_path: Union[str, os.PathLike[str]], overrides: Optional[Overrides] = None, /, **kwargs: OverrideValue) -> Scenario:
+    """Load a shipped scenario or a file with overrides (``--set``; ``__`` for ``.`` in keywords).
+
+    Raises ScenarioError with the CLI's message.
+    """
+
+def loads(text: str, overrides: Optional[Overrides] = None, /, *, origin: str = "<string>", **kwargs: OverrideValue) -> Scenario:
+    """Read a scenario from TOML text, with overrides as for ``load``."""
+
+def run(scenario: ScenarioLike, law: Optional[str] = None, *, trajectory: bool = True) -> Result:
+    """Run one scenario (without the GIL) and return its Result."""
+
+def compare(
+    scenarios: Optional[Union[ScenarioLike, Iterable[ScenarioLike]]] = None,
+    laws: Optional[Union[str, Sequence[str]]] = None,
+    *,
+    trajectories: bool = False,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Every law on every scenario (``wmr compare``): a dict of columns, one row per (scenario, law)."""
+
+def sweep(
+    path_or_text: Union[str, os.PathLike[str]],
+    overrides: Optional[Overrides] = None,
+    /,
+    *,
+    threads: Optional[int] = None,
+    **kwargs: OverrideValue,
+) -> Dict[str, Any]:
+    """Run a sweep file (or its text) as ``wmr sweep``: ``base``, ``laws``, ``episodes`` (columns) and ``aggregate``.
+
+    Overrides are added to the sweep's ``[set]`` (``wmr sweep --set``).
+    """
+
+def _restore_scenario(source: str, origin: str, overrides: Sequence[str]) -> Scenario: ...
