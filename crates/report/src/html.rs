@@ -1,5 +1,6 @@
 //! The self-contained HTML pages: `report.html` of a run or of a sweep, and `compare.html`. No
-//! script, no external reference: styles are inline and images are base64 data URIs.
+//! external reference: styles are inline, images are base64 data URIs, and the one script (the
+//! run's replay, [`crate::replay`]) is inline too.
 
 use std::fmt::Write as _;
 
@@ -280,6 +281,7 @@ pub(crate) fn report(input: &ReportInput, figs: &[Shown]) -> String {
     );
     b.push_str("<h2 id=\"metrics\">Summary metrics</h2>\n");
     b.push_str(&metrics_table(sm));
+    b.push_str(&crate::replay::section(input));
     b.push_str("<h2 id=\"figures\">Figures</h2>\n");
     figures(&mut b, figs);
     b.push_str("<h2 id=\"scenario\">Scenario (resolved)</h2>\n<p class=\"facts\">Every value the run used; saved as a file, it reruns identically.</p>\n");

@@ -30,6 +30,7 @@ mod figures;
 pub mod geometry;
 mod html;
 mod plot;
+pub mod replay;
 mod sweep;
 
 /// Everything the report of one run shows.

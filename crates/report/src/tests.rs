@@ -99,7 +99,7 @@ fn check_html(html: &str) {
 fn check_page(html: &str, figures: usize) {
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(!html.contains("http://") && !html.contains("https://"), "the report references the network");
-    assert!(!html.contains("<script"), "no script needed");
+    assert!(!html.contains("<script src"), "no external script (the replay's is inline)");
     assert_eq!(html.matches("data:image/png;base64,").count(), figures);
 }
 
