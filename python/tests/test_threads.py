@@ -73,7 +73,7 @@ def test_two_threads_finish_in_clearly_less_time_than_one_after_the_other():
     s = scenario()
     work(s, 1, [])  # warm up
     tries = []
-    deadline = time.monotonic() + 60.0
+    deadline = time.monotonic() + 30.0
     while time.monotonic() < deadline:
         ser, _, _ = serial(s)
         par, par_cpu, _ = threaded(s)
