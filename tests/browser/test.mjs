@@ -186,6 +186,25 @@ test('paper for 60 s in the browser matches native wmr run to 1e-9', async () =>
   await context.close();
 });
 
+test('every shipped scenario run in the browser ends where wmr run ends', async () => {
+  const { page, context, errors } = await open(pageUrl());
+  await page.waitForSelector('body.ready', { timeout: 30000 });
+  const names = await page.$$eval('#scenario option', (o) => o.map((x) => x.value));
+  for (const name of names) {
+    const got = await page.evaluate((n) => {
+      const e = window.wmrPlayground.e;
+      window.wmrPlayground.playing = false;
+      e.command('wmr_load_shipped', n);
+      while (e.x.wmr_status() === 0) e.x.wmr_step(1000000, 0x7fffffff);
+      const l = e.last();
+      return { t: l[0], x: l[1], y: l[2], theta: l[3] };
+    }, name);
+    assertSameState(got, wmrRun(name, path.join(OUT, `native-${name}`)), name);
+  }
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('dragging an obstacle changes the trajectory; the exported TOML reruns to the same final state', async () => {
   const { page, context, errors } = await open(pageUrl());
   await page.waitForSelector('body.ready', { timeout: 30000 });
