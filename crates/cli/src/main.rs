@@ -132,6 +132,12 @@ enum Command {
         #[command(flatten)]
         args: ScenarioArgs,
     },
+    /// Write the browser playground: one self-contained page with the simulator inlined (WebAssembly).
+    Playground {
+        /// Output folder (default: out/playground); the page is DIR/index.html.
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+    },
     /// Validate scenario files without running them; reports every error at once.
     Check {
         /// Files (or shipped names) to check.
@@ -197,6 +203,13 @@ fn real_main() -> Result<(), Fail> {
         Command::Tune { file, out, threads } => many::tune_command(&file, out, threads),
         Command::Bench { scenario, json, repeats, episodes, args } => {
             many::bench_command(&scenario, json, repeats, episodes, &args.set)
+        }
+        Command::Playground { out } => {
+            let dir = out.unwrap_or_else(|| std::path::PathBuf::from("out/playground"));
+            run::create_dir(&dir)?;
+            let page = wmr_playground::write_playground(&dir).map_err(|e| Fail::Run(e.to_string()))?;
+            println!("open {}", page.display());
+            Ok(())
         }
         Command::Show { scenario, args } => {
             let loaded = load(&scenario, &args.set, false)?;
