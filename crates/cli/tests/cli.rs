@@ -186,3 +186,33 @@ fn laws_are_listed_and_replace_the_controller() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("did you mean `enhanced`"), "{}", text(&o));
 }
+
+#[test]
+fn avoidance_violation_is_reported_and_fails_the_run_when_asked() {
+    // with a detection range of 1 cm the controller learns of the obstacle only when it is
+    // already inside its avoidance region
+    let d = tmp("violation");
+    let o = wmr(&["run", "paper", "--set", "sensors.detection_range=0.01", "--out", "warn"], &d);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("avoidance region (L <= d_s) was entered"), "{}", text(&o));
+    let o = wmr(
+        &[
+            "run",
+            "paper",
+            "--set",
+            "sensors.detection_range=0.01",
+            "--set",
+            "simulation.fail_on_avoidance_violation=true",
+            "--out",
+            "fail",
+            "-q",
+        ],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("fail_on_avoidance_violation"), "{}", text(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("fail/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["avoidance_violated"], true);
+    assert!(d.join("fail/trajectory.csv").is_file(), "the outputs are written before the run fails");
+}
