@@ -103,23 +103,6 @@ pub fn describe(name: &str, dir: &Path, s: &Summary) -> String {
     )
 }
 
-/// Why a finished run counts as failed (exit status 1), if it does.
-pub fn failure(scenario: &Scenario, s: &Summary) -> Option<String> {
-    if s.status == Status::Diverged {
-        return Some(format!(
-            "the run diverged at t = {:.3} s: {}",
-            s.stopped_at.unwrap_or(f64::NAN),
-            s.reason.as_deref().unwrap_or("unknown reason")
-        ));
-    }
-    if s.avoidance_violated && scenario.simulation.fail_on_avoidance_violation {
-        return Some(
-            "the avoidance region was entered (L <= d_s) and simulation.fail_on_avoidance_violation is set".into(),
-        );
-    }
-    None
-}
-
 /// `wmr run SCENARIO [--out DIR] [--law NAME] [--set k=v]...`
 pub fn run_command(
     name: &str,
@@ -145,7 +128,7 @@ pub fn run_command(
     if result.summary.avoidance_violated && !quiet {
         eprintln!("warning: the avoidance region (L <= d_s) was entered during the run (see summary.json)");
     }
-    match failure(&scenario, &result.summary) {
+    match result.summary.failure(&scenario) {
         Some(m) => Err(Fail::Run(m)),
         None => Ok(()),
     }

@@ -77,6 +77,27 @@ pub struct Summary {
     pub wall_seconds: f64,
 }
 
+impl Summary {
+    /// Why a finished run counts as failed (the CLI's exit status 1), if it does: it diverged,
+    /// or it entered an avoidance region while the scenario sets
+    /// `simulation.fail_on_avoidance_violation`.
+    pub fn failure(&self, scenario: &crate::Scenario) -> Option<String> {
+        if self.status == Status::Diverged {
+            return Some(format!(
+                "the run diverged at t = {:.3} s: {}",
+                self.stopped_at.unwrap_or(f64::NAN),
+                self.reason.as_deref().unwrap_or("unknown reason")
+            ));
+        }
+        if self.avoidance_violated && scenario.simulation.fail_on_avoidance_violation {
+            return Some(
+                "the avoidance region was entered (L <= d_s) and simulation.fail_on_avoidance_violation is set".into(),
+            );
+        }
+        None
+    }
+}
+
 /// Streaming accumulator of [`Summary`].
 #[derive(Clone, Debug)]
 pub struct Metrics {

@@ -441,23 +441,6 @@ impl Sink for Columns {
     }
 }
 
-/// Why a finished run counts as failed, as `wmr run` says it (its exit status 1).
-fn failure(scenario: &Scenario, s: &Summary) -> Option<String> {
-    if s.status == Status::Diverged {
-        return Some(format!(
-            "the run diverged at t = {:.3} s: {}",
-            s.stopped_at.unwrap_or(f64::NAN),
-            s.reason.as_deref().unwrap_or("unknown reason")
-        ));
-    }
-    if s.avoidance_violated && scenario.simulation.fail_on_avoidance_violation {
-        return Some(
-            "the avoidance region was entered (L <= d_s) and simulation.fail_on_avoidance_violation is set".into(),
-        );
-    }
-    None
-}
-
 /// What one simulation produced (no Python objects: built without the GIL).
 struct Outcome {
     scenario: Scenario,
@@ -526,7 +509,7 @@ struct PyRunResult {
 }
 
 fn make_result(py: Python<'_>, o: Outcome, law: Option<String>) -> PyResult<PyRunResult> {
-    let failure = failure(&o.scenario, &o.summary);
+    let failure = o.summary.failure(&o.scenario);
     let summary = summary_dict(py, &o.summary)?;
     let rows = o.columns.as_ref().map_or(0, |c| c.cols[0].len());
     let trajectory = match o.columns {
