@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use wmr_sim::output::write_atomic;
-use wmr_sweep::output::{merge, run_dir, SweepOutput};
+use wmr_sweep::output::{merge, run_dir, shard_dir_name, SweepOutput};
 use wmr_sweep::run::OWN_LAW;
 use wmr_sweep::tune::{Evaluation, Problem, TuneSpec};
 use wmr_sweep::{Plan, SweepSpec};
@@ -134,7 +134,7 @@ pub fn sweep_command(
     let dir = out.unwrap_or_else(|| {
         let d = Path::new("out").join(format!("sweep-{stem}"));
         match shard {
-            Some((i, n)) => d.join(format!("shard-{i}-of-{n}")),
+            Some((i, n)) => d.join(shard_dir_name(i, n)),
             None => d,
         }
     });

@@ -41,6 +41,55 @@ pub enum SweepError {
     /// The folder or the shards are inconsistent.
     #[error("{0}")]
     Inconsistent(String),
+    /// A merge lacks shards that have not started, not finished, or were not given.
+    #[error("{}", incomplete_message(.0))]
+    Incomplete(Vec<MissingShard>),
+}
+
+/// A shard that a merge needs and cannot use yet: rerun it with `wmr sweep FILE --shard
+/// INDEX/COUNT --out DIR` (it resumes from whatever it finished) and merge again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MissingShard {
+    /// `I` of `--shard I/N`.
+    pub index: u64,
+    /// `N` of `--shard I/N`.
+    pub count: u64,
+    /// Its folder: as given to the merge, or, for a shard not given, beside the others.
+    pub dir: PathBuf,
+    /// What is wrong with it, e.g. `not finished (12 of 50 results)`.
+    pub why: String,
+}
+
+fn incomplete_message(missing: &[MissingShard]) -> String {
+    let list: Vec<String> =
+        missing.iter().map(|m| format!("shard {}/{} ({}: {})", m.index, m.count, m.dir.display(), m.why)).collect();
+    format!(
+        "the sweep is incomplete, {} shard{} missing: {}",
+        missing.len(),
+        if missing.len() == 1 { "" } else { "s" },
+        list.join(", ")
+    )
+}
+
+/// The folder name of shard `I` of `N`, `shard-I-of-N`: where `wmr sweep --shard I/N` writes by
+/// default and where the merge looks for a shard it was not given (`index` may be a shell
+/// variable such as `$i` in a job script).
+pub fn shard_dir_name(index: impl std::fmt::Display, count: u64) -> String {
+    format!("shard-{index}-of-{count}")
+}
+
+/// `(I, N)` of a folder named by [`shard_dir_name`].
+fn shard_of_dir_name(dir: &Path) -> Option<(u64, u64)> {
+    let name = dir.file_name()?.to_str()?.strip_prefix("shard-")?;
+    let (i, n) = name.split_once("-of-")?;
+    let (i, n) = (i.parse().ok()?, n.parse().ok()?);
+    (i < n).then_some((i, n))
+}
+
+/// `(I, N)` of a manifest's `shard` field (`"I/N"`; `None` for a whole sweep).
+fn shard_of_manifest(m: &serde_json::Value) -> Option<(u64, u64)> {
+    let (i, n) = m["shard"].as_str()?.split_once('/')?;
+    Some((i.parse().ok()?, n.parse().ok()?))
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> SweepError + '_ {
@@ -187,26 +236,63 @@ pub fn run_dir(
 pub fn merge(plan: &Plan, dirs: &[PathBuf], out: &Path) -> Result<SweepOutput, SweepError> {
     let mut records = Vec::new();
     let base = manifest(plan, None);
+    // shards that cannot be used yet are collected, so that one message names all of them
+    let mut missing = Vec::new();
+    // (I, N) of every shard given, finished or not; None for a folder of a whole sweep
+    let mut given = Vec::new();
     for d in dirs {
         let mp = d.join("sweep.json");
-        let text = fs::read_to_string(&mp).map_err(io_err(&mp))?;
+        let text = match fs::read_to_string(&mp) {
+            Ok(t) => t,
+            Err(e) => match (e.kind(), shard_of_dir_name(d)) {
+                // a task that never started (cancelled while pending) leaves no folder or an empty one
+                (io::ErrorKind::NotFound, Some((index, count))) => {
+                    missing.push(MissingShard { index, count, dir: d.clone(), why: "not started".into() });
+                    given.push(Some((index, count)));
+                    continue;
+                }
+                _ => return Err(SweepError::Io { path: mp, source: e }),
+            },
+        };
         let mut m: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| SweepError::Inconsistent(format!("{}: {e}", mp.display())))?;
+        let shard = shard_of_manifest(&m);
         m["shard"] = serde_json::Value::Null;
         if m != base {
             return Err(SweepError::Inconsistent(format!("{} is a shard of a different sweep", d.display())));
         }
+        given.push(shard);
         let ep = d.join("episodes.csv");
-        let text = fs::read_to_string(&ep).map_err(|e| match e.kind() {
-            io::ErrorKind::NotFound => {
-                SweepError::Inconsistent(format!("{} has not finished (no episodes.csv); resume it first", d.display()))
+        let text = match fs::read_to_string(&ep) {
+            Ok(t) => t,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                let done = fs::read_to_string(d.join("episodes.journal.csv")).map_or(0, |t| t.matches('\n').count());
+                let (index, count) = shard.unwrap_or((0, 1));
+                let wanted = (plan.spec.episodes + count - 1 - index) / count * plan.laws.len() as u64;
+                let why = format!("not finished ({done} of {wanted} results)");
+                missing.push(MissingShard { index, count, dir: d.clone(), why });
+                continue;
             }
-            _ => SweepError::Io { path: ep.clone(), source: e },
-        })?;
+            Err(e) => return Err(SweepError::Io { path: ep.clone(), source: e }),
+        };
         let body = text.split_once('\n').map_or("", |(_, b)| b);
         records.extend(
             parse_records(body, plan).map_err(|m| SweepError::Inconsistent(format!("{}: {m}", ep.display())))?.0,
         );
+    }
+    // shards of one split that were not given at all: named, with the folder beside the others
+    if let [Some((_, n)), ..] = given[..] {
+        if given.iter().all(|g| matches!(g, Some((_, c)) if *c == n)) {
+            let beside = dirs[0].parent().unwrap_or(Path::new("."));
+            for index in (0..n).filter(|i| !given.iter().any(|g| matches!(g, Some((j, _)) if j == i))) {
+                let dir = beside.join(shard_dir_name(index, n));
+                missing.push(MissingShard { index, count: n, dir, why: "not given".into() });
+            }
+        }
+    }
+    if !missing.is_empty() {
+        missing.sort_by_key(|m| (m.count, m.index));
+        return Err(SweepError::Incomplete(missing));
     }
     records.sort_by_key(|r| (r.episode, r.law_index));
     let before = records.len();
