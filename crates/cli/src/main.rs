@@ -6,6 +6,7 @@ mod compare;
 mod fail;
 mod many;
 mod run;
+mod slurm;
 
 use std::io::Read;
 use std::process::ExitCode;
@@ -92,6 +93,8 @@ enum Command {
         /// Fixed override for every episode, e.g. `--set simulation.duration=30` (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        #[command(flatten)]
+        slurm: slurm::SlurmArgs,
     },
     /// Merge the folders of a sharded sweep into the result a single run would give.
     Merge {
@@ -198,7 +201,10 @@ fn real_main() -> Result<(), Fail> {
             Ok(())
         }
         Command::Compare { scenarios, laws, out, args } => compare::compare_command(&scenarios, &laws, out, &args.set),
-        Command::Sweep { file, out, threads, shard, set } => many::sweep_command(&file, out, threads, shard, &set),
+        Command::Sweep { file, out, threads, set, slurm, .. } if slurm.slurm.is_some() => {
+            slurm::sweep_command(&file, out, threads, &set, &slurm)
+        }
+        Command::Sweep { file, out, threads, shard, set, .. } => many::sweep_command(&file, out, threads, shard, &set),
         Command::Merge { file, shards, out } => many::merge_command(&file, &shards, out),
         Command::Tune { file, out, threads } => many::tune_command(&file, out, threads),
         Command::Bench { scenario, json, repeats, episodes, args } => {

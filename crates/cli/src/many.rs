@@ -176,7 +176,7 @@ pub fn merge_command(file: &Path, dirs: &[PathBuf], out: Option<PathBuf>) -> Res
     let plan = plan(file, &[], &law_fn, None)?;
     let stem = file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().to_string());
     let dir = out.unwrap_or_else(|| Path::new("out").join(format!("sweep-{stem}")));
-    let out = merge(&plan, dirs, &dir).map_err(|e| Fail::Run(e.to_string()))?;
+    let out = merge(&plan, dirs, &dir).map_err(|e| crate::slurm::merge_failure(file, &dir, e))?;
     sweep_figures(&plan, &out, &dir)?;
     report(&out, &dir);
     Ok(())
