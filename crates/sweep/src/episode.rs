@@ -8,7 +8,7 @@ use rand_distr::{Distribution, Normal};
 use wmr_sim::scenario::ObstacleCfg;
 use wmr_sim::Scenario;
 
-use crate::spec::{Dist, SweepSpec};
+use crate::spec::{Dist, SweepSpec, CLEAR_END_SECONDS, POLYGON_VERTICES, WALL_HALF_LENGTH, WALL_THICKNESS};
 
 /// SplitMix64: a well-mixed 64-bit hash, used to derive independent seeds.
 pub fn splitmix64(mut x: u64) -> u64 {
@@ -86,46 +86,145 @@ pub fn overrides(spec: &SweepSpec, sampled: &[(String, toml::Value)], episode: u
     o
 }
 
-/// Add the episode's random obstacle field to a loaded scenario.
+/// The reference points a kept-clear end stays away from (`keep_clear_end`): the reference
+/// every 10 ms over the run's last [`CLEAR_END_SECONDS`] (the whole run if it is shorter),
+/// and half the largest distance between consecutive samples (m), which the clearance is
+/// widened by so that the reference between two samples is covered too.
+pub fn clear_end_samples(s: &Scenario) -> (Vec<[f64; 2]>, f64) {
+    let reference = wmr_sim::reference::Reference::from_cfg(&s.reference);
+    let t1 = s.simulation.duration;
+    let t0 = (t1 - CLEAR_END_SECONDS).max(0.0);
+    let n = ((t1 - t0) / 0.01).ceil().clamp(1.0, 1e7) as usize;
+    let pts: Vec<[f64; 2]> = (0..=n).map(|k| reference.sample(t0 + (t1 - t0) * k as f64 / n as f64).pos).collect();
+    let gap = pts.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).fold(0.0, f64::max);
+    (pts, 0.5 * gap)
+}
+
+/// A drawn value from `[lo, hi]` (`lo` itself, and no draw, when the range is one value).
+fn draw(r: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    if lo == hi {
+        lo
+    } else {
+        r.random_range(lo..=hi)
+    }
+}
+
+/// One random obstacle of kind `kind` (a name of [`crate::spec::SHAPES`]) around centre `c` with drawn
+/// size `rad` (m); polygons and walls draw the rest of their geometry from `r`.
+fn random_obstacle(r: &mut ChaCha8Rng, kind: &str, name: String, c: [f64; 2], rad: f64) -> ObstacleCfg {
+    use std::f64::consts::{PI, TAU};
+    match kind {
+        "polygon" => {
+            // n vertices on the circle of radius `rad`, in order around it, each within a
+            // quarter of its sector from the sector's middle: convex, the centre inside
+            let n = r.random_range(POLYGON_VERTICES);
+            let phase = r.random_range(0.0..TAU);
+            let vertices = (0..n)
+                .map(|k| {
+                    let a = phase + TAU * (k as f64 + r.random_range(-0.25..=0.25)) / n as f64;
+                    [c[0] + rad * a.cos(), c[1] + rad * a.sin()]
+                })
+                .collect();
+            ObstacleCfg::Polygon {
+                name: Some(name),
+                vertices,
+                velocity: None,
+                safe_distance: None,
+                detection_distance: None,
+            }
+        }
+        "wall" => {
+            let half = rad * draw(r, WALL_HALF_LENGTH);
+            let a = r.random_range(0.0..PI);
+            let (dx, dy) = (half * a.cos(), half * a.sin());
+            ObstacleCfg::Segment {
+                name: Some(name),
+                start: [c[0] - dx, c[1] - dy],
+                end: [c[0] + dx, c[1] + dy],
+                thickness: WALL_THICKNESS * rad,
+                velocity: None,
+                safe_distance: None,
+                detection_distance: None,
+            }
+        }
+        _ => ObstacleCfg::Circle {
+            name: Some(name),
+            center: c,
+            radius: rad,
+            velocity: None,
+            safe_distance: None,
+            detection_distance: None,
+        },
+    }
+}
+
+/// Add the episode's random obstacle field to a loaded scenario; returns how many were drawn.
+///
+/// Each obstacle draws, from the episode's own stream: its centre in `region`, its size from
+/// `radius`, its shape from `shapes` (no draw when there is one), then what the shape needs.
+/// A draw whose surface is within `max(footprint, d_s) + start_margin` of the robot's start,
+/// or (with `keep_clear_end`) within its `d_d` plus the footprint radius of the reference over
+/// the last 10 s, is rejected and drawn again; after `1000 (count + 1)` draws the episode
+/// gives up with a message saying how many were placed and what rejected the rest.
 pub fn add_random_obstacles(spec: &SweepSpec, s: &mut Scenario, episode: u64) -> Result<usize, String> {
     let Some(cfg) = &spec.random_obstacles else { return Ok(0) };
     let [[x0, y0], [x1, y1]] = cfg.region;
-    let count = match (cfg.count, cfg.density) {
-        (Some(c), _) => c,
-        (None, Some(d)) => (d * (x1 - x0) * (y1 - y0)).round().max(0.0) as u64,
-        _ => 0,
-    };
+    let count = cfg.count();
     if !cfg.keep_base {
         s.obstacles.clear();
     }
     let start = [s.robot.initial.x, s.robot.initial.y];
     let d_s = s.avoidance.safe_distance;
-    let keep = s.robot.footprint_radius.max(d_s) + cfg.start_margin;
+    let foot = s.robot.footprint_radius;
+    let keep = foot.max(d_s) + cfg.start_margin;
+    let end = cfg.keep_clear_end.then(|| clear_end_samples(s));
     let mut r = rng(spec.seed, 0xB0B, episode);
-    let mut placed = 0;
-    let mut tries = 0;
+    let (mut placed, mut tries) = (0, 0);
+    let (mut near_start, mut near_end) = (0u64, 0u64);
     while placed < count {
         tries += 1;
         if tries > 1000 * (count + 1) {
+            let mut why = vec![format!(
+                "{near_start} within {} m of the start (max(footprint, d_s) + start_margin, from the surface)",
+                value_text(&toml::Value::Float(keep))
+            )];
+            if end.is_some() {
+                why.push(format!(
+                    "{near_end} within d_d + footprint of the reference over its last {CLEAR_END_SECONDS} s (keep_clear_end)"
+                ));
+            }
             return Err(format!(
-                "could not place {count} obstacles clear of the start in region {:?} ({placed} placed)",
-                cfg.region
+                "random_obstacles: placed {placed} of {count} obstacles in region {:?} after {} draws; rejected: {}. \
+                 Enlarge or move `region`, or draw fewer obstacles",
+                cfg.region,
+                tries - 1,
+                why.join(", ")
             ));
         }
         let c = [r.random_range(x0..=x1), r.random_range(y0..=y1)];
-        let rad =
-            if cfg.radius[0] == cfg.radius[1] { cfg.radius[0] } else { r.random_range(cfg.radius[0]..=cfg.radius[1]) };
-        if ((c[0] - start[0]).hypot(c[1] - start[1]) - rad) <= keep {
+        let rad = draw(&mut r, cfg.radius);
+        let kind = match cfg.shapes.len() {
+            1 => cfg.shapes[0].as_str(),
+            n => cfg.shapes[r.random_range(0..n)].as_str(),
+        };
+        let ob = random_obstacle(&mut r, kind, format!("random {}", placed + 1), c, rad);
+        let shape = ob.try_shape().map_err(|e| format!("random_obstacles: a drawn {kind} is not valid: {e}"))?;
+        let from_start = match shape {
+            // the expression sweeps have always used for circles, to the last bit
+            wmr_core::Shape::Circle { .. } => (c[0] - start[0]).hypot(c[1] - start[1]) - rad,
+            _ => shape.distance(start),
+        };
+        if from_start <= keep {
+            near_start += 1;
             continue;
         }
-        let text = format!(
-            "kind = \"circle\"\nname = \"random {}\"\ncenter = [{}, {}]\nradius = {}\n",
-            placed + 1,
-            value_text(&toml::Value::Float(c[0])),
-            value_text(&toml::Value::Float(c[1])),
-            value_text(&toml::Value::Float(rad))
-        );
-        let ob: ObstacleCfg = toml::from_str(&text).map_err(|e| e.to_string())?;
+        if let Some((pts, widen)) = &end {
+            let limit = ob.radii(&s.avoidance).1 + foot + widen;
+            if pts.iter().any(|p| !shape.surely_beyond(*p, limit) && shape.distance(*p) < limit) {
+                near_end += 1;
+                continue;
+            }
+        }
         s.obstacles.push(ob);
         placed += 1;
     }
@@ -172,6 +271,161 @@ mod tests {
             let back: toml::Value = toml::from_str::<toml::Table>(&format!("a = {t}")).unwrap()["a"].clone();
             assert_eq!(back.as_float().unwrap(), x, "{t}");
         }
+    }
+
+    /// The paper scenario with the field of `extra` (TOML lines of `[random_obstacles]`)
+    /// drawn for `episode`.
+    fn world(extra: &str, episode: u64) -> (Scenario, Result<usize, String>) {
+        let sp = spec(&format!(
+            "base='paper'\nepisodes=1\nseed=4\n[random_obstacles]\nkeep_base=false\n{extra}\n{}",
+            if extra.contains("region") { "" } else { "region=[[0.0, 0.0], [12.0, 12.0]]\n" }
+        ));
+        let mut s = wmr_sim::load::from_shipped("paper").unwrap();
+        let n = add_random_obstacles(&sp, &mut s, episode);
+        (s, n)
+    }
+
+    #[test]
+    fn shapes_are_valid_and_sized_as_documented() {
+        let (s, n) = world("count=600\nradius=[0.1, 0.3]\nshapes=['circle', 'polygon', 'wall']", 0);
+        assert_eq!(n, Ok(600));
+        let mut kinds = [0usize; 3];
+        for ob in &s.obstacles {
+            match ob {
+                ObstacleCfg::Circle { radius, .. } => {
+                    kinds[0] += 1;
+                    assert!((0.1..=0.3).contains(radius));
+                }
+                ObstacleCfg::Polygon { vertices, .. } => {
+                    kinds[1] += 1;
+                    assert!(POLYGON_VERTICES.contains(&vertices.len()), "{}", vertices.len());
+                    wmr_core::potential::Polygon::new(vertices).unwrap();
+                    // every vertex on one circle (the circumcircle of the first three) whose
+                    // radius is within `radius` and whose centre is inside the polygon
+                    let [a, b, c] = [vertices[0], vertices[1], vertices[2]];
+                    let d = 2.0 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]));
+                    let n2 = |p: [f64; 2]| p[0] * p[0] + p[1] * p[1];
+                    let o = [
+                        (n2(a) * (b[1] - c[1]) + n2(b) * (c[1] - a[1]) + n2(c) * (a[1] - b[1])) / d,
+                        (n2(a) * (c[0] - b[0]) + n2(b) * (a[0] - c[0]) + n2(c) * (b[0] - a[0])) / d,
+                    ];
+                    let rho = (a[0] - o[0]).hypot(a[1] - o[1]);
+                    assert!((0.1 - 1e-9..=0.3 + 1e-9).contains(&rho), "{rho}");
+                    for v in vertices {
+                        assert!(((v[0] - o[0]).hypot(v[1] - o[1]) - rho).abs() < 1e-9);
+                    }
+                    assert!(ob.shape().distance(o) < 0.0, "the centre is inside");
+                }
+                ObstacleCfg::Segment { start, end, thickness, .. } => {
+                    kinds[2] += 1;
+                    // thickness = rad / 2 and half-length = (2..5) rad, so half-length / thickness is in 4..10
+                    let rad = thickness / WALL_THICKNESS;
+                    assert!((0.1 - 1e-12..=0.3 + 1e-12).contains(&rad), "{rad}");
+                    let half = 0.5 * (end[0] - start[0]).hypot(end[1] - start[1]);
+                    assert!(half >= 2.0 * rad - 1e-12 && half <= 5.0 * rad + 1e-12, "{half} {rad}");
+                }
+                ObstacleCfg::Rectangle { .. } => panic!("no rectangles are drawn"),
+            }
+        }
+        // uniform choice: 200 expected of each; 4 standard deviations is about 46
+        for k in kinds {
+            assert!((154..=246).contains(&k), "{kinds:?}");
+        }
+        let (s, _) = world("count=50\nradius=[0.2, 0.2]\nshapes=['wall']", 1);
+        assert!(s.obstacles.iter().all(|o| o.kind() == "segment"));
+    }
+
+    #[test]
+    fn every_shape_keeps_clear_of_the_start() {
+        let (s, n) = world("count=400\nradius=[0.1, 0.5]\nshapes=['polygon', 'wall']\nstart_margin=0.2\nregion=[[-1.0, -1.0], [3.0, 4.0]]", 2);
+        assert_eq!(n, Ok(400));
+        let start = [s.robot.initial.x, s.robot.initial.y];
+        let keep = s.robot.footprint_radius.max(s.avoidance.safe_distance) + 0.2;
+        for ob in &s.obstacles {
+            assert!(ob.shape().distance(start) > keep, "{ob:?}");
+        }
+    }
+
+    #[test]
+    fn keep_clear_end_keeps_the_last_ten_seconds_clear() {
+        // the paper's line ends at (1.2, 0) + 12 m (cos 45, sin 45) at 60 s: a region around it
+        let extra = "count=300\nradius=[0.1, 0.3]\nshapes=['circle', 'polygon', 'wall']\nkeep_clear_end=true\nregion=[[6.0, 6.0], [12.0, 12.0]]";
+        let (s, n) = world(extra, 3);
+        assert_eq!(n, Ok(300));
+        let foot = s.robot.footprint_radius;
+        let reference = wmr_sim::reference::Reference::from_cfg(&s.reference);
+        let mut nearest = f64::INFINITY;
+        for k in 0..=10_000 {
+            // every millisecond of [50 s, 60 s], ten times finer than the draw checks
+            let p = reference.sample(50.0 + k as f64 * 1e-3).pos;
+            for ob in &s.obstacles {
+                let d_d = ob.radii(&s.avoidance).1;
+                let l = ob.shape().distance(p);
+                assert!(
+                    l >= d_d + foot,
+                    "{} at L = {l} from the reference at t = {}",
+                    ob.name(),
+                    50.0 + k as f64 * 1e-3
+                );
+                nearest = nearest.min(l - d_d - foot);
+            }
+        }
+        // the constraint binds: without it the same stream puts obstacles on the line
+        assert!(nearest < 0.2, "{nearest}");
+        let (s, _) = world(&extra.replace("keep_clear_end=true", "keep_clear_end=false"), 3);
+        let on_line = s
+            .obstacles
+            .iter()
+            .any(|ob| (0..=1000).any(|k| ob.shape().distance(reference.sample(50.0 + k as f64 * 1e-2).pos) < 0.85));
+        assert!(on_line);
+    }
+
+    #[test]
+    fn a_crowded_region_says_how_many_were_placed_and_why() {
+        // a region hugging the reference's end: nothing fits with keep_clear_end
+        let (_, n) = world("count=5\nradius=[0.1, 0.3]\nkeep_clear_end=true\nregion=[[9.5, 8.3], [9.7, 8.5]]", 0);
+        let e = n.unwrap_err();
+        assert!(e.contains("placed 0 of 5") && e.contains("keep_clear_end") && e.contains("0 within"), "{e}");
+        let (_, n) = world("count=5\nradius=[0.1, 0.3]\nregion=[[0.9, 1.4], [1.1, 1.6]]", 0);
+        let e = n.unwrap_err();
+        assert!(e.contains("placed 0 of 5") && e.contains("6000 within") && e.contains("of the start"), "{e}");
+        assert!(!e.contains("keep_clear_end"), "{e}");
+    }
+
+    #[test]
+    fn shape_names_and_sizes_are_validated() {
+        let bad = |extra: &str| {
+            SweepSpec::parse(&format!(
+                "base='paper'\nepisodes=1\n[random_obstacles]\ncount=3\nregion=[[0.0, 0.0], [1.0, 1.0]]\n{extra}\n"
+            ))
+            .unwrap_err()
+        };
+        let e = bad("radius=[0.1, 0.2]\nshapes=['circle', 'polgon']");
+        assert!(e.contains("unknown shape \"polgon\"") && e.contains("did you mean \"polygon\"?"), "{e}");
+        let e = bad("radius=[0.1, 0.2]\nshapes=['square']");
+        assert!(e.contains("unknown shape \"square\"") && !e.contains("did you mean"), "{e}");
+        let e = bad("radius=[0.1, 0.2]\nshapes=[]");
+        assert!(e.contains("shapes is empty"), "{e}");
+        let e = bad("radius=[0.0, 0.2]\nshapes=['circle', 'wall']");
+        assert!(e.contains("radius = [0.0, 0.2]") && e.contains("\"wall\""), "{e}");
+        let e = bad("radius=[0.0, 0.0]\nshapes=['polygon']");
+        assert!(e.contains("\"polygon\""), "{e}");
+        let e = bad("radius=[0.1, 0.2]\nkeep_clear_end=1");
+        assert!(e.contains("keep_clear_end") || e.contains("bool"), "{e}");
+        // points are fine as circles
+        SweepSpec::parse("base='paper'\nepisodes=1\n[random_obstacles]\ncount=3\nregion=[[0.0, 0.0], [1.0, 1.0]]\nradius=[0.0, 0.0]\n")
+            .unwrap();
+    }
+
+    #[test]
+    fn defaults_serialise_as_before() {
+        // a sweep that does not name the new keys writes the manifest it always wrote
+        let s = spec("base='paper'\nepisodes=1\n[random_obstacles]\ncount=3\nregion=[[0.0, 0.0], [1.0, 1.0]]\nradius=[0.1, 0.2]\n");
+        let j = serde_json::to_string(&s).unwrap();
+        assert!(!j.contains("shapes") && !j.contains("keep_clear_end"), "{j}");
+        let s = spec("base='paper'\nepisodes=1\n[random_obstacles]\ncount=3\nregion=[[0.0, 0.0], [1.0, 1.0]]\nradius=[0.1, 0.2]\nshapes=['wall']\nkeep_clear_end=true\n");
+        let j = serde_json::to_string(&s).unwrap();
+        assert!(j.contains("\"shapes\":[\"wall\"]") && j.contains("\"keep_clear_end\":true"), "{j}");
     }
 
     proptest::proptest! {

@@ -41,7 +41,7 @@ pub struct SweepSpec {
     /// Distributions, one per key.
     #[serde(default)]
     pub vary: Vec<Vary>,
-    /// A random field of round obstacles per episode.
+    /// A random field of obstacles per episode.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub random_obstacles: Option<RandomObstacles>,
     /// What counts as a successful episode.
@@ -96,7 +96,23 @@ pub enum Dist {
     },
 }
 
-/// A random field of round obstacles, drawn per episode.
+/// The obstacle shapes `[random_obstacles]` can draw, by the names `shapes` takes.
+pub const SHAPES: [&str; 3] = ["circle", "polygon", "wall"];
+
+/// Number of vertices of a random polygon: drawn uniformly from this range.
+pub const POLYGON_VERTICES: std::ops::RangeInclusive<usize> = 3..=8;
+
+/// A random wall's half-length is its drawn radius times a factor drawn uniformly from this
+/// range.
+pub const WALL_HALF_LENGTH: [f64; 2] = [2.0, 5.0];
+
+/// A random wall's full thickness is its drawn radius times this factor.
+pub const WALL_THICKNESS: f64 = 0.5;
+
+/// `keep_clear_end` keeps the reference clear over this last stretch of the run, s.
+pub const CLEAR_END_SECONDS: f64 = 10.0;
+
+/// A random field of obstacles, drawn per episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomObstacles {
@@ -117,6 +133,95 @@ pub struct RandomObstacles {
     /// Keep the base scenario's obstacles (default) or replace them.
     #[serde(default = "yes")]
     pub keep_base: bool,
+    /// The shapes to draw from, each obstacle's uniformly (a name listed twice is drawn twice
+    /// as often): `circle` (radius drawn from `radius`), `polygon` (convex, 3 to 8 vertices
+    /// around a centre, circumradius drawn from `radius`), `wall` (a thick segment: half-length
+    /// 2 to 5 times a radius drawn from `radius`, thickness half that radius, any
+    /// orientation). Default `["circle"]`, which draws exactly what sweeps drew before shapes
+    /// existed.
+    #[serde(default = "default_shapes", skip_serializing_if = "is_default_shapes")]
+    pub shapes: Vec<String>,
+    /// Keep every drawn obstacle's surface at least its own `d_d` plus the robot's footprint
+    /// radius (m) away from the reference over the run's last 10 s, so that every episode can
+    /// end on the reference (a draw that comes closer is rejected and drawn again). Default
+    /// false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub keep_clear_end: bool,
+}
+
+fn default_shapes() -> Vec<String> {
+    vec!["circle".into()]
+}
+
+fn is_default_shapes(s: &[String]) -> bool {
+    s.len() == 1 && s[0] == "circle"
+}
+
+/// The shape names as a message lists them.
+fn shape_list() -> String {
+    SHAPES.map(|s| format!("\"{s}\"")).join(", ")
+}
+
+impl RandomObstacles {
+    /// Checks that need no scenario ([`SweepSpec::check`] calls it); messages name the key.
+    pub fn check(&self) -> Result<(), String> {
+        if self.count.is_some() == self.density.is_some() {
+            return Err("random_obstacles: give exactly one of `count` and `density`".into());
+        }
+        if let Some(d) = self.density {
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(format!(
+                    "random_obstacles.density = {d}: must be a finite number >= 0 (obstacles per m\u{b2})"
+                ));
+            }
+        }
+        let [[x0, y0], [x1, y1]] = self.region;
+        if !(x0 < x1 && y0 < y1 && [x0, y0, x1, y1].iter().all(|v| v.is_finite())) {
+            return Err("random_obstacles.region must be [[x_min, y_min], [x_max, y_max]] with min < max".into());
+        }
+        if !(self.radius[0] >= 0.0 && self.radius[0] <= self.radius[1] && self.radius[1].is_finite()) {
+            return Err("random_obstacles.radius must be [min, max] with 0 <= min <= max".into());
+        }
+        if !self.start_margin.is_finite() {
+            return Err("random_obstacles.start_margin must be a finite number (m)".into());
+        }
+        if self.shapes.is_empty() {
+            return Err(format!("random_obstacles.shapes is empty: list at least one of {}", shape_list()));
+        }
+        for name in &self.shapes {
+            if !SHAPES.contains(&name.as_str()) {
+                let hint = wmr_sim::load::did_you_mean(name, SHAPES)
+                    .map(|m| format!(" (did you mean \"{m}\"?)"))
+                    .unwrap_or_default();
+                return Err(format!(
+                    "random_obstacles.shapes: unknown shape \"{name}\"{hint}; the shapes are {}",
+                    shape_list()
+                ));
+            }
+        }
+        for kind in ["polygon", "wall"] {
+            if self.shapes.iter().any(|s| s == kind) && self.radius[0] <= 0.0 {
+                let what = if kind == "wall" { "a wall's length and thickness are" } else { "a polygon's size is" };
+                return Err(format!(
+                    "random_obstacles.radius = [{:?}, {:?}] can draw 0 m, but {what} drawn from it: make the smallest \
+                     radius above 0 to draw \"{kind}\"",
+                    self.radius[0], self.radius[1]
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The number of obstacles an episode draws: `count`, or `density` times the region's area,
+    /// rounded.
+    pub fn count(&self) -> u64 {
+        let [[x0, y0], [x1, y1]] = self.region;
+        match (self.count, self.density) {
+            (Some(c), _) => c,
+            (None, Some(d)) => (d * (x1 - x0) * (y1 - y0)).round().max(0.0) as u64,
+            _ => 0,
+        }
+    }
 }
 
 fn default_margin() -> f64 {
@@ -187,16 +292,7 @@ impl SweepSpec {
             }
         }
         if let Some(r) = &self.random_obstacles {
-            if r.count.is_some() == r.density.is_some() {
-                return Err("random_obstacles: give exactly one of `count` and `density`".into());
-            }
-            let [[x0, y0], [x1, y1]] = r.region;
-            if !(x0 < x1 && y0 < y1) {
-                return Err("random_obstacles.region must be [[x_min, y_min], [x_max, y_max]] with min < max".into());
-            }
-            if !(r.radius[0] >= 0.0 && r.radius[0] <= r.radius[1] && r.radius[1].is_finite()) {
-                return Err("random_obstacles.radius must be [min, max] with 0 <= min <= max".into());
-            }
+            r.check()?;
         }
         Ok(())
     }
