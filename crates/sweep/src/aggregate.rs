@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use crate::run::Record;
+use crate::run::{Record, FAILURES, INVALID};
 
 /// The metrics whose distribution is summarised.
 pub const DISTRIBUTED: [(&str, &str); 8] = [
@@ -62,6 +62,8 @@ pub struct LawAggregate {
     pub collisions: usize,
     /// Episodes that entered an avoidance region.
     pub avoidance_violations: usize,
+    /// Episodes that stopped making progress along the reference (the summary's `stuck`).
+    pub stuck: usize,
     /// Successful episodes (the sweep's criteria).
     pub successes: usize,
     /// `successes / valid episodes`.
@@ -107,7 +109,7 @@ pub fn aggregate(header: &[String], records: &[Record], laws: &[String]) -> Vec<
         .map(|(li, law)| {
             let rows: Vec<&Record> = records.iter().filter(|r| r.law_index == li).collect();
             let st = |r: &Record| status.and_then(|i| r.fields.get(i)).map_or("", |s| s.as_str()).to_string();
-            let valid: Vec<&&Record> = rows.iter().filter(|r| st(r) != "invalid").collect();
+            let valid: Vec<&&Record> = rows.iter().filter(|r| st(r) != INVALID).collect();
             let successes =
                 valid.iter().filter(|r| success.and_then(|i| r.fields.get(i)).is_some_and(|v| v == "true")).count();
             let mut metrics = BTreeMap::new();
@@ -142,6 +144,7 @@ pub fn aggregate(header: &[String], records: &[Record], laws: &[String]) -> Vec<
                 diverged: valid.iter().filter(|r| st(r) == "diverged").count(),
                 collisions: valid.iter().filter(|r| flag(r, "collided")).count(),
                 avoidance_violations: valid.iter().filter(|r| flag(r, "avoidance_violated")).count(),
+                stuck: valid.iter().filter(|r| flag(r, "stuck")).count(),
                 successes,
                 success_rate: if valid.is_empty() { 0.0 } else { successes as f64 / valid.len() as f64 },
                 success_interval: wilson(successes, valid.len()),
@@ -151,13 +154,70 @@ pub fn aggregate(header: &[String], records: &[Record], laws: &[String]) -> Vec<
         .collect()
 }
 
+/// One of the worst episodes of a law, as the sweep's report lists them.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Worst {
+    /// Episode index.
+    pub episode: u64,
+    /// The `failure` column: one of [`FAILURES`], or empty for a success.
+    pub failure: String,
+    /// `final_e_xy`, m (NaN when there is none).
+    pub final_e_xy: f64,
+    /// `min_clearance`, m (NaN when there is none: no obstacle).
+    pub min_clearance: f64,
+    /// `max_abs_tau`, N m (NaN when there is none).
+    pub max_abs_tau: f64,
+    /// `max_e_xy`, m (NaN when there is none).
+    pub max_e_xy: f64,
+    /// The number of obstacles of the episode.
+    pub obstacles: String,
+    /// Why the run stopped early (empty when it did not).
+    pub reason: String,
+}
+
+/// The `n` worst valid episodes of each law (in `laws` order): failures first, in the order
+/// of [`FAILURES`] (diverged, collided, violated, stuck, final error), then successes; within
+/// each, the largest final error first (none counts as the largest), then the lowest episode
+/// index. Invalid episodes, which cannot be run, are not listed.
+pub fn worst(header: &[String], records: &[Record], laws: &[String], n: usize) -> Vec<Vec<Worst>> {
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let (status, failure) = (col("status"), col("failure"));
+    let text = |r: &Record, c: Option<usize>| c.and_then(|i| r.fields.get(i)).cloned().unwrap_or_default();
+    let number = |r: &Record, name: &str| text(r, col(name)).parse::<f64>().unwrap_or(f64::NAN);
+    (0..laws.len())
+        .map(|li| {
+            let mut rows: Vec<Worst> = records
+                .iter()
+                .filter(|r| r.law_index == li && text(r, status) != INVALID)
+                .map(|r| Worst {
+                    episode: r.episode,
+                    failure: text(r, failure),
+                    final_e_xy: number(r, "final_e_xy"),
+                    min_clearance: number(r, "min_clearance"),
+                    max_abs_tau: number(r, "max_abs_tau"),
+                    max_e_xy: number(r, "max_e_xy"),
+                    obstacles: text(r, col("obstacles")),
+                    reason: text(r, col("reason")),
+                })
+                .collect();
+            let rank = |w: &Worst| FAILURES.iter().position(|f| *f == w.failure).unwrap_or(FAILURES.len());
+            let size = |w: &Worst| if w.final_e_xy.is_nan() { f64::INFINITY } else { w.final_e_xy };
+            rows.sort_by(|a, b| {
+                rank(a).cmp(&rank(b)).then(size(b).total_cmp(&size(a))).then(a.episode.cmp(&b.episode))
+            });
+            rows.truncate(n);
+            rows
+        })
+        .collect()
+}
+
 /// The aggregate as a Markdown report.
 pub fn markdown(title: &str, aggs: &[LawAggregate]) -> String {
-    let mut md = format!("# {title}\n\n| law | episodes | invalid | success rate | 95 % interval | collisions | violations | diverged |\n|---|---:|---:|---:|---|---:|---:|---:|\n");
+    let mut md = format!("# {title}\n\n| law | episodes | invalid | success rate | 95 % interval | collisions | violations | diverged | stuck |\n|---|---:|---:|---:|---|---:|---:|---:|---:|\n");
     for a in aggs {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} % | [{:.1} %, {:.1} %] | {} | {} | {} |",
+            "| {} | {} | {} | {:.1} % | [{:.1} %, {:.1} %] | {} | {} | {} | {} |",
             a.law,
             a.episodes,
             a.invalid,
@@ -166,7 +226,8 @@ pub fn markdown(title: &str, aggs: &[LawAggregate]) -> String {
             100.0 * a.success_interval[1],
             a.collisions,
             a.avoidance_violations,
-            a.diverged
+            a.diverged,
+            a.stuck
         );
     }
     for (name, unit) in DISTRIBUTED {
@@ -200,6 +261,65 @@ mod tests {
         let [lo, hi] = wilson(20, 20);
         assert!((hi - 1.0).abs() < 1e-12);
         assert!((lo - 20.0 / (20.0 + z2)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn worst_episodes_come_failures_first() {
+        let header: Vec<String> =
+            ["episode", "law", "status", "reason", "obstacles", "final_e_xy", "min_clearance", "success", "failure"]
+                .map(String::from)
+                .to_vec();
+        // (episode, law, status, final_e_xy, failure)
+        let rows = [
+            (0, 0, "completed", "0.01", ""),
+            (1, 0, "completed", "0.30", "final_error"),
+            (2, 0, "completed", "2.0", "stuck"),
+            (3, 0, "diverged", "", "diverged"),
+            (4, 0, "completed", "0.02", "collided"),
+            (5, 0, "completed", "0.9", "collided"),
+            (6, 0, "invalid", "", "invalid"),
+            (7, 0, "completed", "0.04", ""),
+            (8, 0, "completed", "0.03", "violated"),
+            (0, 1, "completed", "0.5", "final_error"),
+        ];
+        let records: Vec<Record> = rows
+            .iter()
+            .map(|&(e, l, st, fe, f)| Record {
+                episode: e,
+                law_index: l,
+                fields: [
+                    e.to_string(),
+                    format!("law{l}"),
+                    st.into(),
+                    String::new(),
+                    "3".into(),
+                    fe.into(),
+                    "0.1".into(),
+                    f.is_empty().to_string(),
+                    f.into(),
+                ]
+                .to_vec(),
+            })
+            .collect();
+        let laws = ["law0".to_string(), "law1".to_string()];
+        let w = worst(&header, &records, &laws, 10);
+        let order: Vec<(u64, &str)> = w[0].iter().map(|w| (w.episode, w.failure.as_str())).collect();
+        assert_eq!(
+            order,
+            [
+                (3, "diverged"),
+                (5, "collided"),
+                (4, "collided"),
+                (8, "violated"),
+                (2, "stuck"),
+                (1, "final_error"),
+                (7, ""),
+                (0, "")
+            ]
+        );
+        assert!(w[0][0].final_e_xy.is_nan() && w[0][1].final_e_xy == 0.9 && w[0][0].obstacles == "3");
+        assert_eq!(w[1].len(), 1);
+        assert_eq!(worst(&header, &records, &laws, 2)[0].len(), 2);
     }
 
     #[test]

@@ -20,6 +20,13 @@ pub type LawFn = dyn Fn(&mut Scenario, &str) -> Result<(), String> + Sync;
 /// The name used in `episodes.csv` for "the base scenario's own controller".
 pub const OWN_LAW: &str = "scenario";
 
+/// The values of `episodes.csv`'s `failure` column for a run that failed, in the order
+/// [`Plan::failure`] tries them (a success has an empty `failure`).
+pub const FAILURES: [&str; 5] = ["diverged", "collided", "violated", "stuck", "final_error"];
+
+/// The `status` and `failure` of an episode whose scenario could not be built.
+pub const INVALID: &str = "invalid";
+
 /// Everything needed to run any episode of a sweep.
 pub struct Plan<'a> {
     /// The sweep.
@@ -91,6 +98,7 @@ impl Plan<'_> {
         h.extend(metric_columns());
         h.push("final_e_xy".into());
         h.push("success".into());
+        h.push("failure".into());
         h
     }
 
@@ -131,13 +139,34 @@ impl Plan<'_> {
         Ok((s, n))
     }
 
-    /// Whether a summary counts as a success under the sweep's criteria.
-    pub fn success(&self, s: &Summary) -> bool {
+    /// Why an episode failed under the sweep's criteria, or `None` for a success: the first
+    /// of [`FAILURES`] that holds. `diverged` (the run stopped early), `collided` and
+    /// `violated` (when `[success]` counts them), then, for a final error above
+    /// `success.max_final_error`, `stuck` if the run stopped making progress (the summary's
+    /// `stuck`) and `final_error` if not. This is the one place that says what a failed episode
+    /// is: `episodes.csv`'s `success` and `failure` columns, the aggregates and the report's
+    /// worst episodes all come from it.
+    pub fn failure(&self, s: &Summary) -> Option<&'static str> {
         let c = &self.spec.success;
-        s.status == Status::Completed
-            && !(c.no_collision && s.collided)
-            && !(c.no_avoidance_violation && s.avoidance_violated)
-            && c.max_final_error.is_none_or(|m| s.final_e_x.hypot(s.final_e_y) <= m)
+        // false for a NaN error too
+        let within = |m: f64| s.final_e_x.hypot(s.final_e_y) <= m;
+        if s.status != Status::Completed {
+            Some("diverged")
+        } else if c.no_collision && s.collided {
+            Some("collided")
+        } else if c.no_avoidance_violation && s.avoidance_violated {
+            Some("violated")
+        } else if c.max_final_error.is_some_and(|m| !within(m)) {
+            Some(if s.stuck { "stuck" } else { "final_error" })
+        } else {
+            None
+        }
+    }
+
+    /// Whether a summary counts as a success under the sweep's criteria ([`Plan::failure`] is
+    /// `None`).
+    pub fn success(&self, s: &Summary) -> bool {
+        self.failure(s).is_none()
     }
 
     /// Run one (episode, law) pair.
@@ -163,16 +192,19 @@ impl Plan<'_> {
                     fields.push(v.get(m).map(json_text).unwrap_or_default());
                 }
                 fields.push(format!("{:?}", summary.final_e_x.hypot(summary.final_e_y)));
-                fields.push(self.success(&summary).to_string());
+                let failure = self.failure(&summary);
+                fields.push(failure.is_none().to_string());
+                fields.push(failure.unwrap_or_default().to_string());
             }
             Err(reason) => {
-                fields.push("invalid".into());
+                fields.push(INVALID.into());
                 fields.push(reason);
                 fields.extend(values);
                 fields.push(String::new());
                 fields.extend(metrics.iter().map(|_| String::new()));
                 fields.push(String::new());
                 fields.push("false".into());
+                fields.push(INVALID.into());
             }
         }
         Record { episode, law_index, fields }
@@ -218,4 +250,65 @@ pub fn record_line(r: &Record) -> String {
     let mut s = r.fields.iter().map(|f| csv_field(f)).collect::<Vec<_>>().join(",");
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(success: &str) -> Plan<'static> {
+        Plan {
+            spec: SweepSpec::parse(&format!("base='paper'\nepisodes=1\n[success]\n{success}\n")).unwrap(),
+            base_text: String::new(),
+            base_origin: "paper".into(),
+            laws: vec![OWN_LAW.into()],
+            law_fn: &|_, _| Ok(()),
+            shard: None,
+        }
+    }
+
+    fn summary(f: impl FnOnce(&mut Summary)) -> Summary {
+        let mut s = Metrics::new(1.0, 1, 1.0, true).summary(0, 1.0, 0.0);
+        s.final_e_x = 0.03;
+        s.final_e_y = 0.04; // |e| = 0.05 m
+        f(&mut s);
+        s
+    }
+
+    #[test]
+    fn the_first_failure_is_named() {
+        let p = plan("max_final_error = 0.05");
+        assert_eq!(p.failure(&summary(|_| {})), None, "0.05 m is within 0.05 m");
+        let all = summary(|s| {
+            s.status = Status::Diverged;
+            s.collided = true;
+            s.avoidance_violated = true;
+            s.stuck = true;
+            s.final_e_x = 1.0;
+        });
+        assert_eq!(p.failure(&all), Some("diverged"));
+        let hit = summary(|s| {
+            s.collided = true;
+            s.avoidance_violated = true;
+            s.stuck = true;
+        });
+        assert_eq!(p.failure(&hit), Some("collided"));
+        let entered = summary(|s| s.avoidance_violated = true);
+        assert_eq!(p.failure(&entered), Some("violated"));
+        let far = summary(|s| s.final_e_y = 0.0401);
+        assert_eq!(p.failure(&far), Some("final_error"));
+        let stuck = summary(|s| {
+            s.final_e_y = 2.0;
+            s.stuck = true;
+        });
+        assert_eq!(p.failure(&stuck), Some("stuck"));
+        let nan = summary(|s| s.final_e_x = f64::NAN);
+        assert_eq!(p.failure(&nan), Some("final_error"));
+        assert!(!p.success(&nan) && p.success(&summary(|_| {})));
+        // what [success] does not count is no failure
+        let lenient = plan("no_collision = false\nno_avoidance_violation = false");
+        assert_eq!(lenient.failure(&hit), None, "no final error bound: stuck but not failed");
+        assert_eq!(lenient.failure(&stuck), None);
+        assert_eq!(lenient.failure(&all), Some("diverged"));
+    }
 }

@@ -49,3 +49,38 @@ fn circles_are_drawn_as_before() {
         assert_eq!(now, golden(&format!("{stem}.obstacles.toml")), "{stem}");
     }
 }
+
+#[test]
+fn episodes_csv_is_what_main_wrote_with_a_failure_column() {
+    for stem in ["circles-count", "circles-density"] {
+        let p = plan(&format!("{stem}.toml"));
+        let dir = std::env::temp_dir().join(format!("wmr-golden-{}-{stem}", std::process::id()));
+        std::fs::remove_dir_all(&dir).ok();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        pool.install(|| wmr_sweep::output::run_dir(&p, &dir, &|| {}, &|_, _| {})).unwrap();
+        let now = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        let mut rdr = csv::ReaderBuilder::new().has_headers(false).from_reader(now.as_bytes());
+        let rows: Vec<Vec<String>> = rdr.records().map(|r| r.unwrap().iter().map(String::from).collect()).collect();
+        let at = rows[0].iter().position(|h| h == "failure").unwrap();
+        assert_eq!(rows[0][at - 1], "success", "`failure` follows `success`");
+        let mut without = String::new();
+        for (i, row) in rows.iter().enumerate() {
+            if i > 0 {
+                // a success has no failure; a failure is one of the documented reasons
+                let (success, failure) = (&row[at - 1], &row[at]);
+                assert_eq!(success == "true", failure.is_empty(), "{row:?}");
+                assert!(failure.is_empty() || wmr_sweep::run::FAILURES.contains(&failure.as_str()), "{failure}");
+            }
+            let kept: Vec<String> =
+                row.iter().enumerate().filter(|(j, _)| *j != at).map(|(_, f)| wmr_sweep::run::csv_field(f)).collect();
+            without.push_str(&kept.join(","));
+            without.push('\n');
+        }
+        assert_eq!(
+            without,
+            golden(&format!("{stem}.csv")),
+            "{stem}: episodes.csv without `failure` differs from main's"
+        );
+    }
+}
