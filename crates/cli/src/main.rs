@@ -3,6 +3,7 @@
 //! violated when the scenario asks to fail on it), 2 usage and scenario errors.
 
 mod compare;
+mod episode;
 mod fail;
 mod many;
 mod run;
@@ -92,6 +93,13 @@ enum Command {
         /// Fixed override for every episode, e.g. `--set simulation.duration=30` (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Run only episode N, exactly as the sweep runs it, and write what `wmr run` writes
+        /// (default folder: out/sweep-<file stem>/episode-N-<law>).
+        #[arg(long, value_name = "N", conflicts_with = "shard")]
+        episode: Option<u64>,
+        /// With --episode: the law to run it under (default: the sweep's first law).
+        #[arg(long, value_name = "NAME", requires = "episode")]
+        law: Option<String>,
     },
     /// Merge the folders of a sharded sweep into the result a single run would give.
     Merge {
@@ -198,7 +206,10 @@ fn real_main() -> Result<(), Fail> {
             Ok(())
         }
         Command::Compare { scenarios, laws, out, args } => compare::compare_command(&scenarios, &laws, out, &args.set),
-        Command::Sweep { file, out, threads, shard, set } => many::sweep_command(&file, out, threads, shard, &set),
+        Command::Sweep { file, out, threads: _, shard: _, set, episode: Some(n), law } => {
+            episode::episode_command(&file, n, law.as_deref(), out, &set)
+        }
+        Command::Sweep { file, out, threads, shard, set, .. } => many::sweep_command(&file, out, threads, shard, &set),
         Command::Merge { file, shards, out } => many::merge_command(&file, &shards, out),
         Command::Tune { file, out, threads } => many::tune_command(&file, out, threads),
         Command::Bench { scenario, json, repeats, episodes, args } => {

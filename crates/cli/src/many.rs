@@ -113,10 +113,32 @@ fn report(out: &SweepOutput, dir: &Path) {
     println!("wrote {}", dir.display());
 }
 
-fn sweep_figures(plan: &Plan, out: &SweepOutput, dir: &Path) -> Result<(), Fail> {
-    wmr_report::write_sweep_report(dir, &plan.base_origin, &out.header, &out.records, &plan.laws, &out.aggregates)
-        .map(|_| ())
-        .map_err(|e| Fail::Run(e.to_string()))
+/// The sweep's figures and report; `replay` starts the command that replays an episode
+/// ([`crate::episode::replay_prefix`]).
+pub fn sweep_figures(plan: &Plan, out: &SweepOutput, dir: &Path, replay: &str) -> Result<(), Fail> {
+    let command = |n: u64, law: &str| {
+        let out = crate::episode::shell_word(&crate::episode::episode_dir(dir, n, law).display().to_string());
+        format!("{replay} --episode {n} --law {law} --out {out}")
+    };
+    let sweep = wmr_report::SweepReport {
+        title: &plan.base_origin,
+        header: &out.header,
+        records: &out.records,
+        laws: &plan.laws,
+        aggregates: &out.aggregates,
+        replay: Some(&command),
+    };
+    wmr_report::write_sweep_report_with(dir, &sweep).map(|_| ()).map_err(|e| Fail::Run(e.to_string()))
+}
+
+/// A sweep's default folder: `out/sweep-<file stem>`, or its `shard-I-of-N` subfolder.
+pub fn default_dir(file: &Path, shard: Option<(u64, u64)>) -> PathBuf {
+    let stem = file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().to_string());
+    let d = Path::new("out").join(format!("sweep-{stem}"));
+    match shard {
+        Some((i, n)) => d.join(format!("shard-{i}-of-{n}")),
+        None => d,
+    }
 }
 
 /// `wmr sweep SWEEP.toml [--out DIR] [--threads N] [--shard I/N]`
@@ -130,14 +152,7 @@ pub fn sweep_command(
     let shard = shard.as_deref().map(parse_shard).transpose()?;
     let law_fn = crate::compare::apply_law;
     let plan = plan(file, set, &law_fn, shard)?;
-    let stem = file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().to_string());
-    let dir = out.unwrap_or_else(|| {
-        let d = Path::new("out").join(format!("sweep-{stem}"));
-        match shard {
-            Some((i, n)) => d.join(format!("shard-{i}-of-{n}")),
-            None => d,
-        }
-    });
+    let dir = out.unwrap_or_else(|| default_dir(file, shard));
     let pool = pool(threads)?;
     let pb = Mutex::new(None::<ProgressBar>);
     let result = pool.install(|| {
@@ -164,7 +179,7 @@ pub fn sweep_command(
     }
     let out = result.map_err(|e| Fail::Run(e.to_string()))?;
     if shard.is_none() {
-        sweep_figures(&plan, &out, &dir)?;
+        sweep_figures(&plan, &out, &dir, &crate::episode::replay_prefix(file, set))?;
     }
     report(&out, &dir);
     Ok(())
@@ -174,10 +189,9 @@ pub fn sweep_command(
 pub fn merge_command(file: &Path, dirs: &[PathBuf], out: Option<PathBuf>) -> Result<(), Fail> {
     let law_fn = crate::compare::apply_law;
     let plan = plan(file, &[], &law_fn, None)?;
-    let stem = file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().to_string());
-    let dir = out.unwrap_or_else(|| Path::new("out").join(format!("sweep-{stem}")));
+    let dir = out.unwrap_or_else(|| default_dir(file, None));
     let out = merge(&plan, dirs, &dir).map_err(|e| Fail::Run(e.to_string()))?;
-    sweep_figures(&plan, &out, &dir)?;
+    sweep_figures(&plan, &out, &dir, &crate::episode::replay_prefix(file, &[]))?;
     report(&out, &dir);
     Ok(())
 }

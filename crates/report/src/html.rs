@@ -444,14 +444,14 @@ fn aggregate_table(aggs: &[wmr_sweep::aggregate::LawAggregate]) -> String {
     let mut out = String::from(
         "<table class=\"aggregate\">\n<thead><tr><th>law</th><th>episodes</th><th>invalid</th>\
          <th>success rate</th><th>95 % interval (Wilson)</th><th>collisions</th><th>violations</th>\
-         <th>diverged</th></tr></thead>\n<tbody>\n",
+         <th>diverged</th><th>stuck</th></tr></thead>\n<tbody>\n",
     );
     for a in aggs {
         let valid = a.episodes.saturating_sub(a.invalid);
         let rate = if valid == 0 { "none valid".to_string() } else { format!("{:.1} %", 100.0 * a.success_rate) };
         let _ = writeln!(
             out,
-            "<tr><td><code>{}</code></td>{}{}<td class=\"num\">{}</td><td class=\"num\">[{:.1} %, {:.1} %]</td>{}{}{}</tr>",
+            "<tr><td><code>{}</code></td>{}{}<td class=\"num\">{}</td><td class=\"num\">[{:.1} %, {:.1} %]</td>{}{}{}{}</tr>",
             escape(&a.law),
             count_cell(a.episodes, false),
             count_cell(a.invalid, true),
@@ -461,6 +461,7 @@ fn aggregate_table(aggs: &[wmr_sweep::aggregate::LawAggregate]) -> String {
             count_cell(a.collisions, true),
             count_cell(a.avoidance_violations, true),
             count_cell(a.diverged, true),
+            count_cell(a.stuck, true),
         );
     }
     out.push_str("</tbody>\n</table>\n");
@@ -518,11 +519,90 @@ fn percentile_table(aggs: &[wmr_sweep::aggregate::LawAggregate]) -> String {
     out
 }
 
+/// The worst episodes of each law, as the sweep's page lists them.
+pub(crate) struct WorstList<'a> {
+    /// Per law (in the page's law order), the worst episodes.
+    pub worst: &'a [Vec<wmr_sweep::aggregate::Worst>],
+    /// The command that replays an episode under a law.
+    pub replay: Option<crate::ReplayCommand<'a>>,
+}
+
+/// A metric in a table cell: a number, or a dash when there is none.
+fn metric_cell(x: f64) -> String {
+    if x.is_nan() {
+        "<td class=\"num\">\u{2013}</td>".into()
+    } else {
+        format!("<td class=\"num\">{}</td>", escape(&number(x)))
+    }
+}
+
+/// The worst-episodes section of a sweep's page.
+fn worst_section(laws: &[String], aggs: &[wmr_sweep::aggregate::LawAggregate], list: &WorstList) -> String {
+    let mut b = String::from("<h2 id=\"worst\">Worst episodes</h2>\n");
+    b.push_str(
+        "<p class=\"facts\">Per law, the failed episodes first (diverged, collided, avoidance region entered, stuck, \
+         final error too large: the <code>failure</code> column of episodes.csv), then the largest final error. ",
+    );
+    if list.replay.is_some() {
+        b.push_str(
+            "Each command reruns that episode exactly as the sweep ran it and writes what <code>wmr run</code> \
+             writes: its trajectory, figures, report and the episode's <code>scenario.toml</code>.",
+        );
+    }
+    b.push_str("</p>\n");
+    for (li, rows) in list.worst.iter().enumerate() {
+        let Some(law) = laws.get(li) else { continue };
+        let failed = aggs.iter().find(|a| a.law == *law).map(|a| a.episodes - a.invalid - a.successes);
+        let failed = match failed {
+            Some(0) => " \u{b7} no failure".to_string(),
+            Some(n) if n > rows.len() => format!(" \u{b7} {n} failed, the first {} shown", rows.len()),
+            Some(n) => format!(" \u{b7} {n} failed"),
+            None => String::new(),
+        };
+        let _ = writeln!(b, "<h3 id=\"worst-{}\"><code>{}</code>{}</h3>", escape(law), escape(law), escape(&failed));
+        if rows.is_empty() {
+            b.push_str("<p class=\"facts\">No valid episode.</p>\n");
+            continue;
+        }
+        b.push_str(
+            "<table class=\"worst\">\n<thead><tr><th>episode</th><th>failure</th><th>final |e| (m)</th>\
+             <th>min clearance (m)</th><th>max |e| (m)</th><th>max |\u{3c4}| (N m)</th><th>obstacles</th>",
+        );
+        if list.replay.is_some() {
+            b.push_str("<th>replay</th>");
+        }
+        b.push_str("</tr></thead>\n<tbody>\n");
+        for w in rows {
+            let failure = if w.failure.is_empty() { "success".to_string() } else { w.failure.clone() };
+            let failure = if w.reason.is_empty() { failure } else { format!("{failure}: {}", w.reason) };
+            let _ = write!(
+                b,
+                "<tr><td class=\"num\">{}</td><td{}>{}</td>{}{}{}{}<td class=\"num\">{}</td>",
+                w.episode,
+                if w.failure.is_empty() { "" } else { " class=\"bad\"" },
+                escape(&failure),
+                metric_cell(w.final_e_xy),
+                metric_cell(w.min_clearance),
+                metric_cell(w.max_e_xy),
+                metric_cell(w.max_abs_tau),
+                escape(&w.obstacles),
+            );
+            if let Some(replay) = list.replay {
+                let _ = write!(b, "<td><code>{}</code></td>", escape(&replay(w.episode, law)));
+            }
+            b.push_str("</tr>\n");
+        }
+        b.push_str("</tbody>\n</table>\n");
+    }
+    b
+}
+
 /// `report.html` of a sweep.
 pub(crate) fn sweep(
     title: &str,
     data: &crate::sweep::SweepData,
     aggs: &[wmr_sweep::aggregate::LawAggregate],
+    worst: &WorstList,
     figs: &[Shown],
 ) -> String {
     let mut b = String::new();
@@ -562,6 +642,7 @@ pub(crate) fn sweep(
         );
         b.push_str(&percentile_table(aggs));
     }
+    b.push_str(&worst_section(&data.laws, aggs, worst));
     b.push_str("<h2 id=\"keys\">Varied keys</h2>\n");
     if data.keys.is_empty() {
         b.push_str("<p class=\"facts\">None: every episode differs only by its seed.</p>\n");

@@ -324,6 +324,39 @@ pub fn write_sweep_report(
     laws: &[String],
     aggregates: &[wmr_sweep::aggregate::LawAggregate],
 ) -> Result<Vec<PathBuf>, ReportError> {
+    write_sweep_report_with(dir, &SweepReport { title, header, records, laws, aggregates, replay: None })
+}
+
+/// How many of each law's worst episodes a sweep's report lists.
+pub const WORST_PER_LAW: usize = 10;
+
+/// Everything the report of a sweep shows (see [`write_sweep_report`] for the fields).
+#[derive(Clone, Copy)]
+pub struct SweepReport<'a> {
+    /// The page's title.
+    pub title: &'a str,
+    /// The columns of the records (`wmr_sweep::Plan::header`).
+    pub header: &'a [String],
+    /// The records, any order.
+    pub records: &'a [wmr_sweep::Record],
+    /// The laws in table order.
+    pub laws: &'a [String],
+    /// `wmr_sweep::aggregate::aggregate` of the records.
+    pub aggregates: &'a [wmr_sweep::aggregate::LawAggregate],
+    /// The command that replays episode `n` under a law, shown beside each of the worst
+    /// episodes; `None` lists them without one.
+    pub replay: Option<ReplayCommand<'a>>,
+}
+
+/// The command that replays episode `n` of a sweep under a law (e.g.
+/// `wmr sweep FILE --episode n --law L --out DIR`).
+pub type ReplayCommand<'a> = &'a dyn Fn(u64, &str) -> String;
+
+/// [`write_sweep_report`], and the page also lists the [`WORST_PER_LAW`] worst episodes of
+/// each law (`wmr_sweep::aggregate::worst`: failures first) with their key numbers and, when
+/// `sweep.replay` is given, the command that replays each.
+pub fn write_sweep_report_with(dir: &Path, sweep: &SweepReport) -> Result<Vec<PathBuf>, ReportError> {
+    let SweepReport { title, header, records, laws, aggregates, replay } = *sweep;
     create_dir(dir)?;
     let data = sweep::SweepData::new(header, records, laws);
     let mut figs = vec![
@@ -334,8 +367,9 @@ pub fn write_sweep_report(
         figs.push((Figure::SweepScatter(&data, k), html::scatter_caption(k, &key.name)));
     }
     let (mut files, shown) = render_shown(dir, figs)?;
+    let worst = wmr_sweep::aggregate::worst(header, records, &data.laws, WORST_PER_LAW);
     let path = dir.join("report.html");
-    write(&path, html::sweep(title, &data, aggregates, &shown).as_bytes())?;
+    write(&path, html::sweep(title, &data, aggregates, &html::WorstList { worst: &worst, replay }, &shown).as_bytes())?;
     files.push(path);
     Ok(files)
 }

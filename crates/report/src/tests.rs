@@ -433,8 +433,19 @@ fn sweep_report_has_every_figure_and_the_aggregate() {
             }
         }
     }
-    for h in ["p5", "p50", "p95", "95 % interval", "collisions", "violations", "diverged", "invalid"] {
+    for h in ["p5", "p50", "p95", "95 % interval", "collisions", "violations", "diverged", "stuck", "invalid"] {
         assert!(html.contains(&format!("<th>{h}")), "column {h}");
+    }
+    // the worst episodes of each law, failures first, without replay commands here
+    let worst = wmr_sweep::aggregate::worst(&s.header, &s.records, &s.laws, WORST_PER_LAW);
+    let section = &html[html.find("id=\"worst\"").expect("a worst-episodes section")..];
+    assert!(!section.contains("<th>replay</th>"));
+    for (law, rows) in s.laws.iter().zip(&worst) {
+        assert!(!rows.is_empty() && rows.len() <= WORST_PER_LAW);
+        assert!(section.contains(&format!("id=\"worst-{law}\"")), "{law}");
+        let first = &rows[0];
+        let row = format!("<tr><td class=\"num\">{}</td><td", first.episode);
+        assert!(section.contains(&row), "{law}: its worst episode {}", first.episode);
     }
     assert!(html.contains("N\u{b2} m\u{b2} s"), "units shown");
     for k in ["robot.mass", "observer.beta01", "simulation.fail_on_avoidance_violation"] {

@@ -1,0 +1,109 @@
+//! `wmr sweep FILE --episode N [--law L] [--out DIR]`: one episode of a sweep, built by the
+//! same [`wmr_sweep::Plan::scenario`] the sweep runs, written as `wmr run` writes a run.
+
+use std::path::{Path, PathBuf};
+
+use wmr_sweep::Plan;
+
+use crate::fail::Fail;
+
+/// A word for a POSIX shell: as it is when it holds nothing the shell would read, else in
+/// single quotes.
+pub fn shell_word(s: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "_./=:,+-@%".contains(c);
+    if !s.is_empty() && s.chars().all(plain) {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// `wmr sweep FILE [--set K=V]...`: the start of the command that replays one episode of a
+/// sweep (the report appends `--episode N --law L --out DIR`).
+pub fn replay_prefix(file: &Path, set: &[String]) -> String {
+    let mut c = format!("wmr sweep {}", shell_word(&file.display().to_string()));
+    for s in set {
+        c.push_str(" --set ");
+        c.push_str(&shell_word(s));
+    }
+    c
+}
+
+/// The folder an episode's replay goes to beside a sweep's folder `dir`.
+pub fn episode_dir(dir: &Path, episode: u64, law: &str) -> PathBuf {
+    dir.join(format!("episode-{episode}-{law}"))
+}
+
+/// The law an episode runs under: `law` if the sweep has it, else its first law.
+fn pick_law<'p>(plan: &'p Plan, file: &Path, law: Option<&str>) -> Result<&'p str, Fail> {
+    match law {
+        None => Ok(&plan.laws[0]),
+        Some(l) => plan.laws.iter().find(|x| *x == l).map(String::as_str).ok_or_else(|| {
+            Fail::Usage(format!(
+                "--law {l}: {} does not run that law; its laws are {}",
+                file.display(),
+                plan.laws.join(", ")
+            ))
+        }),
+    }
+}
+
+/// `wmr sweep FILE --episode N [--law L] [--out DIR] [--set K=V]...`
+pub fn episode_command(
+    file: &Path,
+    episode: u64,
+    law: Option<&str>,
+    out: Option<PathBuf>,
+    set: &[String],
+) -> Result<(), Fail> {
+    let law_fn = crate::compare::apply_law;
+    let plan = crate::many::plan(file, set, &law_fn, None)?;
+    let episodes = plan.spec.episodes;
+    if episode >= episodes {
+        return Err(Fail::Usage(format!(
+            "--episode {episode}: {} has {episodes} episode(s), numbered 0 to {}",
+            file.display(),
+            episodes - 1
+        )));
+    }
+    let law = pick_law(&plan, file, law)?;
+    let (mut scenario, _) = plan.scenario(episode, law).map_err(|m| {
+        Fail::Usage(format!("episode {episode} under {law} cannot be built (the sweep records it as invalid): {m}"))
+    })?;
+    // the name and description say where the run comes from; neither changes the run
+    scenario.name = format!("{}-episode-{episode}-{law}", scenario.name);
+    scenario.description =
+        format!("Episode {episode} of the sweep {} under law {law}. {}", file.display(), scenario.description);
+    let dir = out.unwrap_or_else(|| episode_dir(&crate::many::default_dir(file, None), episode, law));
+    let result = crate::run::run_to_dir(&scenario, &dir)?;
+    let what = format!("{} --episode {episode} --law {law}", file.display());
+    println!("{}", crate::run::describe(&what, &dir, &result.summary).replacen("wmr run ", "wmr sweep ", 1));
+    match plan.failure(&result.summary) {
+        None => println!("  in the sweep: a success"),
+        Some(f) => println!("  in the sweep: failed ({f})"),
+    }
+    println!("  rerun it: wmr run {}", shell_word(&dir.join("scenario.toml").display().to_string()));
+    match result.summary.failure(&scenario) {
+        Some(m) => Err(Fail::Run(m)),
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shell_words() {
+        assert_eq!(shell_word("sweeps/random-field.toml"), "sweeps/random-field.toml");
+        assert_eq!(shell_word("robot.torque_limit=1.5"), "robot.torque_limit=1.5");
+        assert_eq!(shell_word("a b"), "'a b'");
+        assert_eq!(shell_word("it's"), "'it'\\''s'");
+        assert_eq!(shell_word("x=\"s\""), "'x=\"s\"'");
+        assert_eq!(shell_word(""), "''");
+        assert_eq!(
+            replay_prefix(Path::new("my sweeps/f.toml"), &["robot.mass=12.0".into()]),
+            "wmr sweep 'my sweeps/f.toml' --set robot.mass=12.0"
+        );
+    }
+}
