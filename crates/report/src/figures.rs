@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 use wmr_sim::{Row, Scenario, Summary};
 
-use crate::geometry::{bounds, circle, outline};
+use crate::geometry::{bbox, bounds, circle, outline, outline_with, SEGMENTS};
 use crate::plot::{
     break_jumps, clip_polygon, colour, corner_counts, dashed, entry, extent, figure_title, finite, hline, join, legend,
     line, mark_stop, message_panel, note_if_empty, padded, panel, plot_dims, quiet_corner, stride, text, thin, tick,
@@ -21,6 +21,18 @@ const BUCKETS: usize = 1200;
 const PATH_POINTS: usize = 6000;
 /// Height of a figure's title strip, px.
 pub(crate) const TITLE: u32 = 72;
+
+/// Most obstacles in view whose names a path figure writes; with more, none is named.
+const MAX_NAMES: usize = 12;
+/// With more obstacles than this in view, their outlines are drawn as coarse as their size in
+/// pixels allows (about one segment per 4 px, at least 6) and their regions without borders,
+/// so that a big world stays a small file.
+const DETAIL_LIMIT: usize = 100;
+/// A world fits a path figure when it reaches no further beyond the paths' box than this
+/// fraction of the box's larger side: the figure then shows the whole world, as it always did.
+const FIT_MARGIN: f64 = 0.5;
+/// A world that does not fit is cut to the paths' box grown by this fraction of its larger side.
+const CUT_MARGIN: f64 = 0.15;
 
 /// A rectangle in data coordinates: x range, y range.
 type Ranges = ((f64, f64), (f64, f64));
@@ -142,7 +154,7 @@ const BODY: RGBColor = RGBColor(85, 85, 85);
 /// `path` is used to put each name where the path is not; `px_per_m` scales that search.
 fn draw_obstacles<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
-    obs: &[Ob],
+    obs: &[&Ob],
     r: Ranges,
     legend: bool,
     names: bool,
@@ -150,6 +162,17 @@ fn draw_obstacles<'a, DB: DrawingBackend + 'a>(
     px_per_m: f64,
 ) -> Drawn {
     let mut seen = [!legend; 3];
+    let coarse = obs.len() > DETAIL_LIMIT;
+    let shape_of = |ob: &Ob, off: f64| {
+        if coarse {
+            // about one segment per 4 px of the curve
+            let r_px = bbox(&ob.shape, off).map_or(0.0, |((x0, x1), (y0, y1))| 0.5 * (x1 - x0).max(y1 - y0)) * px_per_m;
+            let n = (std::f64::consts::TAU * r_px / 4.0).ceil();
+            outline_with(&ob.shape, off, if n.is_finite() { (n as usize).clamp(6, SEGMENTS) } else { 6 })
+        } else {
+            outline(&ob.shape, off)
+        }
+    };
     // all detection regions first, so that no region covers another obstacle's body
     for (layer, fill, border, name) in [
         (0, DETECT.mix(0.45), colour::ORANGE, "detection region (L < d_d)"),
@@ -157,7 +180,7 @@ fn draw_obstacles<'a, DB: DrawingBackend + 'a>(
     ] {
         for ob in obs {
             let off = if layer == 0 { ob.d_d } else { ob.d_s };
-            let pts = clip_polygon(&outline(&ob.shape, off), r.0, r.1);
+            let pts = clip_polygon(&shape_of(ob, off), r.0, r.1);
             if pts.len() < 3 {
                 continue;
             }
@@ -169,14 +192,20 @@ fn draw_obstacles<'a, DB: DrawingBackend + 'a>(
             }
             let mut closed = pts;
             closed.extend(closed.first().copied());
-            dashed(chart, &closed, border.stroke_width(1), None, r)?;
+            // many small regions: the fill alone, no border
+            if !coarse {
+                dashed(chart, &closed, border.stroke_width(1), None, r)?;
+            }
         }
     }
     for ob in obs {
-        let pts = outline(&ob.shape, 0.0);
+        let pts = shape_of(ob, 0.0);
         if pts.len() >= 3 {
             // the outline too, so that a shape without area (a wall of no thickness) shows
-            line(chart, &pts, BODY.stroke_width(2), None, r)?;
+            let flat = matches!(ob.shape, wmr_core::Shape::Segment(seg) if seg.radius() <= 0.0);
+            if !coarse || flat {
+                line(chart, &pts, BODY.stroke_width(2), None, r)?;
+            }
             let pts = clip_polygon(&pts, r.0, r.1);
             if pts.len() >= 3 {
                 let ann = chart.draw_series(std::iter::once(Polygon::new(pts, BODY.filled())))?;
@@ -195,7 +224,7 @@ fn draw_obstacles<'a, DB: DrawingBackend + 'a>(
             }
         }
     }
-    for ob in obs.iter().filter(|_| names) {
+    for ob in obs.iter().filter(|_| names && obs.len() <= MAX_NAMES) {
         name_obstacle(chart, ob, r, path, px_per_m)?;
     }
     Ok(())
@@ -241,6 +270,66 @@ fn world_bounds(obs: &[Ob]) -> Extents {
         }
     }
     (bx, by)
+}
+
+/// The data box of a path figure, and whether it shows the whole world: paths, references and
+/// the world plus a margin of `pad` m when the world fits ([`FIT_MARGIN`]) or there is no path,
+/// else the paths and references alone with a margin of `pad` m plus [`CUT_MARGIN`] of their
+/// box's larger side.
+fn frame(paths: &[&[(f64, f64)]], world: Extents, pad: f64) -> (Ranges, bool) {
+    let has_path = paths.iter().any(|p| p.iter().any(|q| finite(*q)));
+    let ((x0, x1), (y0, y1)) = path_box(paths, (None, None), pad);
+    let side = (x1 - x0).max(y1 - y0);
+    let m = FIT_MARGIN * side;
+    let fits = match world {
+        (Some(wx), Some(wy)) => wx.0 >= x0 - m && wx.1 <= x1 + m && wy.0 >= y0 - m && wy.1 <= y1 + m,
+        _ => true,
+    };
+    if fits || !has_path {
+        (path_box(paths, world, pad), true)
+    } else {
+        (path_box(paths, (None, None), pad + CUT_MARGIN * side), false)
+    }
+}
+
+/// The indices of the obstacles of a run that Fig. 5's frame shows (with the margin the
+/// replay needs, [`CUT_MARGIN`] more), or `None` when the world fits and every one is shown.
+pub(crate) fn obstacles_near_path(input: &ReportInput) -> Option<Vec<usize>> {
+    let s = input.scenario;
+    let obs = obstacles(s);
+    let path: Vec<(f64, f64)> = input.rows.iter().map(|r| (r.x, r.y)).collect();
+    let reference: Vec<(f64, f64)> = input.rows.iter().map(|r| (r.x_ref, r.y_ref)).collect();
+    let foot = if s.robot.footprint_radius.is_finite() { s.robot.footprint_radius.max(0.0) } else { 0.0 };
+    let (((x0, x1), (y0, y1)), whole) = frame(&[&path, &reference], world_bounds(&obs), foot * 1.8);
+    if whole {
+        return None;
+    }
+    let m = CUT_MARGIN * (x1 - x0).max(y1 - y0);
+    Some(in_view_at(&obs, ((x0 - m, x1 + m), (y0 - m, y1 + m))))
+}
+
+/// The indices of the obstacles whose detection region reaches into the ranges `r`.
+fn in_view_at(obs: &[Ob], r: Ranges) -> Vec<usize> {
+    (0..obs.len())
+        .filter(|&i| {
+            bbox(&obs[i].shape, obs[i].d_d.max(0.0))
+                .is_some_and(|((x0, x1), (y0, y1))| x1 >= r.0 .0 && x0 <= r.0 .1 && y1 >= r.1 .0 && y0 <= r.1 .1)
+        })
+        .collect()
+}
+
+/// The obstacles whose detection region reaches into the ranges `r`.
+fn in_view(obs: &[Ob], r: Ranges) -> Vec<&Ob> {
+    in_view_at(obs, r).into_iter().map(|i| &obs[i]).collect()
+}
+
+/// "obstacles within the figure: N of M" when some are left out (empty when none is).
+fn shown_note(shown: usize, all: usize) -> String {
+    if shown == all {
+        String::new()
+    } else {
+        format!("{shown} of {all} obstacles in view (the frame follows the path)")
+    }
 }
 
 /// Data box of a path figure: paths, references and worlds, plus a margin of `pad` m.
@@ -384,33 +473,40 @@ pub(crate) fn fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
     let s = input.scenario;
     let rows = input.rows;
     let every = heading_interval(s.simulation.duration);
+    let all_obs = obstacles(s);
+    let path = stride(&rows.iter().map(|r| (r.x, r.y)).collect::<Vec<_>>(), PATH_POINTS);
+    let reference = stride(&rows.iter().map(|r| (r.x_ref, r.y_ref)).collect::<Vec<_>>(), PATH_POINTS);
+    let foot = if s.robot.footprint_radius.is_finite() { s.robot.footprint_radius.max(0.0) } else { 0.0 };
+    let world = world_bounds(&all_obs);
+    let ((bx, by), whole) = frame(&[&path, &reference], world, foot * 1.8);
+    let dims = plot_dims(&body)?;
+    let (x, y) = equal_aspect(bx, by, dims);
+    let r = (x, y);
+    let obs = in_view(&all_obs, r);
     figure_title(
         &top,
         &format!("Fig. 5 \u{2013} path in the plane ({})", input.title),
         &parts(&[
             "P0 against the reference; obstacle regions measured from the surface; equal scale on both axes",
+            &shown_note(obs.len(), all_obs.len()),
             &rows_note(rows, input.summary),
         ]),
     )?;
-    let obs = obstacles(s);
-    let path = stride(&rows.iter().map(|r| (r.x, r.y)).collect::<Vec<_>>(), PATH_POINTS);
-    let reference = stride(&rows.iter().map(|r| (r.x_ref, r.y_ref)).collect::<Vec<_>>(), PATH_POINTS);
-    let foot = if s.robot.footprint_radius.is_finite() { s.robot.footprint_radius.max(0.0) } else { 0.0 };
-    let world = world_bounds(&obs);
-    let (bx, by) = path_box(&[&path, &reference], world, foot * 1.8);
-    let dims = plot_dims(&body)?;
-    let (x, y) = equal_aspect(bx, by, dims);
-    let r = (x, y);
     let px_per_m = dims.0 as f64 / (x.1 - x.0);
     let mut chart = panel(&body, &Axes { title: "", x_label: "x (m)", y_label: "y (m)", x, y, legend: &[] })?;
     // the legend's corner, then the zoom in another empty corner
     let mut crowd: Vec<(f64, f64)> = path.iter().chain(&reference).copied().collect();
     for ob in &obs {
-        crowd.extend(stride(&outline(&ob.shape, ob.d_d.max(0.0)), 64));
+        let o = if obs.len() > DETAIL_LIMIT {
+            outline_with(&ob.shape, ob.d_d.max(0.0), 16)
+        } else {
+            outline(&ob.shape, ob.d_d.max(0.0))
+        };
+        crowd.extend(stride(&o, 64));
     }
     let pos = quiet_corner(crowd.iter().copied(), x, y);
     let plan = match world {
-        (Some(wx), Some(wy)) => plan_zoom(&body, &chart, (wx, wy), &crowd, corner_index(&pos), foot)?,
+        (Some(wx), Some(wy)) if whole => plan_zoom(&body, &chart, (wx, wy), &crowd, corner_index(&pos), foot)?,
         _ => None,
     };
     // names go where they are largest: in the zoom if there is one
@@ -522,7 +618,7 @@ fn draw_zoom<'a, DB: DrawingBackend + 'a>(
     body: &DrawingArea<DB, Shift>,
     main: &Chart<'a, DB>,
     plan: &ZoomPlan,
-    obs: &[Ob],
+    obs: &[&Ob],
     input: &ReportInput,
     every: f64,
 ) -> Drawn {
@@ -782,7 +878,11 @@ fn distance_panel<DB: DrawingBackend>(
     let s_l = colour::BLUE.stroke_width(2);
     let mut legend: Vec<Entry> = vec![entry("L", Swatch::Line(s_l))];
     for (d_s, d_d, names) in &pairs {
-        let whose = if several { format!(" [{}]", names.join(", ")) } else { String::new() };
+        let whose = match names.len() {
+            _ if !several => String::new(),
+            0..=3 => format!(" [{}]", names.join(", ")),
+            n => format!(" [{}, \u{2026} ({n} obstacles)]", names[..2].join(", ")),
+        };
         legend.push(entry(format!("d_d = {} m (detection){whose}", num(*d_d)), Swatch::Dashed(s_dd)));
         legend.push(entry(format!("d_s = {} m (avoidance){whose}", num(*d_s)), Swatch::Dashed(s_ds)));
     }
@@ -883,16 +983,7 @@ pub(crate) fn compare_path<DB: DrawingBackend>(
 ) -> Drawn {
     root.fill(&WHITE)?;
     let (top, body) = root.split_vertically(TITLE);
-    figure_title(&top, &format!("Paths ({stem})"), "every run over its world; equal scale on both axes")?;
-    // distinct worlds (runs of one scenario share theirs)
-    let mut obs: Vec<Ob> = Vec::new();
-    for run in runs {
-        for ob in obstacles(run.scenario) {
-            if !obs.iter().any(|o| o.shape == ob.shape && o.d_s == ob.d_s && o.d_d == ob.d_d) {
-                obs.push(ob);
-            }
-        }
-    }
+    let worlds: Vec<Vec<Ob>> = runs.iter().map(|run| obstacles(run.scenario)).collect();
     let paths: Vec<Vec<(f64, f64)>> =
         runs.iter().map(|r| stride(&r.rows.iter().map(|r| (r.x, r.y)).collect::<Vec<_>>(), PATH_POINTS)).collect();
     let mut refs: Vec<Vec<(f64, f64)>> = Vec::new();
@@ -904,10 +995,31 @@ pub(crate) fn compare_path<DB: DrawingBackend>(
     }
     let foot = runs.iter().map(|r| r.scenario.robot.footprint_radius).filter(|f| f.is_finite()).fold(0.0, f64::max);
     let sets: Vec<&[(f64, f64)]> = paths.iter().chain(refs.iter()).map(|p| p.as_slice()).collect();
-    let (bx, by) = path_box(&sets, world_bounds(&obs), foot * 1.5);
+    let world = worlds.iter().fold((None, None), |acc, w| {
+        let (x, y) = world_bounds(w);
+        (join(acc.0, x), join(acc.1, y))
+    });
+    let ((bx, by), _) = frame(&sets, world, foot * 1.5);
     let dims = plot_dims(&body)?;
     let (x, y) = equal_aspect(bx, by, dims);
     let r = (x, y);
+    // the distinct obstacles in view (runs of one scenario share their world)
+    let seen: Vec<Vec<&Ob>> = worlds.iter().map(|w| in_view(w, r)).collect();
+    let mut obs: Vec<&Ob> = Vec::new();
+    for ob in seen.iter().flatten() {
+        if !obs.iter().any(|o| o.shape == ob.shape && o.d_s == ob.d_s && o.d_d == ob.d_d) {
+            obs.push(ob);
+        }
+    }
+    // when the frame leaves some out, say how many of the largest world are shown
+    let cut = seen.iter().zip(&worlds).any(|(s, w)| s.len() < w.len());
+    let largest = worlds.iter().map(Vec::len).max().unwrap_or(0);
+    let note = if cut { shown_note(obs.len().min(largest), largest) } else { String::new() };
+    figure_title(
+        &top,
+        &format!("Paths ({stem})"),
+        &parts(&["every run over its world; equal scale on both axes", &note]),
+    )?;
     let mut c = panel(&body, &Axes { title: "", x_label: "x (m)", y_label: "y (m)", x, y, legend: &[] })?;
     let all_paths: Vec<(f64, f64)> = paths.iter().flatten().copied().collect();
     draw_obstacles(&mut c, &obs, r, true, true, &all_paths, dims.0 as f64 / (x.1 - x.0))?;

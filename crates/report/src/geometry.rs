@@ -29,17 +29,45 @@ pub const SEGMENTS: usize = 256;
 ///   at `rho + offset` joined by half circles around its end points; a total radius of zero
 ///   gives the segment itself (there and back), a negative one no points.
 pub fn outline(shape: &Shape, offset: f64) -> Vec<(f64, f64)> {
+    outline_with(shape, offset, SEGMENTS)
+}
+
+/// [`outline`] with `segments` (at least 4) straight pieces per full turn instead of
+/// [`SEGMENTS`]: coarser curves for obstacles that are a few pixels across.
+pub fn outline_with(shape: &Shape, offset: f64, segments: usize) -> Vec<(f64, f64)> {
+    let n = segments.max(4);
     match *shape {
-        Shape::Circle { center, radius } => circle((center[0], center[1]), radius + offset),
-        Shape::Polygon(ref p) => polygon_offset(p.vertices(), offset),
-        Shape::Segment(ref s) => stadium(s.start(), s.end(), s.radius() + offset),
+        Shape::Circle { center, radius } => circle_with((center[0], center[1]), radius + offset, n),
+        Shape::Polygon(ref p) => polygon_offset(p.vertices(), offset, n),
+        Shape::Segment(ref s) => stadium(s.start(), s.end(), s.radius() + offset, n),
     }
 }
 
+/// The axis-aligned bounding box `((x_min, x_max), (y_min, y_max))` of the region within
+/// surface distance `offset` (m) of `shape`, computed from the shape alone (no outline); `None`
+/// when that region is empty or not finite.
+pub fn bbox(shape: &Shape, offset: f64) -> Option<((f64, f64), (f64, f64))> {
+    let grow = |b: ((f64, f64), (f64, f64)), r: f64| {
+        let ((x0, x1), (y0, y1)) = b;
+        (r >= 0.0 && r.is_finite()).then_some(((x0 - r, x1 + r), (y0 - r, y1 + r)))
+    };
+    let pts: Vec<(f64, f64)> = match *shape {
+        Shape::Circle { center, .. } => vec![(center[0], center[1])],
+        Shape::Polygon(ref p) => p.vertices().iter().map(|v| (v[0], v[1])).collect(),
+        Shape::Segment(ref s) => vec![(s.start()[0], s.start()[1]), (s.end()[0], s.end()[1])],
+    };
+    let r = match *shape {
+        Shape::Circle { radius, .. } => radius + offset,
+        Shape::Polygon(_) => offset,
+        Shape::Segment(ref s) => s.radius() + offset,
+    };
+    grow(bounds(&pts)?, r)
+}
+
 /// Points of the arc of radius `r` around `c` from angle `a0` counter-clockwise to `a1` (rad),
-/// both ends included, at most `2 pi / SEGMENTS` apart.
-fn arc(out: &mut Vec<(f64, f64)>, c: [f64; 2], r: f64, a0: f64, a1: f64) {
-    let steps = (((a1 - a0) / std::f64::consts::TAU * SEGMENTS as f64).ceil() as usize).max(1);
+/// both ends included, at most `2 pi / segments` apart.
+fn arc(out: &mut Vec<(f64, f64)>, c: [f64; 2], r: f64, a0: f64, a1: f64, segments: usize) {
+    let steps = (((a1 - a0) / std::f64::consts::TAU * segments as f64).ceil() as usize).max(1);
     for k in 0..=steps {
         let a = a0 + (a1 - a0) * k as f64 / steps as f64;
         out.push((c[0] + r * a.cos(), c[1] + r * a.sin()));
@@ -47,7 +75,7 @@ fn arc(out: &mut Vec<(f64, f64)>, c: [f64; 2], r: f64, a0: f64, a1: f64) {
 }
 
 /// The convex polygon `v` (counter-clockwise) pushed out by `offset` with rounded corners.
-fn polygon_offset(v: &[[f64; 2]], offset: f64) -> Vec<(f64, f64)> {
+fn polygon_offset(v: &[[f64; 2]], offset: f64, segments: usize) -> Vec<(f64, f64)> {
     if offset.is_nan() || offset < 0.0 || !offset.is_finite() || v.len() < 3 {
         return Vec::new();
     }
@@ -69,16 +97,16 @@ fn polygon_offset(v: &[[f64; 2]], offset: f64) -> Vec<(f64, f64)> {
         while a1 < a0 {
             a1 += std::f64::consts::TAU;
         }
-        arc(&mut pts, vi, offset, a0, a1);
+        arc(&mut pts, vi, offset, a0, a1, segments);
     }
     pts.push(pts[0]);
     pts
 }
 
 /// The stadium of radius `r` around the segment `a b`.
-fn stadium(a: [f64; 2], b: [f64; 2], r: f64) -> Vec<(f64, f64)> {
+fn stadium(a: [f64; 2], b: [f64; 2], r: f64, segments: usize) -> Vec<(f64, f64)> {
     if r.is_nan() || r < 0.0 || !r.is_finite() || a == b {
-        return circle((a[0], a[1]), r);
+        return circle_with((a[0], a[1]), r, segments);
     }
     if r == 0.0 {
         return vec![(a[0], a[1]), (b[0], b[1]), (a[0], a[1])];
@@ -87,8 +115,8 @@ fn stadium(a: [f64; 2], b: [f64; 2], r: f64) -> Vec<(f64, f64)> {
     let half = std::f64::consts::FRAC_PI_2;
     let mut pts = Vec::new();
     // right side a -> b, half circle around b, left side b -> a, half circle around a
-    arc(&mut pts, b, r, along - half, along + half);
-    arc(&mut pts, a, r, along + half, along + 3.0 * half);
+    arc(&mut pts, b, r, along - half, along + half, segments);
+    arc(&mut pts, a, r, along + half, along + 3.0 * half, segments);
     pts.push(pts[0]);
     pts
 }
@@ -96,15 +124,20 @@ fn stadium(a: [f64; 2], b: [f64; 2], r: f64) -> Vec<(f64, f64)> {
 /// The closed circle of centre `c` and radius `r` (m): [`SEGMENTS`] + 1 points, the last equal to
 /// the first. A zero radius gives the centre alone; a negative or non-finite one gives nothing.
 pub fn circle(c: (f64, f64), r: f64) -> Vec<(f64, f64)> {
+    circle_with(c, r, SEGMENTS)
+}
+
+/// [`circle`] with `n` segments.
+fn circle_with(c: (f64, f64), r: f64, n: usize) -> Vec<(f64, f64)> {
     if r.is_nan() || r < 0.0 || !r.is_finite() || !c.0.is_finite() || !c.1.is_finite() {
         return Vec::new();
     }
     if r == 0.0 {
         return vec![c];
     }
-    let mut pts: Vec<(f64, f64)> = (0..SEGMENTS)
+    let mut pts: Vec<(f64, f64)> = (0..n)
         .map(|i| {
-            let a = std::f64::consts::TAU * i as f64 / SEGMENTS as f64;
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
             (c.0 + r * a.cos(), c.1 + r * a.sin())
         })
         .collect();
@@ -166,6 +199,34 @@ mod tests {
         }
         // a wall of zero thickness at zero offset is the segment itself
         assert_eq!(outline(&Shape::Segment(Segment::new([0.0, 0.0], [1.0, 0.0], 0.0)), 0.0).len(), 3);
+    }
+
+    #[test]
+    fn boxes_hold_the_outlines() {
+        use wmr_core::potential::{Polygon, Segment};
+        let shapes = [
+            Shape::Circle { center: [3.0, 1.8], radius: 0.2 },
+            Shape::Polygon(Polygon::new(&[[0.0, 0.0], [1.0, 0.0], [1.5, 0.8], [0.2, 1.0]]).unwrap()),
+            Shape::Segment(Segment::new([-1.0, 0.0], [2.0, 1.0], 0.05)),
+        ];
+        for s in &shapes {
+            for offset in [0.0, 0.6] {
+                let ((x0, x1), (y0, y1)) = bbox(s, offset).unwrap();
+                let ((a0, a1), (b0, b1)) = bounds(&outline(s, offset)).unwrap();
+                // the outline is inside the box and touches it (to the curve's resolution)
+                let tol = 1e-9 + (0.2 + offset) * (1.0 - (std::f64::consts::PI / SEGMENTS as f64).cos());
+                assert!(a0 >= x0 - 1e-12 && a1 <= x1 + 1e-12 && b0 >= y0 - 1e-12 && b1 <= y1 + 1e-12, "{s:?}");
+                assert!(a0 - x0 < tol && x1 - a1 < tol && b0 - y0 < tol && y1 - b1 < tol, "{s:?} {offset}");
+                // a coarse outline is still at the surface distance at its points
+                for p in outline_with(s, offset, 12) {
+                    assert!((s.distance([p.0, p.1]) - offset).abs() < 1e-9);
+                }
+            }
+        }
+        assert_eq!(bbox(&shapes[0], 0.6), Some(((2.2, 3.8), (1.0, 2.6))));
+        assert_eq!(bbox(&shapes[0], -1.0), None);
+        assert_eq!(outline_with(&shapes[0], 0.0, 12).len(), 13);
+        assert_eq!(outline_with(&shapes[0], 0.0, SEGMENTS), outline(&shapes[0], 0.0));
     }
 
     #[test]

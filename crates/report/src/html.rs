@@ -285,8 +285,29 @@ pub(crate) fn report(input: &ReportInput, figs: &[Shown]) -> String {
     b.push_str("<h2 id=\"figures\">Figures</h2>\n");
     figures(&mut b, figs);
     b.push_str("<h2 id=\"scenario\">Scenario (resolved)</h2>\n<p class=\"facts\">Every value the run used; saved as a file, it reruns identically.</p>\n");
-    let _ = writeln!(b, "<pre>{}</pre>", escape(input.scenario_toml));
+    let _ = writeln!(b, "<pre>{}</pre>", escape(&shown_toml(input.scenario_toml)));
     page(&format!("wmr report: {}", input.title), &b)
+}
+
+/// Most bytes of the resolved scenario a run's page shows (a big world is cut, the whole file
+/// is `scenario.toml` beside the page).
+const MAX_SCENARIO_TEXT: usize = 100_000;
+
+/// The scenario text as the page shows it: whole, or cut at a line after
+/// [`MAX_SCENARIO_TEXT`] bytes with a note saying how much is left out.
+fn shown_toml(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.len() <= MAX_SCENARIO_TEXT {
+        return text.into();
+    }
+    let cut = text[..MAX_SCENARIO_TEXT].rfind('\n').map_or(0, |i| i + 1);
+    let rest = &text[cut..];
+    format!(
+        "{}\n# \u{2026} {} more lines ({} bytes) left out here: the whole file is scenario.toml beside this report\n",
+        &text[..cut],
+        rest.lines().count(),
+        rest.len()
+    )
+    .into()
 }
 
 /// Inline Markdown: `code` spans; everything else escaped.

@@ -89,9 +89,21 @@ fn frames(n: usize, max: usize) -> Vec<usize> {
 }
 
 /// The data of the replay as JSON: `{"scenario": .., "rows": {"t": [..], "x": [..], ..}}`.
-fn data_json(input: &ReportInput) -> String {
+///
+/// `near`: in a world too big for the path's frame, the obstacles to embed (those near the path,
+/// [`crate::figures::obstacles_near_path`]), so that the page stays small and the replay's view
+/// follows the robot; `None` embeds them all.
+fn data_json(input: &ReportInput, near: Option<&[usize]>) -> String {
     let idx = frames(input.rows.len(), MAX_FRAMES);
-    let scenario = serde_json::to_string(input.scenario).unwrap_or_else(|_| "null".into());
+    let scenario = match near {
+        None => serde_json::to_string(input.scenario),
+        Some(keep) => {
+            let mut s = input.scenario.clone();
+            s.obstacles = keep.iter().map(|&i| input.scenario.obstacles[i].clone()).collect();
+            serde_json::to_string(&s)
+        }
+    }
+    .unwrap_or_else(|_| "null".into());
     let mut out = format!("{{\"scenario\":{scenario},\"rows\":{{");
     for (k, (name, get)) in FIELDS.iter().enumerate() {
         if k > 0 {
@@ -143,6 +155,16 @@ pub fn section(input: &ReportInput) -> String {
         return b;
     }
     b.push_str(STYLE);
+    let near = crate::figures::obstacles_near_path(input);
+    if let Some(keep) = &near {
+        let _ = writeln!(
+            b,
+            "<p class=\"facts\">The world is much larger than the path: the replay shows the {} of its {} obstacles \
+             near the path (all of them are in scenario.toml).</p>",
+            keep.len(),
+            input.scenario.obstacles.len()
+        );
+    }
     b.push_str(
         "<p class=\"facts\">The logged run played back: drag the scrubber or click a plot to seek; the red line marks \
          the time shown. Shaded around each obstacle: its detection region (blue, dashed edge) and avoidance region \
@@ -161,7 +183,7 @@ pub fn section(input: &ReportInput) -> String {
     let _ = writeln!(
         b,
         "<script type=\"application/json\" id=\"wmr-replay-data\">{}</script>",
-        script_safe(&data_json(input))
+        script_safe(&data_json(input, near.as_deref()))
     );
     let _ = writeln!(b, "<script>{}</script>", script_safe(VIEW_JS));
     let _ = writeln!(b, "<script>{}</script>", script_safe(REPLAY_JS));

@@ -590,3 +590,75 @@ fn convergence_figure() {
     }
     clean_up(&dir);
 }
+
+/// The paper's run drawn over another world: `n` circles of radius `radius` on a square grid
+/// of `spacing` m from `corner`, each with its own `d_s`, `d_d`.
+fn over_grid(n: usize, corner: [f64; 2], spacing: f64, radius: f64, d: (f64, f64)) -> Run {
+    let run = shipped("paper");
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut scenario = run.scenario.clone();
+    scenario.obstacles = (0..n)
+        .map(|k| wmr_sim::scenario::ObstacleCfg::Circle {
+            name: Some(format!("grid {k}")),
+            center: [corner[0] + spacing * (k % side) as f64, corner[1] + spacing * (k / side) as f64],
+            radius,
+            velocity: None,
+            safe_distance: Some(d.0),
+            detection_distance: Some(d.1),
+        })
+        .collect();
+    Run { scenario, summary: run.summary.clone(), rows: run.rows.clone() }
+}
+
+#[test]
+fn big_worlds_frame_the_path_and_stay_small() {
+    // 10,000 circles over 400 m x 400 m: the figures follow the path, not the world
+    let big = over_grid(10_000, [-200.0, -200.0], 4.0, 0.2, (0.3, 0.6));
+    let toml = big.scenario.to_toml();
+    let dir = temp_dir("big-world");
+    let files = write_report(&dir, &input("big", &big, &toml)).unwrap();
+    let svg = check_figure(&dir, "fig5_path", &files);
+    let size = |f: &str| std::fs::metadata(dir.join(f)).unwrap().len();
+    assert!(size("fig5_path.svg") < 2_000_000, "fig5_path.svg: {} bytes", size("fig5_path.svg"));
+    // the paper's path and reference span about 9 m x 8.5 m; with the margins (0.45 m, then
+    // 15 % of the box's side) the frame is about 13 m high and, at the plot's aspect, 18 m
+    // wide: some 230 m², about 14 points of the 4 m grid, not 10,000
+    let shown: usize = svg
+        .split(" of 10000 obstacles in view")
+        .next()
+        .and_then(|t| t.rsplit(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|n| n.parse().ok())
+        .expect("the title says how many obstacles are in view");
+    assert!((10..=25).contains(&shown), "{shown} obstacles in view");
+    assert!(!svg.contains(">grid "), "no names with {shown} obstacles in view");
+    for far in [">-100<", ">100<", ">-200<"] {
+        assert!(!svg.contains(far), "the axes reach {far}");
+    }
+    // the page embeds only the obstacles near the path, and a cut of the scenario's text
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    check_page(&html, STEMS.len());
+    assert!(html.len() < 1_500_000, "report.html: {} bytes", html.len());
+    let data = &html[html.find("id=\"wmr-replay-data\">").unwrap()..];
+    let embedded = data[..data.find("</script>").unwrap()].matches("\"kind\":\"circle\"").count();
+    assert!(embedded >= shown && embedded < 200, "{embedded} obstacles in the replay");
+    assert!(html.contains(&format!("shows the {embedded} of its 10000 obstacles near the path")));
+    assert!(html.contains("more lines") && html.contains("the whole file is scenario.toml beside this report"));
+    // the compare overlay too
+    let run = CompareRun { label: "a", scenario: &big.scenario, rows: &big.rows, summary: &big.summary };
+    let files = write_compare_figures(&dir, "big", &[run, CompareRun { label: "b", ..run }]).unwrap();
+    let svg = check_figure(&dir, "big_path", &files);
+    assert!(size("big_path.svg") < 2_000_000 && svg.contains(&format!("{shown} of 10000 obstacles in view")));
+    clean_up(&dir);
+
+    // 10,000 small circles all in view: drawn coarse, the file stays a few MB
+    let dense = over_grid(10_000, [1.5, 0.5], 0.075, 0.01, (0.005, 0.01));
+    let toml = dense.scenario.to_toml();
+    let dir = temp_dir("dense-world");
+    let files = write_figures(&dir, &input("dense", &dense, &toml)).unwrap();
+    let size = |f: &str| std::fs::metadata(dir.join(f)).unwrap().len();
+    let svg = check_figure(&dir, "fig5_path", &files);
+    assert!(!svg.contains("obstacles in view"), "the world fits: all of it is shown");
+    assert!(svg.matches("<polygon").count() >= 3 * 10_000, "three layers per obstacle");
+    assert!(size("fig5_path.svg") < 4_000_000, "fig5_path.svg: {} bytes", size("fig5_path.svg"));
+    clean_up(&dir);
+}
