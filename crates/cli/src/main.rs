@@ -7,6 +7,7 @@ mod episode;
 mod fail;
 mod many;
 mod run;
+mod study;
 
 use std::io::Read;
 use std::process::ExitCode;
@@ -100,6 +101,24 @@ enum Command {
         /// With --episode: the law to run it under (default: the sweep's first law).
         #[arg(long, value_name = "NAME", requires = "episode")]
         law: Option<String>,
+    },
+    /// A density study: the sweep run at each density of its random field, and the rates of
+    /// success, collision, violation, divergence and stuck runs per law against density.
+    Study {
+        /// The sweep file (TOML); it must have a [random_obstacles] table.
+        file: std::path::PathBuf,
+        /// The densities, obstacles per m² of the region, comma-separated (e.g. 0.1,0.15,0.2,0.25).
+        #[arg(long, value_delimiter = ',', required = true, value_name = "D1,D2,...")]
+        densities: Vec<f64>,
+        /// Output folder (default: out/study-<file stem>); each density's sweep goes in density-<D>/.
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Fixed override for every episode, e.g. `--set robot.torque_limit=1.5` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Merge the folders of a sharded sweep into the result a single run would give.
     Merge {
@@ -210,6 +229,9 @@ fn real_main() -> Result<(), Fail> {
             episode::episode_command(&file, n, law.as_deref(), out, &set)
         }
         Command::Sweep { file, out, threads, shard, set, .. } => many::sweep_command(&file, out, threads, shard, &set),
+        Command::Study { file, densities, out, threads, set } => {
+            study::study_command(&file, &densities, out, threads, &set)
+        }
         Command::Merge { file, shards, out } => many::merge_command(&file, &shards, out),
         Command::Tune { file, out, threads } => many::tune_command(&file, out, threads),
         Command::Bench { scenario, json, repeats, episodes, args } => {

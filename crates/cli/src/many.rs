@@ -13,7 +13,8 @@ use wmr_sweep::{Plan, SweepSpec};
 
 use crate::fail::Fail;
 
-fn bar(total: u64, what: &str) -> ProgressBar {
+/// A progress bar on standard error.
+pub fn bar(total: u64, what: &str) -> ProgressBar {
     let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(5));
     pb.set_style(
         ProgressStyle::with_template(&format!(
@@ -89,7 +90,8 @@ fn parse_shard(s: &str) -> Result<(u64, u64), Fail> {
     Ok((i, n))
 }
 
-fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Fail> {
+/// A rayon pool of `threads` workers (default: all cores).
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Fail> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()

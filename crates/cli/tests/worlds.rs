@@ -163,3 +163,89 @@ fn the_report_lists_the_worst_episodes_with_their_commands() {
         assert!(d.join(format!("sweep/episode-{e}-{law}/report.html")).is_file());
     }
 }
+
+#[test]
+fn a_density_study_is_the_same_whatever_the_threads() {
+    let study = |threads: &str| {
+        let d = tmp(&format!("study-{threads}"));
+        std::fs::write(d.join("s.toml"), SWEEP.replace("episodes = 4", "episodes = 3")).unwrap();
+        let o = wmr(
+            &[
+                "study",
+                "s.toml",
+                "--densities",
+                "0.1,0.3",
+                "--threads",
+                threads,
+                "--out",
+                "st",
+                "--set",
+                "simulation.duration=12.0",
+            ],
+            &d,
+        );
+        assert!(o.status.success(), "{}", say(&o));
+        d
+    };
+    let (a, b) = (study("1"), study("2"));
+    let files = [
+        "study.csv",
+        "study.md",
+        "study.json",
+        "study_rates.svg",
+        "study_rates.png",
+        "report.html",
+        "density-0.1/episodes.csv",
+        "density-0.3/episodes.csv",
+        "density-0.3/aggregate.json",
+        "density-0.3/report.html",
+        "density-0.3/sweep.toml",
+    ];
+    for f in files {
+        let (x, y) = (std::fs::read(a.join("st").join(f)).unwrap(), std::fs::read(b.join("st").join(f)).unwrap());
+        assert!(x == y, "{f} differs between --threads 1 and 2");
+    }
+    // a row per (density, law), and its counts are those of the density's own sweep
+    let table = rows(&std::fs::read_to_string(a.join("st/study.csv")).unwrap());
+    assert_eq!(table.len(), 2 * 2);
+    let get = |r: &[(String, String)], c: &str| r.iter().find(|(k, _)| k == c).unwrap().1.clone();
+    for r in &table {
+        let folder = format!("density-{}", get(r, "density"));
+        let episodes = rows(&std::fs::read_to_string(a.join("st").join(&folder).join("episodes.csv")).unwrap());
+        let law = get(r, "law");
+        let mine: Vec<_> = episodes.iter().filter(|e| get(e, "law") == law).collect();
+        let count = |c: &str| mine.iter().filter(|e| get(e, c) == "true").count().to_string();
+        assert_eq!(get(r, "episodes"), "3");
+        assert_eq!(get(r, "success"), count("success"), "{folder} {law}");
+        assert_eq!(get(r, "collided"), count("collided"), "{folder} {law}");
+        assert_eq!(get(r, "violated"), count("avoidance_violated"), "{folder} {law}");
+        assert_eq!(get(r, "stuck"), count("stuck"), "{folder} {law}");
+        let n: f64 = get(r, "valid").parse().unwrap();
+        let k: f64 = get(r, "success").parse().unwrap();
+        assert_eq!(get(r, "success_rate").parse::<f64>().unwrap(), k / n);
+        // 0.1 and 0.3 per m² over 4.5 m x 4.5 m: 2 and 6 obstacles per episode
+        let obstacles = if folder == "density-0.1" { "2" } else { "6" };
+        assert_eq!(get(r, "obstacles"), obstacles);
+        assert!(mine.iter().all(|e| get(e, "obstacles") == obstacles));
+    }
+    // each density's sweep file replays its episodes
+    let o = wmr(&["sweep", "st/density-0.3/sweep.toml", "--episode", "2", "--law", "kanayama", "--out", "ep"], &a);
+    assert!(o.status.success(), "{}", say(&o));
+    let html = std::fs::read_to_string(a.join("st/density-0.3/report.html")).unwrap();
+    assert!(
+        html.contains("wmr sweep st/density-0.3/sweep.toml --episode "),
+        "the replay commands name the density's file"
+    );
+    let page = std::fs::read_to_string(a.join("st/report.html")).unwrap();
+    assert!(page.contains("href=\"density-0.1/report.html\"") && page.contains("study_rates.svg"));
+    // usage errors
+    let o = wmr(&["study", "s.toml", "--densities", "0.1,0.1"], &a);
+    assert_eq!(o.status.code(), Some(2), "{}", say(&o));
+    assert!(say(&o).contains("given twice"));
+    let o = wmr(&["study", "s.toml"], &a);
+    assert_eq!(o.status.code(), Some(2), "{}", say(&o));
+    std::fs::write(a.join("plain.toml"), "base = \"paper\"\nepisodes = 2\n").unwrap();
+    let o = wmr(&["study", "plain.toml", "--densities", "0.1"], &a);
+    assert_eq!(o.status.code(), Some(2), "{}", say(&o));
+    assert!(say(&o).contains("has none"), "{}", say(&o));
+}

@@ -1147,7 +1147,7 @@ pub(crate) fn compare_torques<DB: DrawingBackend>(
 }
 
 /// The smallest of 1, 2, 2.5, 5 times a power of ten at or above `x` (x itself if not positive).
-fn nice_ceil(x: f64) -> f64 {
+pub(crate) fn nice_ceil(x: f64) -> f64 {
     if x.is_nan() || x <= 0.0 || !x.is_finite() {
         return x;
     }

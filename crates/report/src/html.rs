@@ -683,3 +683,74 @@ pub(crate) fn sweep(
     figures(&mut b, figs);
     page(title, &b)
 }
+
+/// A rate's cell: the percentage with its interval, flagged when a failure rate is not zero.
+fn rate_cell(name: &str, r: &wmr_sweep::study::Rate) -> String {
+    let bad = name != "success" && r.count > 0;
+    format!(
+        "<td class=\"num{}\">{:.1} %<div class=\"meaning\">[{:.1}, {:.1}] &middot; {}</div></td>",
+        if bad { " bad" } else { "" },
+        100.0 * r.rate,
+        100.0 * r.interval[0],
+        100.0 * r.interval[1],
+        r.count
+    )
+}
+
+/// `report.html` of a density study.
+pub(crate) fn study(title: &str, points: &[wmr_sweep::study::Point], figs: &[Shown]) -> String {
+    let mut b = String::new();
+    let _ = writeln!(b, "<h1>{}</h1>", escape(title));
+    let laws = crate::study::laws(points);
+    let mut folders: Vec<(f64, &str)> = Vec::new();
+    for p in points {
+        if !folders.iter().any(|f| f.1 == p.folder) {
+            folders.push((p.density, &p.folder));
+        }
+    }
+    let _ = writeln!(
+        b,
+        "<p class=\"facts\"><b>{}</b> densit{} &middot; <b>{}</b> law(s) &middot; the tables: \
+         <a href=\"study.md\">study.md</a>, <a href=\"study.csv\">study.csv</a>, <a href=\"study.json\">study.json</a></p>",
+        folders.len(),
+        if folders.len() == 1 { "y" } else { "ies" },
+        laws.len()
+    );
+    b.push_str("<p class=\"facts\">Each density is a whole sweep with its own report (aggregates, worst episodes and the commands that replay them): ");
+    let links: Vec<String> = folders
+        .iter()
+        .map(|(d, f)| format!("<a href=\"{}/report.html\">{}</a>", escape(f), escape(&crate::figures::num(*d))))
+        .collect();
+    b.push_str(&links.join(", "));
+    b.push_str(".</p>\n<h2 id=\"figures\">Figure</h2>\n");
+    figures(&mut b, figs);
+    b.push_str(
+        "<h2 id=\"table\">Rates</h2>\n<p class=\"facts\">Over the valid episodes of each law at each density: the \
+         rate, its 95 % Wilson score interval and the count.</p>\n<table class=\"study\">\n<thead><tr>\
+         <th>density (1/m\u{b2})</th><th>obstacles</th><th>law</th><th>valid</th>",
+    );
+    for (name, _) in wmr_sweep::study::RATES {
+        let _ = write!(b, "<th>{name}</th>");
+    }
+    b.push_str("<th>invalid</th></tr></thead>\n<tbody>\n");
+    for (i, p) in points.iter().enumerate() {
+        let first = i == 0 || points[i - 1].density != p.density;
+        let _ = write!(
+            b,
+            "<tr{}><td class=\"num\">{}</td><td class=\"num\">{}</td><td><code>{}</code></td><td class=\"num\">{}</td>",
+            if first && i > 0 { " class=\"first\"" } else { "" },
+            escape(&crate::figures::num(p.density)),
+            p.obstacles,
+            escape(&p.law),
+            p.valid
+        );
+        for (name, _) in wmr_sweep::study::RATES {
+            if let Some(r) = p.rate(name) {
+                b.push_str(&rate_cell(name, r));
+            }
+        }
+        let _ = writeln!(b, "{}</tr>", count_cell(p.invalid, true));
+    }
+    b.push_str("</tbody>\n</table>\n");
+    page(title, &b)
+}

@@ -31,6 +31,7 @@ pub mod geometry;
 mod html;
 mod plot;
 pub mod replay;
+mod study;
 mod sweep;
 
 /// Everything the report of one run shows.
@@ -123,6 +124,7 @@ enum Figure<'a> {
     SweepHist(&'a sweep::SweepData, sweep::Hist),
     SweepScatter(&'a sweep::SweepData, usize),
     Convergence(&'a [(f64, f64, f64)]),
+    StudyRates(&'a str, &'a [wmr_sweep::study::Point]),
 }
 
 impl Figure<'_> {
@@ -135,6 +137,7 @@ impl Figure<'_> {
             Figure::Torques(_) | Figure::CompareError(..) => (1200, 760),
             Figure::SweepHist(..) | Figure::Convergence(_) => (1200, 760),
             Figure::SweepScatter(..) => (1200, 820),
+            Figure::StudyRates(..) => (1400, 1350),
         }
     }
 
@@ -152,6 +155,7 @@ impl Figure<'_> {
             Figure::SweepHist(_, sweep::Hist::Clearance) => "sweep_clearance_hist".into(),
             Figure::SweepScatter(_, n) => format!("sweep_scatter_{n}"),
             Figure::Convergence(_) => "convergence".into(),
+            Figure::StudyRates(..) => "study_rates".into(),
         }
     }
 
@@ -167,6 +171,7 @@ impl Figure<'_> {
             Figure::SweepHist(d, h) => sweep::histogram(root, d, h),
             Figure::SweepScatter(d, k) => sweep::scatter(root, d, k),
             Figure::Convergence(h) => sweep::convergence(root, h),
+            Figure::StudyRates(t, p) => study::rates(root, t, p),
         }
     }
 }
@@ -370,6 +375,27 @@ pub fn write_sweep_report_with(dir: &Path, sweep: &SweepReport) -> Result<Vec<Pa
     let worst = wmr_sweep::aggregate::worst(header, records, &data.laws, WORST_PER_LAW);
     let path = dir.join("report.html");
     write(&path, html::sweep(title, &data, aggregates, &html::WorstList { worst: &worst, replay }, &shown).as_bytes())?;
+    files.push(path);
+    Ok(files)
+}
+
+/// Draw the figure of a density study and write its `report.html` into `dir` (created if
+/// missing): `study_rates.png` and `.svg` (a panel per rate of `wmr_sweep::study::RATES`
+/// against density, a line per law, the 95 % Wilson interval of every point as an error bar),
+/// and a page with the figure, the table of every point, and a link to each density's own
+/// sweep report (`<point.folder>/report.html`). Returns the files written.
+pub fn write_study_report(
+    dir: &Path,
+    title: &str,
+    points: &[wmr_sweep::study::Point],
+) -> Result<Vec<PathBuf>, ReportError> {
+    create_dir(dir)?;
+    let caption = "Per law, the rate of each outcome over the valid episodes against the obstacle density, with \
+                   the 95 % Wilson score interval of every point as an error bar (the laws are drawn side by side \
+                   around each density).";
+    let (mut files, shown) = render_shown(dir, [(Figure::StudyRates(title, points), caption.to_string())])?;
+    let path = dir.join("report.html");
+    write(&path, html::study(title, points, &shown).as_bytes())?;
     files.push(path);
     Ok(files)
 }

@@ -2,8 +2,8 @@
 //!
 //! Monte Carlo sweeps over any scenario key ([`spec`]), deterministic per-episode sampling
 //! ([`episode`]), parallel runs with rayon that give byte-identical results whatever the thread
-//! count ([`run`]), shards, resume and merge ([`output`]), and per-law aggregates
-//! ([`aggregate`]).
+//! count ([`run`]), shards, resume and merge ([`output`]), per-law aggregates
+//! ([`aggregate`]), and density studies ([`study`]).
 
 #![forbid(unsafe_code)]
 
@@ -13,6 +13,7 @@ pub mod episode;
 pub mod output;
 pub mod run;
 pub mod spec;
+pub mod study;
 pub mod tune;
 
 pub use run::{Plan, Record};
