@@ -49,6 +49,12 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
+        /// Also write run.mcap, a recording for Foxglove or Lichtblick (docs/recordings.md).
+        #[arg(long)]
+        mcap: bool,
+        /// Record every N-th logged row in run.mcap (default: every one; the last is always kept).
+        #[arg(long, value_name = "N", requires = "mcap", value_parser = clap::value_parser!(u64).range(1..))]
+        mcap_every: Option<u64>,
     },
     /// List the shipped scenarios.
     Scenarios,
@@ -179,9 +185,12 @@ fn real_main() -> Result<(), Fail> {
         law: None,
         args: ScenarioArgs { set: vec![] },
         quiet: false,
+        mcap: false,
+        mcap_every: None,
     }) {
-        Command::Run { scenario, out, law, args, quiet } => {
-            run::run_command(&scenario, out, law.as_deref(), &args.set, quiet)
+        Command::Run { scenario, out, law, args, quiet, mcap, mcap_every } => {
+            let mcap = mcap.then(|| wmr_record::McapOptions { every: mcap_every.unwrap_or(1) });
+            run::run_command(&scenario, out, law.as_deref(), &args.set, quiet, mcap)
         }
         Command::Laws => {
             let width = wmr_sim::laws::LAWS.iter().map(|l| l.name.len()).max().unwrap_or(0);

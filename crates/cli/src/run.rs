@@ -2,9 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
+use wmr_record::{McapOptions, McapSink};
 use wmr_sim::output::{write_atomic, AtomicFile};
 use wmr_sim::sink::Tee;
-use wmr_sim::{CsvSink, Decimator, Row, Scenario, Simulation, Status, Summary};
+use wmr_sim::{CsvSink, Decimator, NullSink, Row, Scenario, Simulation, Sink, Status, Summary};
 
 use crate::fail::Fail;
 
@@ -43,6 +44,11 @@ pub fn summary_json(summary: &Summary, scenario: &Scenario) -> String {
 
 /// Run a (loaded, validated) scenario, writing every S11 output into `dir`.
 pub fn run_to_dir(scenario: &Scenario, dir: &Path) -> Result<RunOutput, Fail> {
+    run_to_dir_with(scenario, dir, None)
+}
+
+/// [`run_to_dir`], and with `mcap` also the recording `run.mcap` (wmr-record).
+pub fn run_to_dir_with(scenario: &Scenario, dir: &Path, mcap: Option<McapOptions>) -> Result<RunOutput, Fail> {
     create_dir(dir)?;
     let io = |what: &Path, e: std::io::Error| Fail::Run(format!("cannot write {}: {e}", what.display()));
     let traj = dir.join("trajectory.csv");
@@ -51,8 +57,27 @@ pub fn run_to_dir(scenario: &Scenario, dir: &Path) -> Result<RunOutput, Fail> {
     let mut sim = Simulation::new(scenario);
     let logged = sim.steps() / scenario.simulation.log_every.max(1) + 2;
     let mut keep = Decimator::for_rows(logged, FIGURE_ROWS);
-    let summary = sim.run(&mut Tee(&mut csv, &mut keep)).map_err(|e| io(&traj, e.0))?;
+    let rec_path = dir.join(wmr_record::FILE_NAME);
+    let mut rec = match mcap {
+        Some(o) => {
+            let file = AtomicFile::create(&rec_path).map_err(|e| io(&rec_path, e))?;
+            Some(McapSink::new(file, &sim.scenario, &o).map_err(|e| io(&rec_path, e))?)
+        }
+        None => None,
+    };
+    let mut none = NullSink;
+    let extra: &mut dyn Sink = match &mut rec {
+        Some(r) => r,
+        None => &mut none,
+    };
+    let summary = sim.run(&mut Tee(&mut csv, &mut Tee(&mut keep, extra))).map_err(|e| match &rec {
+        Some(_) => Fail::Run(format!("cannot write {} or {}: {}", traj.display(), rec_path.display(), e.0)),
+        None => io(&traj, e.0),
+    })?;
     csv.into_inner().and_then(AtomicFile::commit).map_err(|e| io(&traj, e))?;
+    if let Some(r) = rec {
+        r.into_inner().and_then(AtomicFile::commit).map_err(|e| io(&rec_path, e))?;
+    }
     let resolved = &sim.scenario;
     let summary_path = dir.join("summary.json");
     write_atomic(&summary_path, summary_json(&summary, resolved).as_bytes()).map_err(|e| io(&summary_path, e))?;
@@ -103,13 +128,14 @@ pub fn describe(name: &str, dir: &Path, s: &Summary) -> String {
     )
 }
 
-/// `wmr run SCENARIO [--out DIR] [--law NAME] [--set k=v]...`
+/// `wmr run SCENARIO [--out DIR] [--law NAME] [--set k=v]... [--mcap [--mcap-every N]]`
 pub fn run_command(
     name: &str,
     out: Option<PathBuf>,
     law: Option<&str>,
     set: &[String],
     quiet: bool,
+    mcap: Option<McapOptions>,
 ) -> Result<(), Fail> {
     let loaded = crate::load(name, set, quiet)?;
     let mut scenario = loaded.scenario;
@@ -121,7 +147,7 @@ pub fn run_command(
         None => Path::new("out").join(&scenario.name),
     };
     let dir = out.unwrap_or(default_dir);
-    let result = run_to_dir(&scenario, &dir)?;
+    let result = run_to_dir_with(&scenario, &dir, mcap)?;
     if !quiet {
         println!("{}", describe(name, &dir, &result.summary));
     }

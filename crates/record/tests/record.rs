@@ -1,0 +1,244 @@
+//! Recordings read back with the `mcap` crate's reader: byte-identical reruns, one message per
+//! recorded row on every per-row channel, values equal to the rows to the last bit, log times
+//! from the simulation clock, decimation, moving obstacles, and the static scene.
+
+use std::collections::BTreeMap;
+
+use wmr_record::{nanos, topics, write_rows, McapOptions, McapSink, LIBRARY};
+use wmr_sim::{load, Row, Scenario, Simulation, Sink};
+
+fn scenario(name: &str, sets: &[&str]) -> Scenario {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    load::load(name, &sets, None).unwrap().scenario
+}
+
+/// Run `s`, streaming into a recording and keeping the rows.
+fn record(s: &Scenario, options: &McapOptions) -> (Vec<u8>, Vec<Row>) {
+    struct Keep(Vec<Row>);
+    impl Sink for Keep {
+        fn row(&mut self, row: &Row) -> std::io::Result<()> {
+            self.0.push(*row);
+            Ok(())
+        }
+    }
+    let mut sim = Simulation::new(s);
+    let mut sink = McapSink::new(Vec::new(), &sim.scenario, options).unwrap();
+    let mut keep = Keep(Vec::new());
+    sim.run(&mut wmr_sim::sink::Tee(&mut sink, &mut keep)).unwrap();
+    (sink.into_inner().unwrap(), keep.0)
+}
+
+struct Read {
+    /// topic -> (schema name, schema encoding, message encoding)
+    channels: BTreeMap<String, (String, String, String)>,
+    /// topic -> (log time ns, JSON)
+    messages: BTreeMap<String, Vec<(u64, serde_json::Value)>>,
+    /// topic -> message texts
+    texts: BTreeMap<String, Vec<String>>,
+}
+
+/// The number at `path` (keys in the order they appear) in a message's JSON text, parsed
+/// exactly (serde_json's default float parsing may be one ulp off; `str::parse` is not).
+fn number(text: &str, path: &[&str]) -> f64 {
+    let mut rest = text;
+    for key in path {
+        let k = format!("\"{key}\":");
+        let at = rest.find(&k).unwrap_or_else(|| panic!("no {key} in {text}"));
+        rest = &rest[at + k.len()..];
+    }
+    let end = rest.find([',', '}']).unwrap();
+    rest[..end].parse().unwrap()
+}
+
+fn read(bytes: &[u8]) -> Read {
+    let mut channels = BTreeMap::new();
+    let mut messages: BTreeMap<String, Vec<(u64, serde_json::Value)>> = BTreeMap::new();
+    let mut texts: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        channels.insert(
+            m.channel.topic.clone(),
+            (schema.name.clone(), schema.encoding.clone(), m.channel.message_encoding.clone()),
+        );
+        assert_eq!(m.log_time, m.publish_time);
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        messages.entry(m.channel.topic.clone()).or_default().push((m.log_time, v));
+        texts.entry(m.channel.topic.clone()).or_default().push(String::from_utf8(m.data.to_vec()).unwrap());
+    }
+    Read { channels, messages, texts }
+}
+
+fn header_library(bytes: &[u8]) -> String {
+    for r in mcap::read::LinearReader::new(bytes).unwrap() {
+        if let mcap::records::Record::Header(h) = r.unwrap() {
+            return h.library;
+        }
+    }
+    panic!("no header")
+}
+
+#[test]
+fn reruns_are_byte_identical_and_the_library_is_fixed() {
+    let s = scenario("paper", &["simulation.duration=3.0"]);
+    let (a, rows) = record(&s, &McapOptions::default());
+    let (b, _) = record(&s, &McapOptions::default());
+    assert!(a == b, "two runs of the same scenario gave different recordings");
+    assert_eq!(header_library(&a), LIBRARY);
+    // the same rows written after the run give the same bytes as streaming them
+    let c = write_rows(Vec::new(), &Simulation::new(&s).scenario, rows, &McapOptions::default()).unwrap();
+    assert!(a == c);
+}
+
+#[test]
+fn every_row_on_every_per_row_channel_with_the_rows_values() {
+    let s = scenario("paper", &["simulation.duration=2.0"]);
+    let (bytes, rows) = record(&s, &McapOptions::default());
+    assert_eq!(rows.len(), 2001);
+    let r = read(&bytes);
+    for (topic, (schema, enc, msg_enc)) in &r.channels {
+        assert_eq!(enc, "jsonschema", "{topic}");
+        assert_eq!(msg_enc, "json", "{topic}");
+        let expected = match topic.as_str() {
+            topics::TF => "foxglove.FrameTransform",
+            topics::ROBOT_POSE | topics::REFERENCE_POSE => "foxglove.PoseInFrame",
+            t if t.starts_with("/wmr/obstacles") || t.ends_with("/path") || t.ends_with("/footprint") => {
+                "foxglove.SceneUpdate"
+            }
+            _ => "wmr.Scalar",
+        };
+        assert_eq!(schema, expected, "{topic}");
+    }
+    // 4 per-row structured topics but no obstacle transforms (the paper's obstacle is static),
+    // 25 scalars, 6 scene topics
+    assert_eq!(r.channels.len(), 3 + 25 + 6);
+    assert!(!r.channels.contains_key(topics::OBSTACLES_TF));
+    for topic in [topics::TF, topics::ROBOT_POSE, topics::REFERENCE_POSE] {
+        let m = &r.messages[topic];
+        assert_eq!(m.len(), rows.len(), "{topic}");
+        for (i, (t, _)) in m.iter().enumerate() {
+            assert_eq!(*t, i as u64 * 1_000_000, "{topic}: log time of row {i}");
+        }
+    }
+    for (k, s) in topics::SCALARS.iter().enumerate() {
+        let m = &r.messages[s.topic];
+        assert_eq!(m.len(), rows.len(), "{}", s.topic);
+        for ((row, (t, _)), text) in rows.iter().zip(m).zip(&r.texts[s.topic]) {
+            assert_eq!(*t, nanos(row.t));
+            let want = row.values()[k + 1];
+            let got = number(text, &["value"]);
+            assert!(got.to_bits() == want.to_bits(), "{} at t = {}: {got} != {want}", s.topic, row.t);
+        }
+    }
+    // the poses are the rows' (x, y, theta) and (x_ref, y_ref, theta_ref)
+    for ((row, (_, p)), text) in rows.iter().zip(&r.messages[topics::ROBOT_POSE]).zip(&r.texts[topics::ROBOT_POSE]) {
+        assert_eq!(p["frame_id"], "world");
+        assert_eq!(number(text, &["pose", "position", "x"]), row.x);
+        assert_eq!(number(text, &["pose", "position", "y"]), row.y);
+        let (qz, qw) = (number(text, &["orientation", "z"]), number(text, &["orientation", "w"]));
+        let yaw = 2.0 * qz.atan2(qw);
+        assert!(wmr_core::math::wrap_angle(yaw - row.theta).abs() < 1e-12);
+    }
+    for ((row, (_, tf)), text) in rows.iter().zip(&r.messages[topics::TF]).zip(&r.texts[topics::TF]) {
+        assert_eq!((tf["parent_frame_id"].as_str(), tf["child_frame_id"].as_str()), (Some("world"), Some("robot")));
+        assert_eq!(number(text, &["translation", "x"]), row.x);
+        assert_eq!(number(text, &["translation", "y"]), row.y);
+        let ns = nanos(row.t);
+        assert_eq!(
+            tf["timestamp"]["sec"].as_u64().unwrap() * 1_000_000_000 + tf["timestamp"]["nsec"].as_u64().unwrap(),
+            ns
+        );
+    }
+    for (row, text) in rows.iter().zip(&r.texts[topics::REFERENCE_POSE]) {
+        assert_eq!(number(text, &["pose", "position", "x"]), row.x_ref);
+        assert_eq!(number(text, &["pose", "position", "y"]), row.y_ref);
+    }
+    // the scene: once each, at the start
+    for topic in [topics::OBSTACLES, topics::AVOIDANCE, topics::DETECTION, topics::ROBOT_FOOTPRINT] {
+        let m = &r.messages[topic];
+        assert_eq!(m.len(), 1, "{topic}");
+        assert_eq!(m[0].0, 0);
+    }
+    let path = &r.messages[topics::ROBOT_PATH];
+    assert_eq!(path.len(), 1);
+    assert_eq!(path[0].0, 0, "the path is stamped at the start so that it shows from there");
+    let pts = path[0].1["entities"][0]["lines"][0]["points"].as_array().unwrap();
+    assert_eq!(pts.len(), rows.len(), "2001 rows fit under PATH_POINTS: every row is a point");
+    assert_eq!(number(&r.texts[topics::ROBOT_PATH][0], &["points", "x"]), rows[0].x);
+}
+
+#[test]
+fn regions_are_at_d_s_and_d_d_from_the_paper_obstacle() {
+    let s = scenario("paper", &["simulation.duration=0.01"]);
+    let (bytes, _) = record(&s, &McapOptions::default());
+    let r = read(&bytes);
+    // the paper's obstacle: centre (3.0, 1.8), radius 0.2, d_s = 0.3, d_d = 0.6 (SPEC S5)
+    for (topic, radius) in [(topics::OBSTACLES, 0.2), (topics::AVOIDANCE, 0.5), (topics::DETECTION, 0.8)] {
+        let e = &r.messages[topic][0].1["entities"][0];
+        assert_eq!(e["frame_id"], "world");
+        let outline = e["lines"][0]["points"].as_array().unwrap();
+        assert_eq!(outline.len(), wmr_record::scene::TURN_POINTS);
+        for p in outline {
+            let d = (p["x"].as_f64().unwrap() - 3.0).hypot(p["y"].as_f64().unwrap() - 1.8);
+            assert!((d - radius).abs() < 1e-12, "{topic}: {d}");
+        }
+        let fill = &e["triangles"][0];
+        let alpha = fill["color"]["a"].as_f64().unwrap();
+        if topic == topics::OBSTACLES {
+            assert_eq!(alpha, 1.0);
+        } else {
+            assert!(alpha > 0.0 && alpha < 1.0, "{topic}: translucent");
+        }
+    }
+}
+
+#[test]
+fn decimation_keeps_every_nth_row_and_the_last() {
+    let s = scenario("paper", &["simulation.duration=1.0"]);
+    let (bytes, rows) = record(&s, &McapOptions { every: 7 });
+    assert_eq!(rows.len(), 1001);
+    let r = read(&bytes);
+    let want: Vec<u64> = (0..1001).filter(|k| k % 7 == 0 || *k == 1000).map(|k| k * 1_000_000).collect();
+    for topic in [topics::TF, "/wmr/error/e_x"] {
+        let got: Vec<u64> = r.messages[topic].iter().map(|m| m.0).collect();
+        assert_eq!(got, want, "{topic}");
+    }
+}
+
+#[test]
+fn every_obstacle_kind_and_moving_obstacles() {
+    // complex: circles, rectangles, polygons and a wall; the first circle made to drift
+    let s = scenario("complex", &["simulation.duration=0.5", "obstacles[0].velocity=[0.1, -0.05]"]);
+    let (bytes, rows) = record(&s, &McapOptions::default());
+    let r = read(&bytes);
+    let n = s.obstacles.len();
+    for topic in [topics::OBSTACLES, topics::AVOIDANCE, topics::DETECTION] {
+        let entities = r.messages[topic][0].1["entities"].as_array().unwrap().clone();
+        assert_eq!(entities.len(), n, "{topic}");
+        for (i, e) in entities.iter().enumerate() {
+            assert_eq!(e["frame_id"], if i == 0 { "obstacle_0" } else { "world" });
+            assert_eq!(e["frame_locked"], i == 0);
+            assert!(!e["triangles"].as_array().unwrap().is_empty(), "{topic} {i}: filled");
+        }
+    }
+    let tfs = &r.messages[topics::OBSTACLES_TF];
+    assert_eq!(tfs.len(), rows.len());
+    for ((row, (_, m)), text) in rows.iter().zip(tfs).zip(&r.texts[topics::OBSTACLES_TF]) {
+        let tf = &m["transforms"][0];
+        assert_eq!(tf["child_frame_id"], "obstacle_0");
+        assert_eq!(number(text, &["translation", "x"]), 0.1 * row.t);
+        assert_eq!(number(text, &["translation", "y"]), -0.05 * row.t);
+    }
+}
+
+#[test]
+fn values_that_are_not_finite_are_null() {
+    let mut s = scenario("paper", &["simulation.duration=0.01"]);
+    s.obstacles.clear();
+    let (bytes, rows) = record(&s, &McapOptions::default());
+    assert!(rows[0].clearance.is_infinite());
+    let r = read(&bytes);
+    assert!(r.messages["/wmr/avoidance/clearance"].iter().all(|m| m.1["value"].is_null()));
+    assert!(r.messages["/wmr/avoidance/potential"].iter().all(|m| m.1["value"] == 0.0));
+    assert!(r.messages[topics::OBSTACLES][0].1["entities"].as_array().unwrap().is_empty());
+}
