@@ -12,7 +12,9 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use numpy::IntoPyArray;
-use pyo3::exceptions::{PyImportError, PyRuntimeError, PyTypeError, PyUserWarning, PyValueError};
+use pyo3::exceptions::{
+    PyImportError, PyKeyError, PyOSError, PyRuntimeError, PyTypeError, PyUserWarning, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyMapping, PyString, PyTuple};
 use rayon::prelude::*;
@@ -555,6 +557,52 @@ impl PyRunResult {
             PyImportError::new_err("Result.to_pandas() needs pandas (pip install pandas); Result.trajectory is a plain dict of NumPy arrays")
         })?;
         pd.getattr("DataFrame")?.call1((self.trajectory.bind(py),))
+    }
+
+    /// Write the trajectory as an MCAP recording for Foxglove or Lichtblick (docs/recordings.md).
+    ///
+    /// The writer is wmr-record's, the one behind `wmr run --mcap`: the same run gives the same
+    /// bytes as its `run.mcap`. Every column of `trajectory` is a topic of its own
+    /// (`/wmr/error/e_x`, ...; messages `{"value": x}`, schema `wmr.Scalar`), beside the robot's
+    /// and the reference's poses and the transform world -> robot (`foxglove.FrameTransform`,
+    /// `foxglove.PoseInFrame`), the obstacles with their avoidance and detection regions, the
+    /// footprint and the paths (`foxglove.SceneUpdate`). Log times are the simulation clock.
+    ///
+    /// `every`: record every `every`-th row (the last one always). The file is written
+    /// atomically (a temporary file renamed into place) without the GIL. Raises `ValueError`
+    /// for a Result run with `trajectory=False` or `every < 1`, `OSError` if the file cannot
+    /// be written.
+    #[pyo3(signature = (path, *, every=1))]
+    fn to_mcap(&self, py: Python<'_>, path: PathBuf, every: u64) -> PyResult<()> {
+        if every == 0 {
+            return Err(PyValueError::new_err("every must be at least 1"));
+        }
+        let traj = self.trajectory.bind(py);
+        if traj.is_empty() {
+            return Err(PyValueError::new_err(
+                "this Result has no trajectory (it was run with trajectory=False); run with trajectory=True to record it",
+            ));
+        }
+        let mut cols: Vec<Vec<f64>> = Vec::with_capacity(COLUMNS.len());
+        for name in COLUMNS {
+            let a = traj
+                .get_item(name)?
+                .ok_or_else(|| PyKeyError::new_err(format!("trajectory has no column `{name}`")))?;
+            let a: numpy::PyReadonlyArray1<'_, f64> = a.extract()?;
+            cols.push(a.as_array().iter().copied().collect());
+        }
+        let n = cols[0].len();
+        if let Some((name, c)) = COLUMNS.iter().zip(&cols).find(|(_, c)| c.len() != n) {
+            return Err(PyValueError::new_err(format!("trajectory column `{name}` has {} rows, `t` has {n}", c.len())));
+        }
+        let scenario = self.scenario.borrow(py).scenario.clone();
+        let options = wmr_record::McapOptions { every };
+        py.detach(|| -> io::Result<()> {
+            let rows = (0..n).map(|i| Row::from_values(&std::array::from_fn(|c| cols[c][i])));
+            let file = wmr_sim::output::AtomicFile::create(&path)?;
+            wmr_record::write_rows(file, &scenario, rows, &options)?.commit()
+        })
+        .map_err(|e| PyOSError::new_err(format!("cannot write {}: {e}", path.display())))
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {

@@ -93,6 +93,15 @@ class Result:
         """True when ``failure`` is None."""
     def to_pandas(self) -> Any:
         """The trajectory as a ``pandas.DataFrame`` (needs pandas)."""
+    def to_mcap(self, path: Union[str, os.PathLike[str]], *, every: int = 1) -> None:
+        """Write the trajectory as an MCAP recording for Foxglove or Lichtblick (docs/recordings.md).
+
+        The writer behind ``wmr run --mcap`` (the same run gives the same bytes as its
+        ``run.mcap``): Foxglove's well-known schemas for the poses, transforms and scene, one
+        ``wmr.Scalar`` topic per column. ``every``: record every ``every``-th row (and the last).
+        Written atomically. Raises ValueError without a trajectory or for ``every < 1``, OSError
+        when the file cannot be written.
+        """
 
 def scenarios() -> Dict[str, str]:
     """The shipped scenarios: name to one-line summary."""

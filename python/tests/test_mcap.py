@@ -1,0 +1,241 @@
+"""`wmr run paper --mcap` read with the PyPI `mcap` reader (issue 16): every channel's schema
+name and encodings, every message valid against its schema (the files committed in
+crates/record/schemas/), one message per logged tick on every per-tick channel, at the
+simulation clock, with the values of trajectory.csv to the last printed digit; reruns and
+`Result.to_mcap` give the same bytes."""
+
+import csv
+import hashlib
+import json
+import math
+from collections import Counter
+from pathlib import Path
+
+import jsonschema
+import pytest
+from mcap.reader import make_reader
+
+import wmr
+
+REPO = Path(__file__).resolve().parents[2]
+SCHEMAS = REPO / "crates" / "record" / "schemas"
+
+# topic -> schema name; the scalar topics are one per column of trajectory.csv but t
+STRUCTURED = {
+    "/wmr/tf": "foxglove.FrameTransform",
+    "/wmr/robot/pose": "foxglove.PoseInFrame",
+    "/wmr/reference/pose": "foxglove.PoseInFrame",
+}
+SCENE = {
+    "/wmr/obstacles": "foxglove.SceneUpdate",
+    "/wmr/obstacles/avoidance": "foxglove.SceneUpdate",
+    "/wmr/obstacles/detection": "foxglove.SceneUpdate",
+    "/wmr/robot/footprint": "foxglove.SceneUpdate",
+    "/wmr/robot/path": "foxglove.SceneUpdate",
+    "/wmr/reference/path": "foxglove.SceneUpdate",
+}
+GROUPS = {
+    "state": ["x", "y", "theta", "v", "omega"],
+    "reference": ["x_ref", "y_ref", "theta_ref"],
+    "error": ["e_x", "e_y", "e_theta", "e_heading"],
+    "command": ["v_r", "omega_r"],
+    "torque": ["tau_r", "tau_l"],
+    "observer": ["eso_v", "eso_omega", "eso_f_v", "eso_f_omega"],
+    "lumped": ["f_v", "f_omega"],
+    "avoidance": ["clearance", "distance", "potential"],
+}
+SCALARS = {f"/wmr/{g}/{c}": c for g, cols in GROUPS.items() for c in cols}
+
+
+def schema_file(name):
+    if name == "wmr.Scalar":
+        return SCHEMAS / "wmr.Scalar.json"
+    return SCHEMAS / "foxglove" / (name.removeprefix("foxglove.") + ".json")
+
+
+@pytest.fixture(scope="module")
+def paper(wmr_bin, tmp_path_factory):
+    """`wmr run paper --mcap` twice: (folder of the first run, folder of the second)."""
+    import subprocess
+
+    dirs = []
+    for name in ("a", "b"):
+        d = tmp_path_factory.mktemp(f"paper-mcap-{name}")
+        p = subprocess.run([str(wmr_bin), "run", "paper", "--out", str(d), "--mcap", "-q"], capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+        dirs.append(d)
+    return dirs
+
+
+def read_csv_text(path):
+    with open(path, newline="") as f:
+        rows = csv.reader(f)
+        header = next(rows)
+        return header, list(rows)
+
+
+def test_scalar_topics_are_every_column_but_t():
+    assert sorted(SCALARS.values()) == sorted(wmr.COLUMNS[1:])
+
+
+def test_channels_schemas_and_encodings(paper):
+    with open(paper[0] / "run.mcap", "rb") as f:
+        reader = make_reader(f)
+        assert reader.get_header().library == "wmr"
+        summary = reader.get_summary()
+    topics = {}
+    for ch in summary.channels.values():
+        schema = summary.schemas[ch.schema_id]
+        assert ch.message_encoding == "json", ch.topic
+        assert schema.encoding == "jsonschema", ch.topic
+        # the schema in the file is the one committed in the repository, byte for byte
+        assert schema.data == schema_file(schema.name).read_bytes(), ch.topic
+        topics[ch.topic] = schema.name
+        if ch.topic in SCALARS:
+            assert ch.metadata["column"] == SCALARS[ch.topic]
+    expected = {**STRUCTURED, **SCENE, **{t: "wmr.Scalar" for t in SCALARS}}
+    # the paper's obstacle is static: no /wmr/obstacles/tf
+    assert topics == expected
+
+
+def test_every_message_is_valid_and_equals_trajectory_csv(paper):
+    header, rows = read_csv_text(paper[0] / "trajectory.csv")
+    assert tuple(header) == wmr.COLUMNS
+    assert len(rows) == 60001
+    col = {name: i for i, name in enumerate(header)}
+    ns = [int(round(float(r[0]) * 1e9)) for r in rows]
+    validators = {}
+    counts = Counter()
+    with open(paper[0] / "run.mcap", "rb") as f:
+        reader = make_reader(f)
+        stats = reader.get_summary().statistics
+        # in file order: each topic's messages are in time order
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            if schema.id not in validators:
+                s = json.loads(schema.data)
+                jsonschema.Draft202012Validator.check_schema(s)
+                validators[schema.id] = jsonschema.Draft202012Validator(s)
+            msg = json.loads(message.data)
+            validators[schema.id].validate(msg)
+            topic = channel.topic
+            k = counts[topic]
+            counts[topic] += 1
+            assert message.publish_time == message.log_time
+            if topic in SCENE:
+                assert message.log_time == 0, topic
+                continue
+            row = rows[k]
+            assert message.log_time == ns[k], f"{topic} message {k}"
+            if topic in SCALARS:
+                text = row[col[SCALARS[topic]]]
+                if math.isfinite(float(text)):
+                    # the same digits as trajectory.csv
+                    assert message.data == b'{"value":' + text.encode() + b"}", f"{topic} at t = {row[0]}"
+                else:
+                    assert msg == {"value": None}
+                continue
+            stamp = msg["timestamp"]
+            assert stamp["sec"] * 10**9 + stamp["nsec"] == ns[k]
+            if topic == "/wmr/tf":
+                assert (msg["parent_frame_id"], msg["child_frame_id"]) == ("world", "robot")
+                p, q = msg["translation"], msg["rotation"]
+                x, y, th = (float(row[col[c]]) for c in ("x", "y", "theta"))
+            else:
+                assert msg["frame_id"] == "world"
+                p, q = msg["pose"]["position"], msg["pose"]["orientation"]
+                names = ("x", "y", "theta") if topic == "/wmr/robot/pose" else ("x_ref", "y_ref", "theta_ref")
+                x, y, th = (float(row[col[c]]) for c in names)
+            assert (p["x"], p["y"], p["z"]) == (x, y, 0.0), f"{topic} at t = {row[0]}"
+            assert q["x"] == 0.0 and q["y"] == 0.0
+            assert abs(q["z"] - math.sin(th / 2)) < 1e-15 and abs(q["w"] - math.cos(th / 2)) < 1e-15
+    for topic in [*STRUCTURED, *SCALARS]:
+        assert counts[topic] == len(rows), topic
+    for topic in SCENE:
+        assert counts[topic] == 1, topic
+    assert sum(stats.channel_message_counts.values()) == sum(counts.values())
+
+
+def test_the_scene_shows_the_paper_world(paper):
+    with open(paper[0] / "run.mcap", "rb") as f:
+        scene = {
+            ch.topic: json.loads(m.data)
+            for _, ch, m in make_reader(f).iter_messages(topics=list(SCENE))
+        }
+    # the obstacle: centre (3.0, 1.8), radius 0.2; its regions at d_s = 0.3 and d_d = 0.6 from the surface
+    for topic, radius in [("/wmr/obstacles", 0.2), ("/wmr/obstacles/avoidance", 0.5), ("/wmr/obstacles/detection", 0.8)]:
+        (e,) = scene[topic]["entities"]
+        assert e["frame_id"] == "world" and e["id"].startswith("obstacle/0")
+        pts = e["lines"][0]["points"]
+        assert all(abs(math.hypot(p["x"] - 3.0, p["y"] - 1.8) - radius) < 1e-12 for p in pts), topic
+        alpha = e["triangles"][0]["color"]["a"]
+        assert (alpha == 1.0) if topic == "/wmr/obstacles" else (0.0 < alpha < 1.0), topic
+    (robot,) = scene["/wmr/robot/footprint"]["entities"]
+    assert robot["frame_id"] == "robot" and robot["frame_locked"] is True
+    assert robot["cylinders"][0]["size"]["x"] == 2 * 0.25
+    # the whole path, evenly thinned to at most 4096 points, from the first row to the last
+    _, rows = read_csv_text(paper[0] / "trajectory.csv")
+    path = scene["/wmr/robot/path"]["entities"][0]["lines"][0]["points"]
+    assert 2048 <= len(path) <= 4097
+    assert (path[0]["x"], path[0]["y"]) == (float(rows[0][1]), float(rows[0][2]))
+    assert (path[-1]["x"], path[-1]["y"]) == (float(rows[-1][1]), float(rows[-1][2]))
+
+
+def test_the_layout_shows_topics_the_recording_has(paper):
+    """docs/recordings-layout.json names only topics of a recording, and plots `.value` fields."""
+    layout = json.loads((REPO / "docs" / "recordings-layout.json").read_text())
+    with open(paper[0] / "run.mcap", "rb") as f:
+        topics = {ch.topic for ch in make_reader(f).get_summary().channels.values()}
+    panels = layout["configById"]
+    three_d = [c for k, c in panels.items() if k.startswith("3D!")]
+    assert three_d and all(set(c["topics"]) <= topics for c in three_d)
+    plotted = [p["value"] for k, c in panels.items() if k.startswith("Plot!") for p in c["paths"]]
+    series = [v for v in plotted if not v.replace(".", "", 1).isdigit()]
+    assert series and all(v.endswith(".value") and v.removesuffix(".value") in SCALARS for v in series), series
+    # every panel the layout tree or a tab places has a configuration, and every one is placed
+    def leaves(node):
+        if isinstance(node, str):
+            yield node
+        elif node:
+            yield from leaves(node["first"])
+            yield from leaves(node["second"])
+
+    placed = list(leaves(layout["layout"]))
+    for k in list(placed):
+        if k.startswith("Tab!"):
+            placed += [p for tab in panels[k]["tabs"] for p in leaves(tab["layout"])]
+    assert sorted(placed) == sorted(panels)
+
+
+def sha256(path):
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def test_reruns_and_to_mcap_are_byte_identical(paper, tmp_path):
+    assert sha256(paper[0] / "run.mcap") == sha256(paper[1] / "run.mcap")
+    out = tmp_path / "py.mcap"
+    wmr.run("paper").to_mcap(out)
+    assert sha256(out) == sha256(paper[0] / "run.mcap")
+    assert not list(tmp_path.glob("*.tmp")), "written atomically: no temporary file left"
+
+
+def test_to_mcap_decimates_and_reports_misuse(tmp_path):
+    short = wmr.load("paper", simulation__duration=1.0)
+    r = wmr.run(short)
+    out = tmp_path / "every7.mcap"
+    r.to_mcap(out, every=7)
+    with open(out, "rb") as f:
+        times = [m.log_time for _, _, m in make_reader(f).iter_messages(topics=["/wmr/error/e_x"])]
+    assert times == [k * 10**6 for k in range(1001) if k % 7 == 0 or k == 1000]
+    with pytest.raises(ValueError, match="every"):
+        r.to_mcap(out, every=0)
+    with pytest.raises(ValueError, match="trajectory=False"):
+        wmr.run(short, trajectory=False).to_mcap(out)
+    with pytest.raises(OSError, match="cannot write"):
+        r.to_mcap(tmp_path / "no-such-folder" / "x.mcap")
+
+
+def test_run_without_mcap_writes_no_recording(cli, tmp_path):
+    cli("run", "paper", "--set", "simulation.duration=0.5", "--out", "o", "-q", check=0)
+    assert not (tmp_path / "o" / "run.mcap").exists()
+    p = cli("run", "paper", "--mcap-every", "5", "--out", "o", "-q")
+    assert p.returncode == 2 and "--mcap" in p.stderr
