@@ -5,7 +5,8 @@
 //! as they open a ROS 2 recording: JSON messages whose schemas (schema encoding `jsonschema`)
 //! are Foxglove's well-known types, so the 3D panel draws the robot, the reference, the
 //! obstacles and their regions, and the plot panel plots every column of `trajectory.csv`, each
-//! as its own series (topics in [`topics`], what each panel shows in `docs/recordings.md`).
+//! as its own series: the columns are fields of eight topics grouped by meaning
+//! (`/wmr/error.e_x`; topics in [`topics`], what each panel shows in `docs/recordings.md`).
 //!
 //! ```
 //! use wmr_record::{McapOptions, McapSink};
@@ -31,22 +32,36 @@
 //! the header's `library` is [`LIBRARY`] (not the `mcap` crate's version); channels are added
 //! in a fixed order; numbers are printed in their shortest round-trip form (the same digits as
 //! `trajectory.csv`). The same rows give the same bytes. Chunks are not compressed: the `mcap`
-//! crate compresses only through C libraries (zstd, lz4), which wmr does not build.
+//! crate compresses only through C libraries (zstd, and lz4 through the `lz4` crate's
+//! bindings to liblz4), which wmr does not build.
+//!
+//! ## Cost
+//! A recorded row is 11 messages (transform, two poses, eight groups). Every number of the row
+//! is printed once with ryu, as the CSV prints it, then copied into each message that carries
+//! it; the messages are printed by hand straight into the open chunk, and the file is framed
+//! by this crate's own writer, which lays out the records exactly as `mcap::Writer` does (the
+//! tests compare the bytes) at a tenth of its cost per message (`file.rs` says why). Chunks and
+//! the data section carry no CRC (0: "not computed", which MCAP readers accept); the summary
+//! keeps its CRC. `cargo bench -p wmr-record --bench write` and `examples/write_once.rs`
+//! compare the cost with writing `trajectory.csv`; `docs/recordings.md` has the numbers.
 
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
-use mcap::records::{MessageHeader, Metadata};
-use mcap::write::NoSeek;
-use mcap::{WriteOptions, Writer};
+use mcap::records::Metadata;
 use serde::Serialize;
 use wmr_sim::{Row, Scenario, Sink};
 
+mod file;
 pub mod foxglove;
+mod json;
 pub mod scene;
 pub mod topics;
 
-use foxglove::{Color, FrameTransform, FrameTransforms, Pose, PoseInFrame, Quaternion, SceneUpdate, Time, Vector3};
+use file::FileWriter;
+pub use file::{write_options, CHUNK_SIZE};
+use foxglove::{Color, SceneUpdate, Time};
+use json::{GroupFormat, Planar, RowText};
 use scene::{Layer, ROBOT, WORLD};
 
 /// The MCAP header's `library`: fixed, so that a rerun is byte-identical whatever the version
@@ -84,20 +99,12 @@ pub fn nanos(t: f64) -> u64 {
     }
 }
 
-fn mcap_err(e: mcap::McapError) -> io::Error {
-    match e {
-        mcap::McapError::Io(e) => e,
-        e => io::Error::other(e),
-    }
-}
-
 /// Channel ids, added in this order.
 struct Channels {
     tf: u16,
     obstacles_tf: Option<u16>,
     robot_pose: u16,
     reference_pose: u16,
-    scalars: [u16; 25],
     robot_path: u16,
     reference_path: u16,
 }
@@ -146,19 +153,24 @@ impl PathKeeper {
 
 /// Writes the rows it is given as an MCAP recording (see the crate's documentation).
 ///
-/// Per recorded row, at its log time: `/wmr/tf`, `/wmr/robot/pose`, `/wmr/reference/pose`,
-/// `/wmr/obstacles/tf` (only with moving obstacles) and the 25 scalar topics of
-/// [`topics::SCALARS`]. Once, at the first row's time: the obstacles, their regions and the
+/// Per recorded row, at its log time: `/wmr/tf`, `/wmr/robot/pose`, `/wmr/obstacles/tf` (only
+/// with moving obstacles), `/wmr/reference/pose` and the eight group topics of
+/// [`topics::GROUPS`]. Once, at the first row's time: the obstacles, their regions and the
 /// robot's footprint. Once, at the end but stamped at the first row's time so that they show
 /// from the start: the paths of the robot and of the reference. A row whose pose is not finite
 /// (a diverging run) has no transform or pose messages; a value that is not finite is `null`
-/// on its scalar topic.
+/// in its group's message.
 ///
 /// Call [`finish`](Sink::finish) (the simulator does) or [`into_inner`](Self::into_inner): the
 /// file is complete only then, and their result says whether it could be written.
 pub struct McapSink<W: Write> {
-    out: Writer<NoSeek<W>>,
+    /// `None` once finished.
+    out: Option<FileWriter<W>>,
+    /// The finished output.
+    finished: Option<W>,
     channels: Channels,
+    /// Channel and message format of each group topic.
+    groups: Vec<(u16, GroupFormat)>,
     /// The static scene, written (stamped) at the first recorded row.
     scene: Vec<(u16, SceneUpdate)>,
     /// Frame and velocity (m/s) of each moving obstacle.
@@ -170,8 +182,7 @@ pub struct McapSink<W: Write> {
     start: Option<u64>,
     robot_path: PathKeeper,
     reference_path: PathKeeper,
-    buf: Vec<u8>,
-    num: ryu::Buffer,
+    text: RowText,
     done: bool,
 }
 
@@ -180,24 +191,26 @@ impl<W: Write> McapSink<W> {
     /// header, schemas, channels and a `wmr` metadata record (scenario name, its resolved
     /// TOML, `every`) at once.
     pub fn new(out: W, scenario: &Scenario, options: &McapOptions) -> io::Result<Self> {
-        let opts = WriteOptions::new().library(LIBRARY).profile("").compression(None).disable_seeking(true);
-        let mut out = opts.create(NoSeek::new(out)).map_err(mcap_err)?;
+        let mut out = FileWriter::new(out, LIBRARY)?;
         let none = BTreeMap::new();
-        let schema = |out: &mut Writer<NoSeek<W>>, name: &str| -> io::Result<u16> {
-            let text = foxglove::schema(name).unwrap_or(topics::SCALAR_SCHEMA);
-            out.add_schema(name, "jsonschema", text.as_bytes()).map_err(mcap_err)
+        let schema = |out: &mut FileWriter<W>, name: &str| -> io::Result<u16> {
+            let text = foxglove::schema(name).ok_or_else(|| io::Error::other(format!("no schema {name}")))?;
+            out.add_schema(name, "jsonschema", text.as_bytes())
         };
         let transform = schema(&mut out, "foxglove.FrameTransform")?;
         let pose = schema(&mut out, "foxglove.PoseInFrame")?;
         let update = schema(&mut out, "foxglove.SceneUpdate")?;
-        let scalar = schema(&mut out, topics::SCALAR_SCHEMA_NAME)?;
+        let mut group_schemas = Vec::with_capacity(topics::GROUPS.len());
+        for g in &topics::GROUPS {
+            group_schemas.push(out.add_schema(g.schema_name, "jsonschema", g.schema.as_bytes())?);
+        }
         let moving: Vec<(String, [f64; 2])> = (scenario.obstacles.iter().enumerate())
             .filter(|(_, o)| o.velocity() != [0.0; 2])
             .map(|(i, o)| (scene::obstacle_frame(i), o.velocity()))
             .collect();
         let transforms = if moving.is_empty() { None } else { Some(schema(&mut out, "foxglove.FrameTransforms")?) };
-        let channel = |out: &mut Writer<NoSeek<W>>, schema: u16, topic: &str, meta: &BTreeMap<String, String>| {
-            out.add_channel(schema, topic, "json", meta).map_err(mcap_err)
+        let channel = |out: &mut FileWriter<W>, schema: u16, topic: &str, meta: &BTreeMap<String, String>| {
+            out.add_channel(schema, topic, "json", meta)
         };
         let tf = channel(&mut out, transform, topics::TF, &none)?;
         let obstacles_tf = match transforms {
@@ -206,10 +219,15 @@ impl<W: Write> McapSink<W> {
         };
         let robot_pose = channel(&mut out, pose, topics::ROBOT_POSE, &none)?;
         let reference_pose = channel(&mut out, pose, topics::REFERENCE_POSE, &none)?;
-        let mut scalars = [0u16; 25];
-        for (id, s) in scalars.iter_mut().zip(topics::SCALARS) {
-            let meta = BTreeMap::from([("column".to_string(), s.column.to_string()), ("unit".into(), s.unit.into())]);
-            *id = channel(&mut out, scalar, s.topic, &meta)?;
+        let mut groups = Vec::with_capacity(topics::GROUPS.len());
+        for (g, schema) in topics::GROUPS.iter().zip(group_schemas) {
+            // the channel's metadata: each field's SI unit
+            let meta = g.fields.iter().map(|f| (f.column.to_string(), f.unit.to_string())).collect();
+            let id = channel(&mut out, schema, g.topic, &meta)?;
+            let fields: Option<Vec<_>> =
+                g.fields.iter().map(|f| topics::column_index(f.column).map(|i| (f.column, i))).collect();
+            let format = fields.and_then(GroupFormat::new);
+            groups.push((id, format.ok_or_else(|| io::Error::other(format!("{}: a field is not a column", g.topic)))?));
         }
         let mut scene_messages = Vec::new();
         let stamp = Time::default();
@@ -232,10 +250,12 @@ impl<W: Write> McapSink<W> {
             ("record_every".into(), every.to_string()),
             ("wmr_version".into(), env!("CARGO_PKG_VERSION").into()),
         ]);
-        out.write_metadata(&Metadata { name: "wmr".into(), metadata }).map_err(mcap_err)?;
+        out.write_metadata(&Metadata { name: "wmr".into(), metadata })?;
         Ok(Self {
-            out,
-            channels: Channels { tf, obstacles_tf, robot_pose, reference_pose, scalars, robot_path, reference_path },
+            out: Some(out),
+            finished: None,
+            channels: Channels { tf, obstacles_tf, robot_pose, reference_pose, robot_path, reference_path },
+            groups,
             scene: scene_messages,
             moving,
             every,
@@ -245,8 +265,7 @@ impl<W: Write> McapSink<W> {
             start: None,
             robot_path: PathKeeper::default(),
             reference_path: PathKeeper::default(),
-            buf: Vec::with_capacity(512),
-            num: ryu::Buffer::new(),
+            text: RowText::new(),
             done: false,
         })
     }
@@ -254,7 +273,12 @@ impl<W: Write> McapSink<W> {
     /// Finish the file (if [`finish`](Sink::finish) was not called) and return the writer.
     pub fn into_inner(mut self) -> io::Result<W> {
         self.close()?;
-        Ok(self.out.into_inner().into_inner())
+        self.finished.take().ok_or_else(|| io::Error::other("the recording was not finished"))
+    }
+
+    /// The writer, until the file is finished.
+    fn out(&mut self) -> io::Result<&mut FileWriter<W>> {
+        self.out.as_mut().ok_or_else(|| io::Error::other("the recording is finished"))
     }
 
     /// The static scene, at the first recorded row's time `ns`.
@@ -265,7 +289,7 @@ impl<W: Write> McapSink<W> {
             for e in &mut update.entities {
                 e.timestamp = stamp;
             }
-            put_json(&mut self.out, &mut self.buf, id, 0, ns, &update)?;
+            put_json(self.out()?, id, 0, ns, &update)?;
         }
         Ok(())
     }
@@ -276,48 +300,57 @@ impl<W: Write> McapSink<W> {
             self.start(ns)?;
         }
         let seq = self.recorded;
-        let timestamp = Time::from_nanos(ns);
         let c = &self.channels;
-        let (tf, robot_pose, reference_pose, obstacles_tf, scalars) =
-            (c.tf, c.robot_pose, c.reference_pose, c.obstacles_tf, c.scalars);
+        let out = self.out.as_mut().ok_or_else(|| io::Error::other("the recording is finished"))?;
+        let mut text = self.text.print(&row.values(), json::yaw(row.theta), ns);
+        let v = text.values;
+        const POSE: usize = json::pose_bound(WORLD.len() + ROBOT.len());
         if row.x.is_finite() && row.y.is_finite() && row.theta.is_finite() {
-            let msg = FrameTransform {
-                timestamp,
-                parent_frame_id: WORLD,
-                child_frame_id: ROBOT,
-                translation: Vector3::new(row.x, row.y, 0.0),
-                rotation: Quaternion::yaw(row.theta),
-            };
-            put_json(&mut self.out, &mut self.buf, tf, seq, ns, &msg)?;
-            let msg = PoseInFrame { timestamp, frame_id: WORLD, pose: Pose::planar(row.x, row.y, 0.0, row.theta) };
-            put_json(&mut self.out, &mut self.buf, robot_pose, seq, ns, &msg)?;
+            let p = Planar { x: v[1], y: v[2], q: [text.extra[0], text.extra[1]] };
+            let mut o = out.begin_message(c.tf, seq, ns, POSE)?;
+            json::frame_transform(&mut o, &text.stamp, WORLD, ROBOT, &p);
+            let len = o.len();
+            out.end_message(len)?;
+            let mut o = out.begin_message(c.robot_pose, seq, ns, POSE)?;
+            json::pose_in_frame(&mut o, &text.stamp, WORLD, &p);
+            let len = o.len();
+            out.end_message(len)?;
         }
-        if let Some(id) = obstacles_tf {
-            let t = row.t;
-            let transforms = (self.moving.iter())
-                .map(|(frame, v)| FrameTransform {
-                    timestamp,
-                    parent_frame_id: WORLD,
-                    child_frame_id: frame,
-                    translation: Vector3::new(v[0] * t, v[1] * t, 0.0),
-                    rotation: Quaternion::IDENTITY,
-                })
-                .collect();
-            put_json(&mut self.out, &mut self.buf, id, seq, ns, &FrameTransforms { transforms })?;
+        if let Some(id) = c.obstacles_tf {
+            let bound: usize =
+                self.moving.iter().map(|(frame, _)| 1 + json::pose_bound(WORLD.len() + frame.len())).sum();
+            let mut xy = Vec::with_capacity(48);
+            let mut o = out.begin_message(id, seq, ns, 16 + bound)?;
+            o.put(b"{\"transforms\":[");
+            for (i, (frame, vel)) in self.moving.iter().enumerate() {
+                if i > 0 {
+                    o.put(b",");
+                }
+                // (x and y printed here, the rest of the transform from constants)
+                xy.clear();
+                text.push_number(&mut xy, vel[0] * row.t);
+                let split = xy.len();
+                text.push_number(&mut xy, vel[1] * row.t);
+                let p = Planar { x: &xy[..split], y: &xy[split..], q: [b"0.0", b"1.0"] };
+                json::frame_transform(&mut o, &text.stamp, WORLD, frame, &p);
+            }
+            o.put(b"]}");
+            let len = o.len();
+            out.end_message(len)?;
         }
         if row.x_ref.is_finite() && row.y_ref.is_finite() && row.theta_ref.is_finite() {
-            let pose = Pose::planar(row.x_ref, row.y_ref, 0.0, row.theta_ref);
-            let msg = PoseInFrame { timestamp, frame_id: WORLD, pose };
-            put_json(&mut self.out, &mut self.buf, reference_pose, seq, ns, &msg)?;
+            let q = text.reference;
+            let p = Planar { x: v[6], y: v[7], q: [q[0].text(), q[1].text()] };
+            let mut o = out.begin_message(c.reference_pose, seq, ns, POSE)?;
+            json::pose_in_frame(&mut o, &text.stamp, WORLD, &p);
+            let len = o.len();
+            out.end_message(len)?;
         }
-        let values = row.values();
-        for (id, v) in scalars.into_iter().zip(&values[1..]) {
-            self.buf.clear();
-            self.buf.extend_from_slice(b"{\"value\":");
-            let text = if v.is_finite() { self.num.format_finite(*v) } else { "null" };
-            self.buf.extend_from_slice(text.as_bytes());
-            self.buf.push(b'}');
-            put(&mut self.out, &self.buf, id, seq, ns)?;
+        for (id, format) in &self.groups {
+            let mut o = out.begin_message(*id, seq, ns, format.bound)?;
+            format.write(&mut o, &text);
+            let len = o.len();
+            out.end_message(len)?;
         }
         self.recorded = self.recorded.wrapping_add(1);
         Ok(())
@@ -343,31 +376,25 @@ impl<W: Write> McapSink<W> {
         let robot = scene::path("robot/path", self.robot_path.finish(), Color::rgb8(31, 119, 180, 1.0), stamp);
         let reference = scene::path("reference/path", self.reference_path.finish(), Color::rgb8(0, 0, 0, 0.8), stamp);
         let (r, p) = (self.channels.reference_path, self.channels.robot_path);
-        put_json(&mut self.out, &mut self.buf, r, 0, ns, &reference)?;
-        put_json(&mut self.out, &mut self.buf, p, 0, ns, &robot)?;
-        self.out.finish().map_err(mcap_err)?;
+        put_json(self.out()?, r, 0, ns, &reference)?;
+        put_json(self.out()?, p, 0, ns, &robot)?;
+        let out = self.out.take().ok_or_else(|| io::Error::other("the recording is finished"))?;
+        self.finished = Some(out.finish()?);
         Ok(())
     }
 }
 
-/// Write one message of `data` on `channel_id` at `ns` (log and publish time).
-fn put<W: Write>(out: &mut Writer<NoSeek<W>>, data: &[u8], channel_id: u16, sequence: u32, ns: u64) -> io::Result<()> {
-    let header = MessageHeader { channel_id, sequence, log_time: ns, publish_time: ns };
-    out.write_to_known_channel(&header, data).map_err(mcap_err)
-}
-
-/// Write `msg` as JSON (through the reused buffer `buf`).
+/// Write `msg` as JSON on `channel_id` at `ns`: for the messages written once (the scene, the
+/// paths), which serde_json prints from the structs of [`foxglove`].
 fn put_json<W: Write, T: Serialize>(
-    out: &mut Writer<NoSeek<W>>,
-    buf: &mut Vec<u8>,
+    out: &mut FileWriter<W>,
     channel_id: u16,
     sequence: u32,
     ns: u64,
     msg: &T,
 ) -> io::Result<()> {
-    buf.clear();
-    serde_json::to_writer(&mut *buf, msg).map_err(io::Error::other)?;
-    put(out, buf, channel_id, sequence, ns)
+    let data = serde_json::to_vec(msg).map_err(io::Error::other)?;
+    out.message(channel_id, sequence, ns, &data)
 }
 
 impl<W: Write> Sink for McapSink<W> {

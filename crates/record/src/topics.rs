@@ -22,66 +22,131 @@ pub const AVOIDANCE: &str = "/wmr/obstacles/avoidance";
 /// The detection regions `L < d_d` (`foxglove.SceneUpdate`, translucent), once.
 pub const DETECTION: &str = "/wmr/obstacles/detection";
 
-/// One numeric column of `trajectory.csv` as a topic of `wmr.Scalar` messages (`{"value": x}`).
+/// One field of a group topic: a numeric column of `trajectory.csv`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ScalarTopic {
-    /// The column of `trajectory.csv` (SPEC S11), as in [`wmr_sim::COLUMNS`].
+pub struct Field {
+    /// The column of `trajectory.csv` (SPEC S11), as in [`wmr_sim::COLUMNS`]; also the field's
+    /// name in the message.
     pub column: &'static str,
-    /// The topic.
-    pub topic: &'static str,
     /// The SI unit of the values (`1`: dimensionless).
     pub unit: &'static str,
 }
 
-const fn s(column: &'static str, topic: &'static str, unit: &'static str) -> ScalarTopic {
-    ScalarTopic { column, topic, unit }
+/// A topic whose messages are one JSON object of several columns of `trajectory.csv`, grouped
+/// by meaning: each field is a number (or `null` where the CSV has `inf` or `NaN`), so that
+/// Foxglove and Lichtblick plot `/wmr/error.e_x` as one series.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Group {
+    /// The topic.
+    pub topic: &'static str,
+    /// The name of its schema (and of the file `schemas/wmr/<name>.json`).
+    pub schema_name: &'static str,
+    /// The JSON schema (committed in `schemas/wmr/`).
+    pub schema: &'static str,
+    /// The fields, in the order the messages print them.
+    pub fields: &'static [Field],
 }
 
-/// Every column of `trajectory.csv` but `t` (the messages' log time), in the order of
-/// [`wmr_sim::COLUMNS`] (`COLUMNS[i + 1]` is `SCALARS[i].column`).
-pub const SCALARS: [ScalarTopic; 25] = [
-    s("x", "/wmr/state/x", "m"),
-    s("y", "/wmr/state/y", "m"),
-    s("theta", "/wmr/state/theta", "rad"),
-    s("v", "/wmr/state/v", "m/s"),
-    s("omega", "/wmr/state/omega", "rad/s"),
-    s("x_ref", "/wmr/reference/x_ref", "m"),
-    s("y_ref", "/wmr/reference/y_ref", "m"),
-    s("theta_ref", "/wmr/reference/theta_ref", "rad"),
-    s("e_x", "/wmr/error/e_x", "m"),
-    s("e_y", "/wmr/error/e_y", "m"),
-    s("e_theta", "/wmr/error/e_theta", "rad"),
-    s("v_r", "/wmr/command/v_r", "m/s"),
-    s("omega_r", "/wmr/command/omega_r", "rad/s"),
-    s("tau_r", "/wmr/torque/tau_r", "N m"),
-    s("tau_l", "/wmr/torque/tau_l", "N m"),
-    s("eso_v", "/wmr/observer/eso_v", "m/s"),
-    s("eso_omega", "/wmr/observer/eso_omega", "rad/s"),
-    s("eso_f_v", "/wmr/observer/eso_f_v", "m/s^2"),
-    s("eso_f_omega", "/wmr/observer/eso_f_omega", "rad/s^2"),
-    s("clearance", "/wmr/avoidance/clearance", "m"),
-    s("f_v", "/wmr/lumped/f_v", "m/s^2"),
-    s("f_omega", "/wmr/lumped/f_omega", "rad/s^2"),
-    s("distance", "/wmr/avoidance/distance", "m"),
-    s("e_heading", "/wmr/error/e_heading", "rad"),
-    s("potential", "/wmr/avoidance/potential", "1"),
+const fn f(column: &'static str, unit: &'static str) -> Field {
+    Field { column, unit }
+}
+
+/// Every column of `trajectory.csv` but `t` (the messages' log time), each in exactly one
+/// group, as the topics of a recording in this order.
+pub const GROUPS: [Group; 8] = [
+    Group {
+        topic: "/wmr/state",
+        schema_name: "wmr.State",
+        schema: include_str!("../schemas/wmr/wmr.State.json"),
+        fields: &[f("x", "m"), f("y", "m"), f("theta", "rad"), f("v", "m/s"), f("omega", "rad/s")],
+    },
+    Group {
+        topic: "/wmr/reference",
+        schema_name: "wmr.Reference",
+        schema: include_str!("../schemas/wmr/wmr.Reference.json"),
+        fields: &[f("x_ref", "m"), f("y_ref", "m"), f("theta_ref", "rad")],
+    },
+    Group {
+        topic: "/wmr/error",
+        schema_name: "wmr.Error",
+        schema: include_str!("../schemas/wmr/wmr.Error.json"),
+        fields: &[f("e_x", "m"), f("e_y", "m"), f("e_theta", "rad"), f("e_heading", "rad")],
+    },
+    Group {
+        topic: "/wmr/command",
+        schema_name: "wmr.Command",
+        schema: include_str!("../schemas/wmr/wmr.Command.json"),
+        fields: &[f("v_r", "m/s"), f("omega_r", "rad/s")],
+    },
+    Group {
+        topic: "/wmr/torque",
+        schema_name: "wmr.Torque",
+        schema: include_str!("../schemas/wmr/wmr.Torque.json"),
+        fields: &[f("tau_r", "N m"), f("tau_l", "N m")],
+    },
+    Group {
+        topic: "/wmr/observer",
+        schema_name: "wmr.Observer",
+        schema: include_str!("../schemas/wmr/wmr.Observer.json"),
+        fields: &[f("eso_v", "m/s"), f("eso_omega", "rad/s"), f("eso_f_v", "m/s^2"), f("eso_f_omega", "rad/s^2")],
+    },
+    Group {
+        topic: "/wmr/lumped",
+        schema_name: "wmr.Lumped",
+        schema: include_str!("../schemas/wmr/wmr.Lumped.json"),
+        fields: &[f("f_v", "m/s^2"), f("f_omega", "rad/s^2")],
+    },
+    Group {
+        topic: "/wmr/avoidance",
+        schema_name: "wmr.Avoidance",
+        schema: include_str!("../schemas/wmr/wmr.Avoidance.json"),
+        fields: &[f("clearance", "m"), f("distance", "m"), f("potential", "1")],
+    },
 ];
 
-/// Name of the schema of the scalar topics.
-pub const SCALAR_SCHEMA_NAME: &str = "wmr.Scalar";
-/// The JSON schema of the scalar topics (`schemas/wmr.Scalar.json`).
-pub const SCALAR_SCHEMA: &str = include_str!("../schemas/wmr.Scalar.json");
+/// The index in [`wmr_sim::COLUMNS`] (and in `Row::values`) of `column`.
+pub fn column_index(column: &str) -> Option<usize> {
+    wmr_sim::COLUMNS.iter().position(|c| *c == column)
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn scalars_are_every_column_but_t_in_order() {
-        let columns: Vec<&str> = SCALARS.iter().map(|s| s.column).collect();
-        assert_eq!(columns, wmr_sim::COLUMNS[1..]);
-        for s in SCALARS {
-            assert!(s.topic.starts_with("/wmr/") && s.topic.ends_with(&format!("/{}", s.column)), "{s:?}");
+    fn groups_hold_every_column_but_t_once() {
+        let mut columns: Vec<&str> = GROUPS.iter().flat_map(|g| g.fields.iter().map(|f| f.column)).collect();
+        assert_eq!(columns.len(), 25);
+        columns.sort_unstable();
+        let mut want = wmr_sim::COLUMNS[1..].to_vec();
+        want.sort_unstable();
+        assert_eq!(columns, want);
+    }
+
+    #[test]
+    fn each_committed_schema_describes_its_group() {
+        for g in GROUPS {
+            let s: serde_json::Value = serde_json::from_str(g.schema).unwrap();
+            assert_eq!(s["title"], g.schema_name);
+            assert_eq!(s["type"], "object");
+            assert_eq!(s["additionalProperties"], false, "{}", g.schema_name);
+            let props = s["properties"].as_object().unwrap();
+            let names: Vec<&str> = props.keys().map(String::as_str).collect();
+            let mut fields: Vec<&str> = g.fields.iter().map(|f| f.column).collect();
+            let required: Vec<&str> = s["required"].as_array().unwrap().iter().map(|r| r.as_str().unwrap()).collect();
+            assert_eq!(required, fields, "{}: every field is required, in order", g.schema_name);
+            fields.sort_unstable();
+            let mut names_sorted = names.clone();
+            names_sorted.sort_unstable();
+            assert_eq!(names_sorted, fields, "{}", g.schema_name);
+            for field in g.fields {
+                let p = &props[field.column];
+                assert_eq!(p["type"], serde_json::json!(["number", "null"]), "{}.{}", g.schema_name, field.column);
+                let d = p["description"].as_str().unwrap();
+                let unit = if field.unit == "1" { "dimensionless" } else { field.unit };
+                assert!(d.contains(unit), "{}.{}: the description names the unit {unit}", g.schema_name, field.column);
+            }
+            assert!(g.topic.starts_with("/wmr/"));
         }
     }
 }

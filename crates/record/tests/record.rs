@@ -1,10 +1,11 @@
-//! Recordings read back with the `mcap` crate's reader: byte-identical reruns, one message per
-//! recorded row on every per-row channel, values equal to the rows to the last bit, log times
-//! from the simulation clock, decimation, moving obstacles, and the static scene.
+//! Recordings read back with the `mcap` crate's reader: byte-identical reruns, the bytes
+//! `mcap::Writer` writes for the same records, one message per recorded row on every per-row
+//! channel, values equal to the rows to the last bit, log times from the simulation clock,
+//! decimation, moving obstacles, and the static scene.
 
 use std::collections::BTreeMap;
 
-use wmr_record::{nanos, topics, write_rows, McapOptions, McapSink, LIBRARY};
+use wmr_record::{nanos, topics, write_options, write_rows, McapOptions, McapSink, LIBRARY};
 use wmr_sim::{load, Row, Scenario, Simulation, Sink};
 
 fn scenario(name: &str, sets: &[&str]) -> Scenario {
@@ -90,6 +91,57 @@ fn reruns_are_byte_identical_and_the_library_is_fixed() {
     assert!(a == c);
 }
 
+/// Every record of `bytes` written again, in the same order, through `mcap::Writer` with the
+/// options `McapSink` reproduces.
+fn rewritten_by_mcap_writer(bytes: &[u8]) -> Vec<u8> {
+    use mcap::records::Record;
+    let library = header_library(bytes);
+    let mut w = write_options(&library).create(mcap::write::NoSeek::new(Vec::new())).unwrap();
+    let mut data_section = true;
+    for r in mcap::read::ChunkFlattener::new(bytes).unwrap() {
+        match r.unwrap() {
+            Record::Schema { header, data } if data_section => {
+                assert_eq!(w.add_schema(&header.name, &header.encoding, &data).unwrap(), header.id);
+            }
+            Record::Channel(c) if data_section => {
+                assert_eq!(w.add_channel(c.schema_id, &c.topic, &c.message_encoding, &c.metadata).unwrap(), c.id);
+            }
+            Record::Metadata(m) => w.write_metadata(&m).unwrap(),
+            Record::Message { header, data } => w.write_to_known_channel(&header, &data).unwrap(),
+            Record::DataEnd(_) => data_section = false,
+            _ => {}
+        }
+    }
+    w.finish().unwrap();
+    w.into_inner().into_inner()
+}
+
+#[test]
+fn the_bytes_mcap_writer_writes_for_the_same_records() {
+    // the paper for 30 s (over a hundred chunks), and complex with a moving obstacle
+    let paper = scenario("paper", &["simulation.duration=30.0"]);
+    let complex = scenario("complex", &["simulation.duration=2.0", "obstacles[0].velocity=[0.1, -0.05]"]);
+    for (s, every) in [(&paper, 1), (&paper, 7), (&complex, 1)] {
+        let (bytes, _) = record(s, &McapOptions { every });
+        let again = rewritten_by_mcap_writer(&bytes);
+        assert_eq!(again.len(), bytes.len(), "{} every {every}", s.name);
+        assert!(again == bytes, "{} every {every}: mcap::Writer wrote other bytes", s.name);
+    }
+    // and the summary is what the indexed reader expects
+    let (bytes, rows) = record(&paper, &McapOptions::default());
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert!(summary.chunk_indexes.len() > 100);
+    let stats = summary.stats.clone().unwrap();
+    assert_eq!(stats.message_start_time, 0);
+    assert_eq!(stats.message_end_time, nanos(rows.last().unwrap().t));
+    let id = summary.channels.values().find(|c| c.topic == "/wmr/error").unwrap().id;
+    assert_eq!(stats.channel_message_counts[&id], rows.len() as u64);
+    // messages read through the chunk and message indexes: those of one chunk, in time order
+    let index = &summary.chunk_indexes[50];
+    let n = summary.read_message_indexes(&bytes, index).unwrap().values().map(Vec::len).sum::<usize>();
+    assert!(n > 100, "{n} messages in chunk 50");
+}
+
 #[test]
 fn every_row_on_every_per_row_channel_with_the_rows_values() {
     let s = scenario("paper", &["simulation.duration=2.0"]);
@@ -105,13 +157,13 @@ fn every_row_on_every_per_row_channel_with_the_rows_values() {
             t if t.starts_with("/wmr/obstacles") || t.ends_with("/path") || t.ends_with("/footprint") => {
                 "foxglove.SceneUpdate"
             }
-            _ => "wmr.Scalar",
+            t => topics::GROUPS.iter().find(|g| g.topic == t).unwrap_or_else(|| panic!("{t}")).schema_name,
         };
         assert_eq!(schema, expected, "{topic}");
     }
     // 4 per-row structured topics but no obstacle transforms (the paper's obstacle is static),
-    // 25 scalars, 6 scene topics
-    assert_eq!(r.channels.len(), 3 + 25 + 6);
+    // 8 groups, 6 scene topics
+    assert_eq!(r.channels.len(), 3 + 8 + 6);
     assert!(!r.channels.contains_key(topics::OBSTACLES_TF));
     for topic in [topics::TF, topics::ROBOT_POSE, topics::REFERENCE_POSE] {
         let m = &r.messages[topic];
@@ -120,14 +172,17 @@ fn every_row_on_every_per_row_channel_with_the_rows_values() {
             assert_eq!(*t, i as u64 * 1_000_000, "{topic}: log time of row {i}");
         }
     }
-    for (k, s) in topics::SCALARS.iter().enumerate() {
-        let m = &r.messages[s.topic];
-        assert_eq!(m.len(), rows.len(), "{}", s.topic);
-        for ((row, (t, _)), text) in rows.iter().zip(m).zip(&r.texts[s.topic]) {
+    for g in topics::GROUPS {
+        let m = &r.messages[g.topic];
+        assert_eq!(m.len(), rows.len(), "{}", g.topic);
+        for ((row, (t, msg)), text) in rows.iter().zip(m).zip(&r.texts[g.topic]) {
             assert_eq!(*t, nanos(row.t));
-            let want = row.values()[k + 1];
-            let got = number(text, &["value"]);
-            assert!(got.to_bits() == want.to_bits(), "{} at t = {}: {got} != {want}", s.topic, row.t);
+            assert_eq!(msg.as_object().unwrap().len(), g.fields.len());
+            for f in g.fields {
+                let want = row.values()[topics::column_index(f.column).unwrap()];
+                let got = number(text, &[f.column]);
+                assert!(got.to_bits() == want.to_bits(), "{}.{} at t = {}: {got} != {want}", g.topic, f.column, row.t);
+            }
         }
     }
     // the poses are the rows' (x, y, theta) and (x_ref, y_ref, theta_ref)
@@ -199,7 +254,7 @@ fn decimation_keeps_every_nth_row_and_the_last() {
     assert_eq!(rows.len(), 1001);
     let r = read(&bytes);
     let want: Vec<u64> = (0..1001).filter(|k| k % 7 == 0 || *k == 1000).map(|k| k * 1_000_000).collect();
-    for topic in [topics::TF, "/wmr/error/e_x"] {
+    for topic in [topics::TF, "/wmr/error"] {
         let got: Vec<u64> = r.messages[topic].iter().map(|m| m.0).collect();
         assert_eq!(got, want, "{topic}");
     }
@@ -238,7 +293,7 @@ fn values_that_are_not_finite_are_null() {
     let (bytes, rows) = record(&s, &McapOptions::default());
     assert!(rows[0].clearance.is_infinite());
     let r = read(&bytes);
-    assert!(r.messages["/wmr/avoidance/clearance"].iter().all(|m| m.1["value"].is_null()));
-    assert!(r.messages["/wmr/avoidance/potential"].iter().all(|m| m.1["value"] == 0.0));
+    assert!(r.messages["/wmr/avoidance"].iter().all(|m| m.1["clearance"].is_null() && m.1["distance"].is_null()));
+    assert!(r.messages["/wmr/avoidance"].iter().all(|m| m.1["potential"] == 0.0));
     assert!(r.messages[topics::OBSTACLES][0].1["entities"].as_array().unwrap().is_empty());
 }
