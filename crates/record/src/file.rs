@@ -106,14 +106,17 @@ const MESSAGE_HEAD: usize = 1 + 8 + 2 + 4 + 8 + 8;
 /// costs some 60 instructions an entry (one entry per message).
 fn message_index(buf: &mut Vec<u8>, channel_id: u16, entries: &[MessageIndexEntry]) {
     let bytes = 16 * entries.len();
+    buf.reserve(15 + bytes);
     buf.push(op::MESSAGE_INDEX);
     buf.extend_from_slice(&(2 + 4 + bytes as u64).to_le_bytes());
     buf.extend_from_slice(&channel_id.to_le_bytes());
     buf.extend_from_slice(&(bytes as u32).to_le_bytes());
-    for e in entries {
-        buf.extend_from_slice(&e.log_time.to_le_bytes());
-        buf.extend_from_slice(&e.offset.to_le_bytes());
-    }
+    buf.extend(entries.iter().flat_map(|e| {
+        let mut entry = [0u8; 16];
+        entry[..8].copy_from_slice(&e.log_time.to_le_bytes());
+        entry[8..].copy_from_slice(&e.offset.to_le_bytes());
+        entry
+    }));
 }
 
 /// The state of one channel.

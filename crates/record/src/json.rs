@@ -115,6 +115,15 @@ impl<const N: usize> Short<N> {
         Some(s)
     }
 
+    /// Append `part` (if it fits; a stamp always does).
+    #[inline]
+    fn append(&mut self, part: &[u8]) {
+        if let Some(room) = self.bytes.get_mut(self.len..self.len + part.len()) {
+            room.copy_from_slice(part);
+            self.len += part.len();
+        }
+    }
+
     /// Print the text.
     #[inline(always)]
     pub fn print(&self, out: &mut Out) {
@@ -135,6 +144,9 @@ pub(crate) struct RowText {
     /// For numbers printed one at a time (the moving obstacles' translations).
     one: ryu::Buffer,
     int: itoa::Buffer,
+    /// The whole seconds of the last stamp and `{"sec":S,"nsec":` printed (it changes once a
+    /// second of simulated time).
+    sec: Option<(u64, Stamp)>,
     /// The last reference heading (its bits) and its rotation `(z, w)` printed: a straight
     /// reference keeps its heading, and its rotation need not be computed and printed again.
     reference: Option<(u64, [Short<24>; 2])>,
@@ -166,7 +178,7 @@ fn number(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
 impl RowText {
     pub fn new() -> Self {
         let b = ryu::Buffer::new();
-        Self { values: [b; 26], extra: [b; EXTRA], one: b, int: itoa::Buffer::new(), reference: None }
+        Self { values: [b; 26], extra: [b; EXTRA], one: b, int: itoa::Buffer::new(), sec: None, reference: None }
     }
 
     /// Print `values` (a row; `t` is not printed) logged at `ns`, `extra`, and the rotation of
@@ -187,10 +199,14 @@ impl RowText {
         for ((p, buf), v) in more.iter_mut().zip(&mut self.extra).zip(extra) {
             *p = number(buf, v);
         }
-        let mut sec = itoa::Buffer::new();
-        let (sec, nsec) = (sec.format(ns / 1_000_000_000), self.int.format(ns % 1_000_000_000));
-        let stamp = Stamp::new(&[b"{\"sec\":", sec.as_bytes(), b",\"nsec\":", nsec.as_bytes(), b"}"])
-            .expect("a u64 of seconds and nanoseconds fits");
+        let sec = ns / 1_000_000_000;
+        if self.sec.is_none_or(|(s, _)| s != sec) {
+            let text = Stamp::new(&[b"{\"sec\":", self.int.format(sec).as_bytes(), b",\"nsec\":"]);
+            self.sec = Some((sec, text.expect("a u64 of seconds fits")));
+        }
+        let mut stamp = self.sec.expect("set above").1;
+        stamp.append(self.int.format(ns % 1_000_000_000).as_bytes());
+        stamp.append(b"}");
         let reference = &self.reference.as_ref().expect("set above").1;
         Printed { values: printed, extra: more, reference, stamp, one: &mut self.one }
     }

@@ -303,10 +303,9 @@ impl<W: Write> McapSink<W> {
         let c = &self.channels;
         let out = self.out.as_mut().ok_or_else(|| io::Error::other("the recording is finished"))?;
         let mut text = self.text.print(&row.values(), json::yaw(row.theta), ns);
-        let v = text.values;
         const POSE: usize = json::pose_bound(WORLD.len() + ROBOT.len());
         if row.x.is_finite() && row.y.is_finite() && row.theta.is_finite() {
-            let p = Planar { x: v[1], y: v[2], q: [text.extra[0], text.extra[1]] };
+            let p = Planar { x: text.values[1], y: text.values[2], q: [text.extra[0], text.extra[1]] };
             let mut o = out.begin_message(c.tf, seq, ns, POSE)?;
             json::frame_transform(&mut o, &text.stamp, WORLD, ROBOT, &p);
             let len = o.len();
@@ -340,7 +339,7 @@ impl<W: Write> McapSink<W> {
         }
         if row.x_ref.is_finite() && row.y_ref.is_finite() && row.theta_ref.is_finite() {
             let q = text.reference;
-            let p = Planar { x: v[6], y: v[7], q: [q[0].text(), q[1].text()] };
+            let p = Planar { x: text.values[6], y: text.values[7], q: [q[0].text(), q[1].text()] };
             let mut o = out.begin_message(c.reference_pose, seq, ns, POSE)?;
             json::pose_in_frame(&mut o, &text.stamp, WORLD, &p);
             let len = o.len();
