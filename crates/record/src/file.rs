@@ -142,8 +142,6 @@ pub(crate) struct FileWriter<W: Write> {
     used: usize,
     /// Whether a chunk is open.
     open: bool,
-    /// Log-time bounds of the open chunk's messages, ns.
-    chunk_bounds: Option<(u64, u64)>,
     /// By channel id: the message index of the open chunk and the messages so far.
     per_channel: Vec<PerChannel>,
     schemas: Vec<Schema>,
@@ -164,7 +162,6 @@ impl<W: Write> FileWriter<W> {
             chunk: Vec::new(),
             used: 0,
             open: false,
-            chunk_bounds: None,
             per_channel: Vec::new(),
             schemas: Vec::new(),
             channels: Vec::new(),
@@ -258,33 +255,34 @@ impl<W: Write> FileWriter<W> {
     /// Begin a message on `channel` (an id [`add_channel`](Self::add_channel) returned) at
     /// `ns` (log and publish time), at most `max_len` bytes long: returns where to print it.
     /// [`end_message`](Self::end_message) completes it with what was printed.
-    #[inline]
+    #[inline(always)]
     pub fn begin_message(&mut self, channel: u16, sequence: u32, ns: u64, max_len: usize) -> io::Result<Out<'_>> {
         let ch = usize::from(channel);
-        if ch >= self.per_channel.len() || ch == 0 {
+        if ch == 0 || ch >= self.per_channel.len() {
             return Err(io::Error::other(format!("message on channel {channel}, which was not added")));
         }
         if self.open && self.used as u64 > CHUNK_SIZE {
             self.finish_chunk()?;
         }
         let at = self.room(MESSAGE_HEAD + max_len);
-        self.chunk_bounds = Some(self.chunk_bounds.map_or((ns, ns), |(a, b)| (a.min(ns), b.max(ns))));
-        let c = &mut self.per_channel[ch];
-        c.messages += 1;
-        c.index.push(MessageIndexEntry { log_time: ns, offset: at as u64 });
+        // (the chunk's time bounds and the message counts are taken from these at its end)
+        self.per_channel[ch].index.push(MessageIndexEntry { log_time: ns, offset: at as u64 });
         // opcode, length (set by end_message), channel, sequence, log and publish time
-        let head = &mut self.chunk[at..at + MESSAGE_HEAD];
+        let mut head = [0u8; MESSAGE_HEAD];
         head[0] = op::MESSAGE;
         head[9..11].copy_from_slice(&channel.to_le_bytes());
         head[11..15].copy_from_slice(&sequence.to_le_bytes());
         head[15..23].copy_from_slice(&ns.to_le_bytes());
         head[23..31].copy_from_slice(&ns.to_le_bytes());
-        Ok(Out::new(&mut self.chunk[at + MESSAGE_HEAD..at + MESSAGE_HEAD + max_len]))
+        let room = &mut self.chunk[at..at + MESSAGE_HEAD + max_len];
+        let (h, body) = room.split_at_mut(MESSAGE_HEAD);
+        h.copy_from_slice(&head);
+        Ok(Out::new(body))
     }
 
     /// Complete the message [`begin_message`](Self::begin_message) began with the `len` bytes
     /// printed (`Out::len`; `None`: it did not fit its bound, an error).
-    #[inline]
+    #[inline(always)]
     pub fn end_message(&mut self, len: Option<usize>) -> io::Result<()> {
         let len = len.ok_or_else(|| io::Error::other("a message was longer than its bound"))?;
         let at = self.used;
@@ -308,7 +306,10 @@ impl<W: Write> FileWriter<W> {
         }
         self.open = false;
         let records = std::mem::take(&mut self.chunk);
-        let bounds = self.chunk_bounds.take();
+        let entries = self.per_channel.iter().flat_map(|c| &c.index);
+        let bounds = entries.fold(None, |b: Option<(u64, u64)>, e| {
+            Some(b.map_or((e.log_time, e.log_time), |(s, t)| (s.min(e.log_time), t.max(e.log_time))))
+        });
         if let Some((a, b)) = bounds {
             self.bounds = Some(self.bounds.map_or((a, b), |(s, e)| (s.min(a), e.max(b))));
         }
@@ -346,6 +347,7 @@ impl<W: Write> FileWriter<W> {
             }
             message_index_offsets.insert(id as u16, data_end + buf.len() as u64);
             message_index(&mut buf, id as u16, &c.index);
+            c.messages += c.index.len() as u64;
             c.index.clear();
         }
         self.emit(&buf)?;

@@ -183,7 +183,7 @@ impl RowText {
 
     /// Print `values` (a row; `t` is not printed) logged at `ns`, `extra`, and the rotation of
     /// the reference heading `values[8]` (`theta_ref`).
-    #[inline]
+    #[inline(always)]
     pub fn print(&mut self, values: &[f64; 26], extra: [f64; EXTRA], ns: u64) -> Printed<'_> {
         let theta_ref = values[8];
         if self.reference.is_none_or(|(bits, _)| bits != theta_ref.to_bits()) {
@@ -323,7 +323,7 @@ impl GroupFormat {
     }
 
     /// Print the message of `row` (an empty object for no fields).
-    #[inline]
+    #[inline(always)]
     pub fn write(&self, out: &mut Out, row: &Printed) {
         if self.fields.is_empty() {
             out.put(b"{");
