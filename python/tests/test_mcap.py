@@ -1,8 +1,8 @@
 """`wmr run paper --mcap` read with the PyPI `mcap` reader (issue 16): every channel's schema
 name and encodings, every message valid against its schema (the files committed in
 crates/record/schemas/), one message per logged tick on every per-tick channel, at the
-simulation clock, with the values of trajectory.csv to the last printed digit; reruns and
-`Result.to_mcap` give the same bytes."""
+simulation clock, with the values of trajectory.csv to the last printed digit (every column is
+a field of one of eight group topics); reruns and `Result.to_mcap` give the same bytes."""
 
 import csv
 import hashlib
@@ -12,6 +12,7 @@ from collections import Counter
 from pathlib import Path
 
 import jsonschema
+import jsonschema_rs
 import pytest
 from mcap.reader import make_reader
 
@@ -20,7 +21,7 @@ import wmr
 REPO = Path(__file__).resolve().parents[2]
 SCHEMAS = REPO / "crates" / "record" / "schemas"
 
-# topic -> schema name; the scalar topics are one per column of trajectory.csv but t
+# topic -> schema name; every column of trajectory.csv but t is a field of one group topic
 STRUCTURED = {
     "/wmr/tf": "foxglove.FrameTransform",
     "/wmr/robot/pose": "foxglove.PoseInFrame",
@@ -34,22 +35,22 @@ SCENE = {
     "/wmr/robot/path": "foxglove.SceneUpdate",
     "/wmr/reference/path": "foxglove.SceneUpdate",
 }
+# topic -> (schema name, fields in the order the messages print them)
 GROUPS = {
-    "state": ["x", "y", "theta", "v", "omega"],
-    "reference": ["x_ref", "y_ref", "theta_ref"],
-    "error": ["e_x", "e_y", "e_theta", "e_heading"],
-    "command": ["v_r", "omega_r"],
-    "torque": ["tau_r", "tau_l"],
-    "observer": ["eso_v", "eso_omega", "eso_f_v", "eso_f_omega"],
-    "lumped": ["f_v", "f_omega"],
-    "avoidance": ["clearance", "distance", "potential"],
+    "/wmr/state": ("wmr.State", ["x", "y", "theta", "v", "omega"]),
+    "/wmr/reference": ("wmr.Reference", ["x_ref", "y_ref", "theta_ref"]),
+    "/wmr/error": ("wmr.Error", ["e_x", "e_y", "e_theta", "e_heading"]),
+    "/wmr/command": ("wmr.Command", ["v_r", "omega_r"]),
+    "/wmr/torque": ("wmr.Torque", ["tau_r", "tau_l"]),
+    "/wmr/observer": ("wmr.Observer", ["eso_v", "eso_omega", "eso_f_v", "eso_f_omega"]),
+    "/wmr/lumped": ("wmr.Lumped", ["f_v", "f_omega"]),
+    "/wmr/avoidance": ("wmr.Avoidance", ["clearance", "distance", "potential"]),
 }
-SCALARS = {f"/wmr/{g}/{c}": c for g, cols in GROUPS.items() for c in cols}
 
 
 def schema_file(name):
-    if name == "wmr.Scalar":
-        return SCHEMAS / "wmr.Scalar.json"
+    if name.startswith("wmr."):
+        return SCHEMAS / "wmr" / f"{name}.json"
     return SCHEMAS / "foxglove" / (name.removeprefix("foxglove.") + ".json")
 
 
@@ -74,8 +75,9 @@ def read_csv_text(path):
         return header, list(rows)
 
 
-def test_scalar_topics_are_every_column_but_t():
-    assert sorted(SCALARS.values()) == sorted(wmr.COLUMNS[1:])
+def test_every_column_but_t_is_in_one_group():
+    fields = [f for _, group in GROUPS.values() for f in group]
+    assert sorted(fields) == sorted(wmr.COLUMNS[1:])
 
 
 def test_channels_schemas_and_encodings(paper):
@@ -91,9 +93,15 @@ def test_channels_schemas_and_encodings(paper):
         # the schema in the file is the one committed in the repository, byte for byte
         assert schema.data == schema_file(schema.name).read_bytes(), ch.topic
         topics[ch.topic] = schema.name
-        if ch.topic in SCALARS:
-            assert ch.metadata["column"] == SCALARS[ch.topic]
-    expected = {**STRUCTURED, **SCENE, **{t: "wmr.Scalar" for t in SCALARS}}
+        if ch.topic in GROUPS:
+            # the channel's metadata gives each field's SI unit
+            assert sorted(ch.metadata) == sorted(GROUPS[ch.topic][1]), ch.topic
+            assert ch.metadata.get("tau_r", "N m") == "N m" and ch.metadata.get("v", "m/s") == "m/s"
+            # the schema: an object of exactly these fields, each a number or null
+            s = json.loads(schema.data)
+            assert s["required"] == GROUPS[ch.topic][1] and s["additionalProperties"] is False
+            assert all(p["type"] == ["number", "null"] for p in s["properties"].values())
+    expected = {**STRUCTURED, **SCENE, **{t: name for t, (name, _) in GROUPS.items()}}
     # the paper's obstacle is static: no /wmr/obstacles/tf
     assert topics == expected
 
@@ -106,6 +114,8 @@ def test_every_message_is_valid_and_equals_trajectory_csv(paper):
     ns = [int(round(float(r[0]) * 1e9)) for r in rows]
     validators = {}
     counts = Counter()
+    cols = {topic: [col[f] for f in fields] for topic, (_, fields) in GROUPS.items()}
+    keys = {topic: [f'"{f}":'.encode() for f in fields] for topic, (_, fields) in GROUPS.items()}
     with open(paper[0] / "run.mcap", "rb") as f:
         reader = make_reader(f)
         stats = reader.get_summary().statistics
@@ -113,10 +123,15 @@ def test_every_message_is_valid_and_equals_trajectory_csv(paper):
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             if schema.id not in validators:
                 s = json.loads(schema.data)
-                jsonschema.Draft202012Validator.check_schema(s)
-                validators[schema.id] = jsonschema.Draft202012Validator(s)
+                # the schema is a valid JSON Schema (checked by jsonschema); the messages are
+                # checked by jsonschema-rs, a compiled validator of the same drafts: jsonschema
+                # took some 40 s for the 660 000 messages, jsonschema-rs takes 2 s
+                jsonschema.validators.validator_for(s).check_schema(s)
+                validators[schema.id] = jsonschema_rs.validator_for(s)
             msg = json.loads(message.data)
-            validators[schema.id].validate(msg)
+            v = validators[schema.id]
+            if not v.is_valid(msg):
+                v.validate(msg)  # raises, with the reason
             topic = channel.topic
             k = counts[topic]
             counts[topic] += 1
@@ -126,13 +141,12 @@ def test_every_message_is_valid_and_equals_trajectory_csv(paper):
                 continue
             row = rows[k]
             assert message.log_time == ns[k], f"{topic} message {k}"
-            if topic in SCALARS:
-                text = row[col[SCALARS[topic]]]
-                if math.isfinite(float(text)):
-                    # the same digits as trajectory.csv
-                    assert message.data == b'{"value":' + text.encode() + b"}", f"{topic} at t = {row[0]}"
-                else:
-                    assert msg == {"value": None}
+            if topic in GROUPS:
+                # the same digits as trajectory.csv, null where it has inf or NaN
+                texts = [row[i] for i in cols[topic]]
+                values = [t.encode() if math.isfinite(float(t)) else b"null" for t in texts]
+                want = b"{" + b",".join(k + v for k, v in zip(keys[topic], values)) + b"}"
+                assert message.data == want, f"{topic} at t = {row[0]}"
                 continue
             stamp = msg["timestamp"]
             assert stamp["sec"] * 10**9 + stamp["nsec"] == ns[k]
@@ -148,11 +162,27 @@ def test_every_message_is_valid_and_equals_trajectory_csv(paper):
             assert (p["x"], p["y"], p["z"]) == (x, y, 0.0), f"{topic} at t = {row[0]}"
             assert q["x"] == 0.0 and q["y"] == 0.0
             assert abs(q["z"] - math.sin(th / 2)) < 1e-15 and abs(q["w"] - math.cos(th / 2)) < 1e-15
-    for topic in [*STRUCTURED, *SCALARS]:
+    for topic in [*STRUCTURED, *GROUPS]:
         assert counts[topic] == len(rows), topic
     for topic in SCENE:
         assert counts[topic] == 1, topic
     assert sum(stats.channel_message_counts.values()) == sum(counts.values())
+    # the validators are not vacuous: a field of the wrong type, a missing or an extra field,
+    # a negative stamp fail
+    by_name = {json.loads(s.data)["title"]: validators[s.id] for s in reader_schemas(paper[0])}
+    error = {"e_x": 0.1, "e_y": None, "e_theta": 0.0, "e_heading": -1.5}
+    assert by_name["wmr.Error"].is_valid(error)
+    for bad in [{**error, "e_x": "0.1"}, {k: v for k, v in error.items() if k != "e_y"}, {**error, "t": 1.0}]:
+        assert not by_name["wmr.Error"].is_valid(bad), bad
+    pose = {"timestamp": {"sec": -1, "nsec": 0}, "frame_id": "world",
+            "pose": {"position": {"x": 0, "y": 0, "z": 0}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 1}}}
+    assert not by_name["foxglove.PoseInFrame"].is_valid(pose)
+    assert by_name["foxglove.PoseInFrame"].is_valid({**pose, "timestamp": {"sec": 1, "nsec": 0}})
+
+
+def reader_schemas(folder):
+    with open(folder / "run.mcap", "rb") as f:
+        return list(make_reader(f).get_summary().schemas.values())
 
 
 def test_the_scene_shows_the_paper_world(paper):
@@ -181,7 +211,8 @@ def test_the_scene_shows_the_paper_world(paper):
 
 
 def test_the_layout_shows_topics_the_recording_has(paper):
-    """docs/recordings-layout.json names only topics of a recording, and plots `.value` fields."""
+    """docs/recordings-layout.json names only topics of a recording, and plots fields of the
+    group topics (`/wmr/error.e_x`)."""
     layout = json.loads((REPO / "docs" / "recordings-layout.json").read_text())
     with open(paper[0] / "run.mcap", "rb") as f:
         topics = {ch.topic for ch in make_reader(f).get_summary().channels.values()}
@@ -190,7 +221,13 @@ def test_the_layout_shows_topics_the_recording_has(paper):
     assert three_d and all(set(c["topics"]) <= topics for c in three_d)
     plotted = [p["value"] for k, c in panels.items() if k.startswith("Plot!") for p in c["paths"]]
     series = [v for v in plotted if not v.replace(".", "", 1).isdigit()]
-    assert series and all(v.endswith(".value") and v.removesuffix(".value") in SCALARS for v in series), series
+    assert series, plotted
+    for v in series:
+        topic, _, field = v.partition(".")
+        assert topic in GROUPS and field in GROUPS[topic][1], v
+    # every column is plotted somewhere, but the reference pose and the robot's position
+    plotted_fields = {v.partition(".")[2] for v in series}
+    assert set(wmr.COLUMNS[1:]) - plotted_fields <= {"x", "y", "theta", "x_ref", "y_ref", "theta_ref"}
     # every panel the layout tree or a tab places has a configuration, and every one is placed
     def leaves(node):
         if isinstance(node, str):
@@ -224,7 +261,7 @@ def test_to_mcap_decimates_and_reports_misuse(tmp_path):
     out = tmp_path / "every7.mcap"
     r.to_mcap(out, every=7)
     with open(out, "rb") as f:
-        times = [m.log_time for _, _, m in make_reader(f).iter_messages(topics=["/wmr/error/e_x"])]
+        times = [m.log_time for _, _, m in make_reader(f).iter_messages(topics=["/wmr/error"])]
     assert times == [k * 10**6 for k in range(1001) if k % 7 == 0 or k == 1000]
     with pytest.raises(ValueError, match="every"):
         r.to_mcap(out, every=0)

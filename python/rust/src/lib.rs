@@ -562,8 +562,9 @@ impl PyRunResult {
     /// Write the trajectory as an MCAP recording for Foxglove or Lichtblick (docs/recordings.md).
     ///
     /// The writer is wmr-record's, the one behind `wmr run --mcap`: the same run gives the same
-    /// bytes as its `run.mcap`. Every column of `trajectory` is a topic of its own
-    /// (`/wmr/error/e_x`, ...; messages `{"value": x}`, schema `wmr.Scalar`), beside the robot's
+    /// bytes as its `run.mcap`. Every column of `trajectory` is a field of one of eight topics
+    /// grouped by meaning (`/wmr/error` = `{"e_x": .., "e_y": .., "e_theta": .., "e_heading":
+    /// ..}`, schema `wmr.Error`; plot `/wmr/error.e_x`), beside the robot's
     /// and the reference's poses and the transform world -> robot (`foxglove.FrameTransform`,
     /// `foxglove.PoseInFrame`), the obstacles with their avoidance and detection regions, the
     /// footprint and the paths (`foxglove.SceneUpdate`). Log times are the simulation clock.

@@ -97,8 +97,9 @@ class Result:
         """Write the trajectory as an MCAP recording for Foxglove or Lichtblick (docs/recordings.md).
 
         The writer behind ``wmr run --mcap`` (the same run gives the same bytes as its
-        ``run.mcap``): Foxglove's well-known schemas for the poses, transforms and scene, one
-        ``wmr.Scalar`` topic per column. ``every``: record every ``every``-th row (and the last).
+        ``run.mcap``): Foxglove's well-known schemas for the poses, transforms and scene, and
+        every column as a field of one of eight topics grouped by meaning (``/wmr/error.e_x``).
+        ``every``: record every ``every``-th row (and the last).
         Written atomically. Raises ValueError without a trajectory or for ``every < 1``, OSError
         when the file cannot be written.
         """
