@@ -36,9 +36,10 @@ use mcap::records::{
 /// of playback.
 pub const CHUNK_SIZE: u64 = 256 * 1024;
 
-/// The `mcap::Writer` options whose output [`FileWriter`] reproduces byte for byte (with
-/// `library` set by the caller): chunked, uncompressed, chunk CRCs and the data section CRC
-/// not computed, no seeking, every index and summary record.
+/// The `mcap::Writer` options whose output [`McapSink`](crate::McapSink)'s writer reproduces
+/// byte for byte (with `library` set by the caller, [`LIBRARY`](crate::LIBRARY) for a
+/// recording): chunked, uncompressed, chunk CRCs and the data section CRC not computed, no
+/// seeking, every index and summary record.
 pub fn write_options(library: &str) -> mcap::WriteOptions {
     mcap::WriteOptions::new()
         .library(library)
