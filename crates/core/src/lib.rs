@@ -27,6 +27,7 @@ pub mod kanayama;
 pub mod kinematic;
 pub mod math;
 pub mod observer;
+pub mod paper;
 pub mod plant;
 pub mod potential;
 pub mod reference;
@@ -35,7 +36,7 @@ pub use controller::{Command, Controller, ControllerParams, KinematicLaw, LawPar
 pub use kanayama::KanayamaParams;
 pub use kinematic::{HeadingMode, KinematicParams};
 pub use observer::{Eso, EsoParams};
-pub use plant::{Friction, Plant, PlantState, RobotParams};
+pub use plant::{Forcing, Friction, Plant, PlantState, Rk4Step, RobotParams, StageDisturbance};
 pub use potential::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape};
 pub use reference::RefSample;
 

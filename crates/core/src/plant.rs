@@ -1,6 +1,9 @@
 //! The reduced dynamic model of a differential-drive robot (SPEC S1, paper eq. 2-5).
 //!
-//! The plant only answers "what is the derivative here": integration belongs to the simulator.
+//! The plant answers "what is the derivative here"; [`Plant::rk4_zoh`] is the one integration
+//! step of SPEC S2 (classical RK4 under a zero-order hold), shared by the simulator and the
+//! firmware so that both integrate with the same function. [`Forcing`] is a disturbance term
+//! that is a closed-form function of time (the paper's `tau_d` is a sum of them).
 
 use crate::Vec2;
 
@@ -124,6 +127,68 @@ impl PlantState {
     }
 }
 
+/// A disturbance term that is a closed-form function of time (SPEC S1), in N on the forward
+/// channel or N m on the turning channel. The paper's `tau_d` is a sum of them per channel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Forcing {
+    /// A constant value, N or N m.
+    Constant(f64),
+    /// `amplitude sin(angular_frequency t + phase)`.
+    Sine {
+        /// Amplitude, N or N m.
+        amplitude: f64,
+        /// Angular frequency, rad/s.
+        angular_frequency: f64,
+        /// Phase at `t = 0`, rad.
+        phase: f64,
+    },
+}
+
+impl Forcing {
+    /// The term's value at time `t` (s).
+    #[inline]
+    pub fn eval(&self, t: f64) -> f64 {
+        match *self {
+            Forcing::Constant(c) => c,
+            Forcing::Sine { amplitude, angular_frequency, phase } => {
+                amplitude * libm::sin(angular_frequency * t + phase)
+            }
+        }
+    }
+
+    /// The sum of `terms` at time `t` (s), added in order starting from `0.0` (the order the
+    /// simulator adds a channel's terms in, so the sums agree bit for bit).
+    #[inline]
+    pub fn sum(terms: &[Forcing], t: f64) -> f64 {
+        let mut sum = 0.0;
+        for term in terms {
+            sum += term.eval(t);
+        }
+        sum
+    }
+}
+
+/// The disturbance `tau_d` at the later stage times of one RK4 step from `t`: `t + h/2`
+/// (stages 2 and 3) and `t + h` (stage 4), N and N m. Stage 1 is the caller's derivative at `t`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageDisturbance {
+    /// `tau_d(t + h/2)`, (N, N m).
+    pub mid: Vec2,
+    /// `tau_d(t + h)`, (N, N m).
+    pub end: Vec2,
+}
+
+/// The result of [`Plant::rk4_zoh`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rk4Step {
+    /// The state at `t + h`.
+    pub state: PlantState,
+    /// The forward speed at the four stages, m/s (`v`, then `v` of the stage states of
+    /// `k2`, `k3`, `k4`), so a caller can integrate `s' = v` (the arc length) with the same step:
+    /// `s += h / 6 (v_1 + 2 v_2 + 2 v_3 + v_4)`.
+    pub stage_v: [f64; 4],
+}
+
 /// The plant: robot parameters and friction. [`derivative`](Plant::derivative) is eq. 3 and 5.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Plant {
@@ -162,6 +227,49 @@ impl Plant {
         let a = self.acceleration(s.v, s.omega, tau_bar, tau_d);
         let (sin, cos) = sincos;
         PlantState { x: s.v * cos, y: s.v * sin, theta: s.omega, v: a[0], omega: a[1] }
+    }
+
+    /// One classical RK4 step of size `h` (s) from state `s` at time `t` under the wheel input
+    /// held constant over `[t, t + h)` (SPEC S2 step 7: zero-order hold, the disturbance at the
+    /// stage times). `sincos` is `(sin, cos)` of `s.theta`, `k1` the derivative at `s` under
+    /// the same `tau_bar` (the caller has both already: the controller and the logged row use
+    /// them), `d` the disturbance at `t + h/2` and `t + h`.
+    ///
+    /// Each later stage's heading is `theta + delta` with `|delta| = O(h omega)`: its sine and
+    /// cosine come from `sincos` by the angle-addition formula, so they need no second argument
+    /// reduction.
+    #[inline]
+    pub fn rk4_zoh(
+        &self,
+        s: &PlantState,
+        sincos: (f64, f64),
+        k1: &PlantState,
+        tau_bar: Vec2,
+        d: StageDisturbance,
+        h: f64,
+    ) -> Rk4Step {
+        let (s0, c0) = sincos;
+        let turn = |delta: f64| {
+            let (sd, cd) = libm::sincos(delta);
+            (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
+        };
+        let x2 = s.add_scaled(k1, 0.5 * h);
+        let k2 = self.derivative_sincos(&x2, turn(0.5 * h * k1.theta), tau_bar, d.mid);
+        let x3 = s.add_scaled(&k2, 0.5 * h);
+        let k3 = self.derivative_sincos(&x3, turn(0.5 * h * k2.theta), tau_bar, d.mid);
+        let x4 = s.add_scaled(&k3, h);
+        let k4 = self.derivative_sincos(&x4, turn(h * k3.theta), tau_bar, d.end);
+        let w = h / 6.0;
+        Rk4Step {
+            state: PlantState {
+                x: s.x + w * (k1.x + 2.0 * k2.x + 2.0 * k3.x + k4.x),
+                y: s.y + w * (k1.y + 2.0 * k2.y + 2.0 * k3.y + k4.y),
+                theta: s.theta + w * (k1.theta + 2.0 * k2.theta + 2.0 * k3.theta + k4.theta),
+                v: s.v + w * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v),
+                omega: s.omega + w * (k1.omega + 2.0 * k2.omega + 2.0 * k3.omega + k4.omega),
+            },
+            stage_v: [s.v, x2.v, x3.v, x4.v],
+        }
     }
 
     /// Kinetic energy `m v^2 / 2 + J omega^2 / 2`, J.

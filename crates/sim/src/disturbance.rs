@@ -12,18 +12,15 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use wmr_core::Forcing;
 
 use crate::scenario::{DisturbanceCfg, DisturbanceTerm};
 
 /// One term, ready to evaluate.
 #[derive(Clone, Debug, PartialEq)]
 enum Term {
-    Constant(f64),
-    Sine {
-        a: f64,
-        w: f64,
-        phase: f64,
-    },
+    /// A constant or a sine: evaluated by the core (the firmware evaluates the same terms).
+    Wave(Forcing),
     Step {
         time: f64,
         value: f64,
@@ -39,8 +36,7 @@ impl Term {
     #[inline]
     fn eval(&self, t: f64) -> f64 {
         match *self {
-            Term::Constant(c) => c,
-            Term::Sine { a, w, phase } => a * libm::sin(w * t + phase),
+            Term::Wave(ref f) => f.eval(t),
             Term::Step { time, value } => {
                 if t >= time {
                     value
@@ -69,9 +65,9 @@ impl Disturbance {
                 .iter()
                 .enumerate()
                 .map(|(j, t)| match *t {
-                    DisturbanceTerm::Constant { value } => Term::Constant(value),
+                    DisturbanceTerm::Constant { value } => Term::Wave(Forcing::Constant(value)),
                     DisturbanceTerm::Sine { amplitude, angular_frequency, phase } => {
-                        Term::Sine { a: amplitude, w: angular_frequency, phase }
+                        Term::Wave(Forcing::Sine { amplitude, angular_frequency, phase })
                     }
                     DisturbanceTerm::Step { time, value } => Term::Step { time, value },
                     DisturbanceTerm::Random {

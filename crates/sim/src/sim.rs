@@ -20,7 +20,7 @@ use std::time::Instant;
 use wmr_core::math::{deg, wrap_angle};
 use wmr_core::{
     Avoidance, Controller, ControllerParams, EsoParams, Friction, HeadingMode, KinematicParams, LawParams, Measurement,
-    Obstacle, Plant, PlantState, RobotParams,
+    Obstacle, Plant, PlantState, RobotParams, StageDisturbance,
 };
 
 use crate::disturbance::Disturbance;
@@ -286,34 +286,16 @@ impl Simulation {
         // 7. integrate to t_k+1 under the held input
         if facts.integrates {
             let h = dt;
-            // each stage's heading is theta_k + delta with |delta| = O(Ts omega): its sine and
-            // cosine by the angle-addition formula need no second argument reduction
-            let (s0, c0) = sc;
-            let turn = |delta: f64| {
-                let (sd, cd) = libm::sincos(delta);
-                (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
-            };
             let dm = self.disturbance.eval(t + 0.5 * h);
-            let k2 = self.plant.derivative_sincos(&s.add_scaled(&k1, 0.5 * h), turn(0.5 * h * k1.theta), tau_bar, dm);
-            let k3 = self.plant.derivative_sincos(&s.add_scaled(&k2, 0.5 * h), turn(0.5 * h * k2.theta), tau_bar, dm);
             // the last stage is at t_k+1 = (k + 1) Ts, the next tick's time, which reuses it
             let d1 = self.disturbance.eval((k + 1) as f64 * dt);
             self.d_next = Some(d1);
-            let k4 = self.plant.derivative_sincos(&s.add_scaled(&k3, h), turn(h * k3.theta), tau_bar, d1);
-            let w = h / 6.0;
-            self.state = PlantState {
-                x: s.x + w * (k1.x + 2.0 * k2.x + 2.0 * k3.x + k4.x),
-                y: s.y + w * (k1.y + 2.0 * k2.y + 2.0 * k3.y + k4.y),
-                theta: s.theta + w * (k1.theta + 2.0 * k2.theta + 2.0 * k3.theta + k4.theta),
-                v: s.v + w * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v),
-                omega: s.omega + w * (k1.omega + 2.0 * k2.omega + 2.0 * k3.omega + k4.omega),
-            };
+            let step = self.plant.rk4_zoh(&s, sc, &k1, tau_bar, StageDisturbance { mid: dm, end: d1 }, h);
+            self.state = step.state;
             if self.sensors.has_encoders() {
                 // s' = v, integrated by the same RK4 step (the stage values of v)
-                let v2 = s.v + 0.5 * h * k1.v;
-                let v3 = s.v + 0.5 * h * k2.v;
-                let v4 = s.v + h * k3.v;
-                self.arc += w * (s.v + 2.0 * v2 + 2.0 * v3 + v4);
+                let v = step.stage_v;
+                self.arc += h / 6.0 * (v[0] + 2.0 * v[1] + 2.0 * v[2] + v[3]);
             }
         }
         self.k += 1;
