@@ -48,7 +48,7 @@
 //! and the circulation's Hessian terms, projected: `v_r'_ff = u_d'_ff . h + u_d . h'`,
 //! `omega_r'_ff = -k2 rho (omega - theta_a')`.
 
-use crate::math::dot;
+use crate::math::{clamp_abs, dot};
 use crate::potential::PotentialEval;
 use crate::reference::RefSample;
 use crate::Vec2;
@@ -387,7 +387,8 @@ fn regularised_heading(
     let reg = n2 + eps * eps;
     let mut theta_a_dot = cross(a, a_dot) / reg;
     if let Some(lim) = p.heading_rate_limit {
-        theta_a_dot = theta_a_dot.clamp(-lim, lim);
+        // not f64::clamp, which panics on a NaN or negative bound (no panic path in the step)
+        theta_a_dot = clamp_abs(theta_a_dot, lim);
     }
     let rho = n2 / reg;
     let d = state.dir;

@@ -278,26 +278,33 @@ impl Polygon {
 
     #[inline]
     fn surface_distance(&self, z: Vec2, w: Vec2) -> SurfaceDistance {
-        let n = self.n;
+        // n <= MAX_VERTICES by construction; saying so lets the compiler drop the index checks
+        // (the control step has no panic path: firmware/, `panic-never`)
+        let n = self.n.min(MAX_VERTICES);
         // Signed distance to each edge's line (outward normal, CCW order), and the closest
-        // boundary point over all edges.
+        // boundary point over all edges. The edge vector and length of the maximising and the
+        // closest edge are kept for their normals (edge 0's until another one wins).
         let mut max_s = f64::NEG_INFINITY;
-        let mut max_i = 0;
+        let mut max_edge = ([0.0; 2], 0.0);
         let mut best_d2 = f64::INFINITY;
-        let mut best_i = 0;
+        let mut best_edge = ([0.0; 2], 0.0);
         let mut best_p = [0.0; 2];
         let mut best_interior = false;
-        for i in 0..n {
-            let a = self.verts[i];
-            let b = self.verts[if i + 1 == n { 0 } else { i + 1 }];
+        let verts = &self.verts[..n];
+        // the edges (v_0, v_1), ..., (v_n-1, v_0), in order
+        let ends = verts.iter().skip(1).chain(verts.first());
+        for (i, (a, b)) in verts.iter().zip(ends).enumerate() {
             let e = [b[0] - a[0], b[1] - a[1]];
             let len2 = dot(e, e);
             let d = [z[0] - a[0], z[1] - a[1]];
             let len = libm::sqrt(len2);
+            if i == 0 {
+                (max_edge, best_edge) = ((e, len), (e, len));
+            }
             let s = (e[1] * d[0] - e[0] * d[1]) / len;
             if s > max_s {
                 max_s = s;
-                max_i = i;
+                max_edge = (e, len);
             }
             let u = dot(d, e) / len2;
             let (t, interior) = if u <= 0.0 {
@@ -312,27 +319,22 @@ impl Polygon {
             let d2 = dot(q, q);
             if d2 < best_d2 {
                 best_d2 = d2;
-                best_i = i;
+                best_edge = (e, len);
                 best_p = p;
                 best_interior = interior;
             }
         }
-        let normal = |i: usize| {
-            let a = self.verts[i];
-            let b = self.verts[if i + 1 == n { 0 } else { i + 1 }];
-            let e = [b[0] - a[0], b[1] - a[1]];
-            let len = norm(e);
-            [e[1] / len, -e[0] / len]
-        };
+        // the outward unit normal of an edge `e` of length `len`
+        let normal = |(e, len): (Vec2, f64)| [e[1] / len, -e[0] / len];
         if max_s <= 0.0 {
             // Inside (or on the boundary): L = max_i s_i = minus the distance to the nearest
             // edge line; piecewise linear, so the Hessian is zero.
-            return SurfaceDistance { l: max_s, grad: normal(max_i), hess_w: [0.0; 2] };
+            return SurfaceDistance { l: max_s, grad: normal(max_edge), hess_w: [0.0; 2] };
         }
         let r = libm::sqrt(best_d2);
         if best_interior || r == 0.0 {
             // Closest to the inside of an edge: L is the distance to that edge's line (flat).
-            let g = normal(best_i);
+            let g = normal(best_edge);
             return SurfaceDistance { l: dot(g, [z[0] - best_p[0], z[1] - best_p[1]]), grad: g, hess_w: [0.0; 2] };
         }
         // Closest to a vertex: L = |z - v|, Hess L = (I - g g^T) / |z - v|.
