@@ -170,7 +170,7 @@ impl Controller {
     }
 
     /// [`step`](Self::step) with `(sin, cos)` of the measured heading already known.
-    #[inline]
+    #[inline(always)]
     pub fn step_sincos<W: PotentialField + ?Sized>(
         &mut self,
         m: &Measurement,
@@ -188,21 +188,22 @@ impl Controller {
         }
         let zdot = [m.v * sincos.1, m.v * sincos.0];
         let potential = world.potential([m.x, m.y], zdot, t);
-        let kin = match p.kinematic {
+        // the parameters are matched by reference: no copy of them per tick
+        let kin = match &p.kinematic {
             KinematicLaw::Potential(kp) => {
-                kinematic_law(&kp, &mut self.state.kinematic, m, sincos, reference, &potential)
+                kinematic_law(kp, &mut self.state.kinematic, m, sincos, reference, &potential)
             }
-            KinematicLaw::Kanayama(kp) => kanayama_law(&kp, m, sincos, reference, &potential),
+            KinematicLaw::Kanayama(kp) => kanayama_law(kp, m, sincos, reference, &potential),
         };
         let nu_r = [kin.v_r, kin.omega_r];
         let e_nu = [nu_r[0] - y[0], nu_r[1] - y[1]];
         let ff = kin.ff;
         let eso = self.state.eso.state;
-        let u = match p.law {
-            LawParams::Eso(lp) => eso_law(&lp, &self.law_fal, e_nu, eso.x2, ff),
-            LawParams::Pd(pp) => pd_law(&pp, &mut self.state.pd, e_nu, dt),
-            LawParams::Ladrc(lp) => ladrc_law(&lp, nu_r, eso.x1, eso.x2, ff),
-            LawParams::ComputedTorque(cp) => computed_torque_law(&cp, &p.nominal, e_nu, y, ff),
+        let u = match &p.law {
+            LawParams::Eso(lp) => eso_law(lp, &self.law_fal, e_nu, eso.x2, ff),
+            LawParams::Pd(pp) => pd_law(pp, &mut self.state.pd, e_nu, dt),
+            LawParams::Ladrc(lp) => ladrc_law(lp, nu_r, eso.x1, eso.x2, ff),
+            LawParams::ComputedTorque(cp) => computed_torque_law(cp, &p.nominal, e_nu, y, ff),
         };
         let nom = &p.nominal;
         let tau_cmd = [nom.mass * u[0], nom.inertia * u[1]];

@@ -6,7 +6,7 @@
 //! * [`ladrc_law`]: linear ADRC with Gao's bandwidth parameterisation;
 //! * [`computed_torque_law`]: Fierro and Lewis's computed torque with the nominal model.
 
-use crate::math::Fal;
+use crate::math::{plus_zero, Fal};
 use crate::observer::EsoParams;
 use crate::plant::RobotParams;
 use crate::Vec2;
@@ -41,8 +41,13 @@ impl EsoLawParams {
 /// The ESO-based law: `u_i = -x2_hat_i + k3 fal(e_nu_i) [+ ff_i]`.
 #[inline]
 pub fn eso_law(p: &EsoLawParams, fal: &Fal, e_nu: Vec2, x2_hat: Vec2, ff: Vec2) -> Vec2 {
-    let f = if p.accel_feedforward { ff } else { [0.0; 2] };
-    [-x2_hat[0] + p.k3 * fal.eval(e_nu[0]) + f[0], -x2_hat[1] + p.k3 * fal.eval(e_nu[1]) + f[1]]
+    let u = [-x2_hat[0] + p.k3 * fal.eval(e_nu[0]), -x2_hat[1] + p.k3 * fal.eval(e_nu[1])];
+    if p.accel_feedforward {
+        [u[0] + ff[0], u[1] + ff[1]]
+    } else {
+        // `u + 0.0` without the addition (a library call on a chip without an f64 unit)
+        [plus_zero(u[0]), plus_zero(u[1])]
+    }
 }
 
 /// PD baseline of Table I: `u = Kp e_nu + Kd e_nu_dot_f`, no observer. Defaults are SPEC S8's.

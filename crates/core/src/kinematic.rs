@@ -254,8 +254,11 @@ pub fn kinematic_law(
     // u_d' without the potential's and the circulation's Hessian terms (for the feed-forward)
     let mut ff_ud =
         [p.sigma * r.acc[0] - p.k1 * (zdot[0] - r.vel[0]), p.sigma * r.acc[1] - p.k1 * (zdot[1] - r.vel[1])];
-    let v2 = dot(r.vel, r.vel);
+    // |z_r'|^2, only where an option needs it (it is three library calls on a chip without an
+    // f64 unit)
+    let v2 = || dot(r.vel, r.vel);
     if let Some(kappa) = p.lead_speed_fraction {
+        let v2 = v2();
         if v2 > 1e-12 {
             let vn = libm::sqrt(v2);
             let d = [r.vel[0] / vn, r.vel[1] / vn];
@@ -281,7 +284,7 @@ pub fn kinematic_law(
         if pot.in_detection {
             // travel direction: the reference's velocity, or (static reference) where the
             // tracking law alone would go, or the heading
-            let travel = if v2 > 1e-12 {
+            let travel = if v2() > 1e-12 {
                 r.vel
             } else {
                 [p.sigma * r.vel[0] - p.k1 * (m.x - r.pos[0]), p.sigma * r.vel[1] - p.k1 * (m.y - r.pos[1])]

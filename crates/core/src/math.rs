@@ -14,7 +14,9 @@ pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
     Fal::new(alpha, delta).eval(e)
 }
 
-/// `fal` with its constants precomputed, for use inside a tick loop.
+/// `fal` with its constants precomputed, for use inside a tick loop. Build it with
+/// [`Fal::new`]; the fields are what it was built from (changing them later does not change
+/// the precomputed slope and branch).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fal {
     /// Exponent alpha (dimensionless), `0 < alpha <= 1`.
@@ -23,12 +25,52 @@ pub struct Fal {
     pub delta: f64,
     /// `delta^(alpha - 1)`: the slope of the linear band.
     slope: f64,
+    /// Which branch of [`pow_exact`] `alpha` takes, found once.
+    power: Power,
+}
+
+/// The branches of [`pow_exact`] for a fixed exponent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Power {
+    Sqrt,
+    Identity,
+    One,
+    InverseSqrt,
+    General,
+}
+
+impl Power {
+    fn of(p: f64) -> Self {
+        if p == 0.5 {
+            Power::Sqrt
+        } else if p == 1.0 {
+            Power::Identity
+        } else if p == 0.0 {
+            Power::One
+        } else if p == -0.5 {
+            Power::InverseSqrt
+        } else {
+            Power::General
+        }
+    }
+
+    /// `x^p`, exactly as `pow_exact(x, p)` for the `p` this was made from.
+    #[inline]
+    fn eval(self, x: f64, p: f64) -> f64 {
+        match self {
+            Power::Sqrt => libm::sqrt(x),
+            Power::Identity => x,
+            Power::One => 1.0,
+            Power::InverseSqrt => 1.0 / libm::sqrt(x),
+            Power::General => libm::pow(x, p),
+        }
+    }
 }
 
 impl Fal {
-    /// Precompute the slope of the linear band.
+    /// Precompute the slope of the linear band and the branch of the power.
     pub fn new(alpha: f64, delta: f64) -> Self {
-        Self { alpha, delta, slope: pow_exact(delta, alpha - 1.0) }
+        Self { alpha, delta, slope: pow_exact(delta, alpha - 1.0), power: Power::of(alpha) }
     }
 
     /// Evaluate `fal(e)`.
@@ -36,7 +78,7 @@ impl Fal {
     pub fn eval(&self, e: f64) -> f64 {
         let a = libm::fabs(e);
         if a > self.delta {
-            libm::copysign(pow_exact(a, self.alpha), e)
+            libm::copysign(self.power.eval(a, self.alpha), e)
         } else {
             e * self.slope
         }
@@ -47,16 +89,17 @@ impl Fal {
 /// identity for 0 and 1, and `pow` otherwise.
 #[inline]
 pub fn pow_exact(x: f64, p: f64) -> f64 {
-    if p == 0.5 {
-        libm::sqrt(x)
-    } else if p == 1.0 {
-        x
-    } else if p == 0.0 {
-        1.0
-    } else if p == -0.5 {
-        1.0 / libm::sqrt(x)
+    Power::of(p).eval(x, p)
+}
+
+/// `x + 0.0`, without the addition: `x` itself, except `-0.0`, which becomes `+0.0` (what
+/// IEEE 754 addition does; NaN stays NaN). On a chip without an f64 unit it saves a library call.
+#[inline]
+pub fn plus_zero(x: f64) -> f64 {
+    if x.to_bits() == (-0.0f64).to_bits() {
+        0.0
     } else {
-        libm::pow(x, p)
+        x
     }
 }
 
@@ -138,6 +181,14 @@ mod tests {
     }
 
     #[test]
+    fn plus_zero_is_adding_zero() {
+        for x in [0.0, -0.0, 1.5, -2.0e-310, f64::MAX, f64::NEG_INFINITY, f64::INFINITY, -1e-300] {
+            assert_eq!(plus_zero(x).to_bits(), (x + 0.0).to_bits(), "{x:e}");
+        }
+        assert!(plus_zero(f64::NAN).is_nan());
+    }
+
+    #[test]
     fn wrap_angle_range() {
         use core::f64::consts::PI;
         assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
@@ -150,6 +201,14 @@ mod tests {
         fn fal_is_odd_and_monotone(e in -10.0f64..10.0, a in 0.1f64..1.0, d in 0.001f64..1.0) {
             proptest::prop_assert!((fal(e, a, d) + fal(-e, a, d)).abs() < 1e-12);
             proptest::prop_assert!(fal(e + 1e-3, a, d) >= fal(e, a, d));
+        }
+
+        /// The precomputed branch of `Fal` gives `pow_exact`'s value, bit for bit.
+        #[test]
+        fn fal_power_is_pow_exact(e in -10.0f64..10.0, k in 0usize..6, d in 0.001f64..1.0) {
+            let alpha = [0.5, 1.0, 0.0, -0.5, 0.25, 0.75][k];
+            let want = if e.abs() > d { pow_exact(e.abs(), alpha).copysign(e) } else { e * pow_exact(d, alpha - 1.0) };
+            proptest::prop_assert_eq!(Fal::new(alpha, d).eval(e).to_bits(), want.to_bits());
         }
 
         #[test]

@@ -542,9 +542,20 @@ impl Obstacle {
         Self { shape, avoidance, velocity: [0.0; 2] }
     }
 
+    /// True if the obstacle's velocity is `+0.0` in both components (a static obstacle), tested
+    /// on the bits: then `z - c' t = z` and `w - c' = w` exactly, with no arithmetic.
+    #[inline]
+    fn is_static(&self) -> bool {
+        (self.velocity[0].to_bits() | self.velocity[1].to_bits()) == 0
+    }
+
     /// The point `z` in the frame of the shape at `t = 0`: `z - c' t`.
     #[inline]
     fn local(&self, z: Vec2, t: f64) -> Vec2 {
+        // for a static obstacle and a finite t >= +0, c' t = +0.0 and z - (+0.0) = z
+        if self.is_static() && t.to_bits() < f64::INFINITY.to_bits() {
+            return z;
+        }
         [z[0] - self.velocity[0] * t, z[1] - self.velocity[1] * t]
     }
 
@@ -578,7 +589,7 @@ impl Obstacle {
         if self.shape.surely_beyond(zl, self.avoidance.d_d) {
             return;
         }
-        let wl = [w[0] - self.velocity[0], w[1] - self.velocity[1]];
+        let wl = if self.is_static() { w } else { [w[0] - self.velocity[0], w[1] - self.velocity[1]] };
         let sd = self.shape.surface_distance(zl, wl);
         if sd.l >= self.avoidance.d_d {
             return;

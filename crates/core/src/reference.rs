@@ -23,7 +23,11 @@ pub struct RefSample {
 }
 
 /// The paper's reference: a straight line at constant speed, `z_r(t) = start + speed t (cos h, sin h)`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// Build it with [`Line::new`]: it computes `sin h` and `cos h` once, not at every
+/// [`sample`](Line::sample) (on a Cortex-M4 they were a sixth of the control step). The public
+/// fields stay the line's definition: a `sample` after `heading` was changed recomputes them.
+#[derive(Clone, Copy)]
 pub struct Line {
     /// Position at `t = 0`, m. Paper: (1.2, 0.0).
     pub start: Vec2,
@@ -31,19 +35,44 @@ pub struct Line {
     pub heading: f64,
     /// Speed along the line, m/s. Paper: 0.2.
     pub speed: f64,
+    /// `(sin, cos)` of the heading whose bit pattern is `dir_of`.
+    dir: (f64, f64),
+    dir_of: u64,
 }
 
 impl Default for Line {
     fn default() -> Self {
-        Self { start: [1.2, 0.0], heading: deg(45.0), speed: 0.2 }
+        Self::new([1.2, 0.0], deg(45.0), 0.2)
+    }
+}
+
+impl PartialEq for Line {
+    /// Lines are equal when their definitions are (`start`, `heading`, `speed`).
+    fn eq(&self, other: &Self) -> bool {
+        (self.start, self.heading, self.speed) == (other.start, other.heading, other.speed)
+    }
+}
+
+impl core::fmt::Debug for Line {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Line")
+            .field("start", &self.start)
+            .field("heading", &self.heading)
+            .field("speed", &self.speed)
+            .finish()
     }
 }
 
 impl Line {
+    /// The line from `start` (m) in the direction `heading` (rad) at `speed` (m/s).
+    pub fn new(start: Vec2, heading: f64, speed: f64) -> Self {
+        Self { start, heading, speed, dir: libm::sincos(heading), dir_of: heading.to_bits() }
+    }
+
     /// The reference at time `t` (s).
     #[inline]
     pub fn sample(&self, t: f64) -> RefSample {
-        let (s, c) = libm::sincos(self.heading);
+        let (s, c) = if self.heading.to_bits() == self.dir_of { self.dir } else { libm::sincos(self.heading) };
         let vel = [self.speed * c, self.speed * s];
         RefSample {
             pos: [self.start[0] + vel[0] * t, self.start[1] + vel[1] * t],
@@ -207,6 +236,23 @@ mod tests {
         assert!((r.pos[1] - 2.0 * core::f64::consts::FRAC_1_SQRT_2).abs() < 1e-14);
         assert!((r.vel[0] - 0.2 * core::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15);
         assert_eq!(r.acc, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn line_follows_its_public_fields() {
+        // sin/cos are computed once by `new`; a changed heading is still honoured, bit for bit
+        let mut l = Line::new([0.5, -1.0], 0.3, 0.7);
+        let fresh = |l: &Line| {
+            let (s, c) = libm::sincos(l.heading);
+            [l.speed * c, l.speed * s]
+        };
+        assert_eq!(l.sample(2.0).vel, fresh(&l));
+        l.heading = 2.5;
+        assert_eq!(l.sample(2.0).vel, fresh(&l));
+        assert_eq!(l.sample(2.0).heading, 2.5);
+        assert_eq!(l, Line::new([0.5, -1.0], 2.5, 0.7));
+        l.speed = -0.2;
+        assert_eq!(l.sample(1.0).pos, [0.5 + fresh(&l)[0], -1.0 + fresh(&l)[1]]);
     }
 
     /// Velocity and acceleration against central differences of position and velocity, and

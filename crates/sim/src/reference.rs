@@ -32,7 +32,7 @@ impl Reference {
     pub fn from_cfg(cfg: &ReferenceCfg) -> Self {
         match cfg {
             ReferenceCfg::Line { start, heading_deg, speed } => {
-                Reference::Line(Line { start: *start, heading: deg(*heading_deg), speed: *speed })
+                Reference::Line(Line::new(*start, deg(*heading_deg), *speed))
             }
             ReferenceCfg::Circle { center, radius, speed, start_angle_deg } => Reference::Circle(Circle {
                 center: *center,
