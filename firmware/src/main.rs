@@ -138,6 +138,8 @@ impl Probe for Counts {
     #[inline(always)]
     fn control_done(&mut self) {
         let n = self.meter.end(self.token);
+        #[cfg(feature = "panic-canary")]
+        black_box(black_box(0.5f64).clamp(black_box(-1.0), black_box(1.0)));
         self.control_sum += u64::from(n);
         self.control_max = self.control_max.max(n);
         self.control_ticks += 1;

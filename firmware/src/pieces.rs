@@ -46,6 +46,15 @@ pub fn ops(meter: &Meter) {
         let (a, b) = ld();
         a / b
     });
+    op!("dcmplt", {
+        let (a, b) = ld();
+        a < b
+    });
+    op!("dcmpeq", {
+        let (a, b) = ld();
+        a == b
+    });
+    op!("u64_to_f64", black_box(123_456u64) as f64);
     op!("sqrt", libm::sqrt(x));
     op!("atan2", libm::atan2(x, y));
     op!("sincos_3.9", libm::sincos(black_box(3.9)));
