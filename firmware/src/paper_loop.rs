@@ -8,7 +8,7 @@
 //! the state of every tick against `Simulation` bit for bit.
 
 use wmr_core::reference::Line;
-use wmr_core::{paper, Controller, ControllerParams, Measurement, Obstacle, Plant, PlantState, StageDisturbance};
+use wmr_core::{paper, Controller, ControllerParams, Measurement, Obstacle, Plant, PlantState, Stage};
 
 /// What the control step of a tick is about to see (read by the firmware's `pieces` feature).
 #[allow(dead_code)]
@@ -85,10 +85,15 @@ pub fn run<P: Probe>(
         if k < n {
             let tau_bar = plant.robot.wheels_to_generalized(cmd.wheels);
             let k1 = plant.derivative_sincos(&s, sc, tau_bar, d_now);
-            let mid = paper::disturbance(t + 0.5 * dt);
-            let end = paper::disturbance((k + 1) as f64 * dt);
-            d_now = end;
-            s = plant.rk4_zoh(&s, sc, &k1, tau_bar, StageDisturbance { mid, end }, dt).state;
+            s = plant
+                .rk4_zoh(&s, sc, &k1, tau_bar, dt, |stage| match stage {
+                    Stage::Mid => paper::disturbance(t + 0.5 * dt),
+                    Stage::End => {
+                        d_now = paper::disturbance((k + 1) as f64 * dt);
+                        d_now
+                    }
+                })
+                .state;
             probe.plant_done();
         }
     }

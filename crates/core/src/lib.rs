@@ -36,7 +36,7 @@ pub use controller::{Command, Controller, ControllerParams, KinematicLaw, LawPar
 pub use kanayama::KanayamaParams;
 pub use kinematic::{HeadingMode, KinematicParams};
 pub use observer::{Eso, EsoParams};
-pub use plant::{Forcing, Friction, Plant, PlantState, Rk4Step, RobotParams, StageDisturbance};
+pub use plant::{Forcing, Friction, Plant, PlantState, Rk4Step, RobotParams, Stage};
 pub use potential::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape};
 pub use reference::RefSample;
 

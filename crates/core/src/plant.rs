@@ -168,14 +168,13 @@ impl Forcing {
     }
 }
 
-/// The disturbance `tau_d` at the later stage times of one RK4 step from `t`: `t + h/2`
-/// (stages 2 and 3) and `t + h` (stage 4), N and N m. Stage 1 is the caller's derivative at `t`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StageDisturbance {
-    /// `tau_d(t + h/2)`, (N, N m).
-    pub mid: Vec2,
-    /// `tau_d(t + h)`, (N, N m).
-    pub end: Vec2,
+/// A later stage of one RK4 step from `t`, whose disturbance [`Plant::rk4_zoh`] asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// `t + h/2`: stages 2 and 3 (asked once, before stage 2).
+    Mid,
+    /// `t + h`: stage 4 (asked before it).
+    End,
 }
 
 /// The result of [`Plant::rk4_zoh`].
@@ -233,7 +232,9 @@ impl Plant {
     /// held constant over `[t, t + h)` (SPEC S2 step 7: zero-order hold, the disturbance at the
     /// stage times). `sincos` is `(sin, cos)` of `s.theta`, `k1` the derivative at `s` under
     /// the same `tau_bar` (the caller has both already: the controller and the logged row use
-    /// them), `d` the disturbance at `t + h/2` and `t + h`.
+    /// them), and `tau_d(stage)` the disturbance `(N, N m)` at `t + h/2` or `t + h`, asked for
+    /// just before the stage that needs it, so that its evaluation overlaps on the CPU with the
+    /// stages before it (asking for both up front made the paper loop 5 % slower on x86-64).
     ///
     /// Each later stage's heading is `theta + delta` with `|delta| = O(h omega)`: its sine and
     /// cosine come from `sincos` by the angle-addition formula, so they need no second argument
@@ -245,20 +246,22 @@ impl Plant {
         sincos: (f64, f64),
         k1: &PlantState,
         tau_bar: Vec2,
-        d: StageDisturbance,
         h: f64,
+        mut tau_d: impl FnMut(Stage) -> Vec2,
     ) -> Rk4Step {
         let (s0, c0) = sincos;
         let turn = |delta: f64| {
             let (sd, cd) = libm::sincos(delta);
             (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
         };
+        let mid = tau_d(Stage::Mid);
         let x2 = s.add_scaled(k1, 0.5 * h);
-        let k2 = self.derivative_sincos(&x2, turn(0.5 * h * k1.theta), tau_bar, d.mid);
+        let k2 = self.derivative_sincos(&x2, turn(0.5 * h * k1.theta), tau_bar, mid);
         let x3 = s.add_scaled(&k2, 0.5 * h);
-        let k3 = self.derivative_sincos(&x3, turn(0.5 * h * k2.theta), tau_bar, d.mid);
+        let k3 = self.derivative_sincos(&x3, turn(0.5 * h * k2.theta), tau_bar, mid);
+        let end = tau_d(Stage::End);
         let x4 = s.add_scaled(&k3, h);
-        let k4 = self.derivative_sincos(&x4, turn(h * k3.theta), tau_bar, d.end);
+        let k4 = self.derivative_sincos(&x4, turn(h * k3.theta), tau_bar, end);
         let w = h / 6.0;
         Rk4Step {
             state: PlantState {

@@ -20,7 +20,7 @@ use std::time::Instant;
 use wmr_core::math::{deg, wrap_angle};
 use wmr_core::{
     Avoidance, Controller, ControllerParams, EsoParams, Friction, HeadingMode, KinematicParams, LawParams, Measurement,
-    Obstacle, Plant, PlantState, RobotParams, StageDisturbance,
+    Obstacle, Plant, PlantState, RobotParams, Stage,
 };
 
 use crate::disturbance::Disturbance;
@@ -286,11 +286,12 @@ impl Simulation {
         // 7. integrate to t_k+1 under the held input
         if facts.integrates {
             let h = dt;
-            let dm = self.disturbance.eval(t + 0.5 * h);
-            // the last stage is at t_k+1 = (k + 1) Ts, the next tick's time, which reuses it
-            let d1 = self.disturbance.eval((k + 1) as f64 * dt);
-            self.d_next = Some(d1);
-            let step = self.plant.rk4_zoh(&s, sc, &k1, tau_bar, StageDisturbance { mid: dm, end: d1 }, h);
+            let (disturbance, d_next) = (&self.disturbance, &mut self.d_next);
+            let step = self.plant.rk4_zoh(&s, sc, &k1, tau_bar, h, |stage| match stage {
+                Stage::Mid => disturbance.eval(t + 0.5 * h),
+                // the last stage is at t_k+1 = (k + 1) Ts, the next tick's time, which reuses it
+                Stage::End => *d_next.insert(disturbance.eval((k + 1) as f64 * dt)),
+            });
             self.state = step.state;
             if self.sensors.has_encoders() {
                 // s' = v, integrated by the same RK4 step (the stage values of v)
