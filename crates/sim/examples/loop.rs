@@ -1,5 +1,10 @@
 //! Run a shipped scenario's closed loop without logging, `REPEATS` times (for profilers:
 //! `valgrind --tool=callgrind target/release/examples/loop paper 1`).
+//!
+//! `Simulation::run` takes a `&mut dyn Sink`, so this example and `wmr bench` run the same
+//! compiled loop: before, this binary's only `run::<NullSink>` had `tick` inlined while `wmr`,
+//! with a `run` per sink type, called it out of line, and read about 12 % slower
+//! (docs/firmware.md, "On the desktop").
 
 fn main() {
     let mut args = std::env::args().skip(1);

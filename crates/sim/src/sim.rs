@@ -324,7 +324,11 @@ impl Simulation {
     /// Run every remaining tick, streaming logged rows into `sink`; returns the summary.
     /// A state that becomes non-finite or leaves [`STATE_BOUNDS`] stops the run with status
     /// `diverged`; the rows logged so far are flushed in either case.
-    pub fn run<S: Sink + ?Sized>(&mut self, sink: &mut S) -> Result<Summary, SinkError> {
+    ///
+    /// The sink is a `dyn Sink` so that a program running several kinds of sink has one copy of
+    /// this loop, with [`tick`](Self::tick) inlined into it; one copy per sink type left `tick` out
+    /// of line in all of them (about 13 % more CPU time per tick in `wmr`, docs/firmware.md).
+    pub fn run(&mut self, sink: &mut dyn Sink) -> Result<Summary, SinkError> {
         let start = Instant::now();
         let mut metrics = Metrics::new(self.dt, self.n, FINAL_WINDOW, self.controller.params.law.uses_observer());
         let mut diverged = None;

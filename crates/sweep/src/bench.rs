@@ -107,6 +107,23 @@ pub fn machine() -> Machine {
     }
 }
 
+/// One timed run without logging. Never inlined, so that a profiler attributes the run to it
+/// (`valgrind --tool=callgrind wmr bench paper --repeats 1 --episodes 1`: its inclusive count
+/// over its two calls, the warm-up and the timed run).
+#[inline(never)]
+pub fn closed_loop(s: &Scenario) -> u64 {
+    Simulation::new(s).run(&mut NullSink).map_or(0, |summary| summary.steps)
+}
+
+/// One timed run logging every tick to a CSV file at `path`.
+#[inline(never)]
+fn closed_loop_csv(s: &Scenario, path: &std::path::Path) -> std::io::Result<()> {
+    let f = std::fs::File::create(path)?;
+    let mut sink = CsvSink::new(std::io::BufWriter::with_capacity(1 << 16, f))?;
+    Simulation::new(s).run(&mut sink).map_err(|e| e.0)?;
+    sink.into_inner().map(drop)
+}
+
 /// Benchmark a scenario: `repeats` timed runs of each configuration, and a sweep of
 /// `sweep_episodes` copies of the scenario (distinct seeds) on the current rayon pool.
 pub fn bench(
@@ -117,17 +134,12 @@ pub fn bench(
     tmp: &std::path::Path,
 ) -> std::io::Result<BenchReport> {
     let no_logging = time_runs(s, repeats, |s| {
-        let _ = Simulation::new(s).run(&mut NullSink);
+        closed_loop(s);
     });
     let path = tmp.join("wmr-bench-trajectory.csv");
     let mut io_err = None;
     let csv_logging = time_runs(s, repeats, |s| {
-        let r = std::fs::File::create(&path).and_then(|f| {
-            let mut sink = CsvSink::new(std::io::BufWriter::with_capacity(1 << 16, f))?;
-            Simulation::new(s).run(&mut sink).map_err(|e| e.0)?;
-            sink.into_inner().map(drop)
-        });
-        if let Err(e) = r {
+        if let Err(e) = closed_loop_csv(s, &path) {
             io_err = Some(e);
         }
     });
