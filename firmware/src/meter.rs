@@ -10,7 +10,7 @@
 //! starts right after an edge), and [`Meter::end`] spins until the next change, counting its
 //! 4-instruction iterations. The instructions between the two edges are `40 x` the counts
 //! elapsed; subtracting the spin and the constant overhead of the two calls (measured on an
-//! empty region) leaves the region's own count, to within the 3-4 instructions of one spin
+//! empty region) leaves the region's own count, to within the 4 instructions of one spin
 //! iteration. [`Meter::new`] measures the instructions per count on a loop of known length,
 //! and [`Meter::check`] measures a block of exactly 1 000 `nop`s.
 
@@ -30,33 +30,12 @@ pub struct Meter {
     overhead: u32,
 }
 
-/// The counter value right after its next change.
-#[inline(always)]
-fn edge() -> u32 {
-    let new: u32;
-    // SAFETY: reads SysTick's current-value register, which has no side effect on reading.
-    unsafe {
-        asm!(
-            "ldr {old}, [{cvr}]",
-            "2:",
-            "ldr {new}, [{cvr}]",
-            "cmp {new}, {old}",
-            "beq 2b",
-            cvr = in(reg) SYST_CVR,
-            old = out(reg) _,
-            new = out(reg) new,
-            options(nostack, readonly),
-        );
-    }
-    new
-}
-
 /// The counter value right after its next change, and the 4-instruction spins it took.
 #[inline(always)]
-fn edge_counted() -> (u32, u32) {
+fn edge() -> (u32, u32) {
     let new: u32;
     let spins: u32;
-    // SAFETY: as in `edge`.
+    // SAFETY: reads SysTick's current-value register, which has no side effect on reading.
     unsafe {
         asm!(
             "ldr {old}, [{cvr}]",
@@ -96,9 +75,9 @@ impl Meter {
             core::ptr::write_volatile(SYST_CSR, 0b101); // ENABLE, CLKSOURCE = processor clock
         }
         // instructions per count: a loop of 2 x 200 000 instructions
-        let a = edge();
+        let (a, _) = edge();
         spin(200_000);
-        let b = edge();
+        let (b, _) = edge();
         let counts = a.wrapping_sub(b) & MASK;
         let per_count = (400_000 + counts / 2).checked_div(counts).unwrap_or(1);
         // the overhead of an empty region, averaged over 40 phases of the counter (a region
@@ -118,13 +97,13 @@ impl Meter {
     /// Begin a region: wait for an edge of the counter; returns the token for [`end`](Self::end).
     #[inline(always)]
     pub fn begin(&self) -> u32 {
-        edge()
+        edge().0
     }
 
     /// End the region begun with `token`: its instructions.
     #[inline(always)]
     pub fn end(&self, token: u32) -> u32 {
-        let (now, spins) = edge_counted();
+        let (now, spins) = edge();
         let counts = token.wrapping_sub(now) & MASK;
         (counts.wrapping_mul(self.per_count)).wrapping_sub(spins.wrapping_mul(4)).wrapping_sub(self.overhead)
     }
