@@ -11,12 +11,14 @@ pub use crate::kinematic::{KinematicOutput, KinematicState, Measurement};
 
 use crate::dynamic::{computed_torque_law, eso_law, ladrc_law, pd_law};
 use crate::kanayama::kanayama_law;
-use crate::kinematic::{kinematic_law, KinematicParams};
-use crate::math::{clamp_abs, Fal};
+use crate::kinematic::{kinematic_law, kinematic_law_filtered, KinematicParams};
+use crate::math::{clamp_abs, dot, Fal};
 use crate::observer::{Eso, EsoParams, EsoState};
 use crate::plant::RobotParams;
 use crate::potential::{PotentialEval, PotentialField};
 use crate::reference::RefSample;
+pub use crate::safety::{RepulsionBound, SafetyParams};
+use crate::safety::{accel_cap, allocate, clamp_to, project, speed_interval, Barriers, Near, SpeedInterval, MAX_NEARBY};
 use crate::Vec2;
 
 /// Which kinematic (outer-loop) law turns the tracking error into reference velocities.
@@ -68,6 +70,11 @@ pub struct ControllerParams {
     pub observer: EsoParams,
     /// Per-wheel torque limit `|tau| <= limit`, N m; `None` for no limit (paper).
     pub torque_limit: Option<f64>,
+    /// The bound on the avoidance term of the kinematic law ([`crate::safety`]). Default:
+    /// [`crate::safety::SAFEGUARD`], which paper mode never reaches.
+    pub repulsion: RepulsionBound,
+    /// The safety layer ([`crate::safety`]); `None`: off (paper).
+    pub safety: Option<SafetyParams>,
 }
 
 impl Default for ControllerParams {
@@ -78,6 +85,8 @@ impl Default for ControllerParams {
             law: LawParams::Eso(EsoLawParams::default()),
             observer: EsoParams::default(),
             torque_limit: None,
+            repulsion: RepulsionBound::default(),
+            safety: None,
         }
     }
 }
@@ -122,6 +131,9 @@ pub struct Command {
     pub potential: PotentialEval,
     /// True if a wheel torque was clipped by the limit.
     pub saturated: bool,
+    /// True if the safety layer changed the command (projected `u_d`, clamped `v_r` or
+    /// `omega_r`, capped the acceleration).
+    pub safety_active: bool,
 }
 
 /// The controller: parameters, precomputed constants, state.
@@ -132,6 +144,8 @@ pub struct Controller {
     /// State.
     pub state: ControllerState,
     law_fal: Fal,
+    /// The deceleration the safety layer counts on, m/s^2 ([`SafetyParams::brake`]).
+    brake: f64,
 }
 
 impl Controller {
@@ -151,6 +165,9 @@ impl Controller {
                 u_prev: [0.0; 2],
             },
             law_fal,
+            brake: params.safety.map_or(0.0, |s| {
+                s.brake(params.nominal.mass, params.nominal.wheel_radius, params.torque_limit)
+            }),
         }
     }
 
@@ -187,24 +204,76 @@ impl Controller {
             self.state.eso.step(y, self.state.u_prev, dt);
         }
         let zdot = [m.v * sincos.1, m.v * sincos.0];
-        let potential = world.potential([m.x, m.y], zdot, t);
+        let raw = world.potential([m.x, m.y], zdot, t);
+        // bounded avoidance term (untouched, same bits, below the bound's linear range)
+        let potential = match &p.kinematic {
+            KinematicLaw::Potential(kp) => p.repulsion.apply(&raw, kp.k1 * kp.potential_gain),
+            KinematicLaw::Kanayama(kp) => p.repulsion.apply(&raw, kp.kx * kp.potential_gain),
+        };
+        let mut barriers = Barriers::default();
+        if let Some(sp) = &p.safety {
+            let mut near = [Near::default(); MAX_NEARBY];
+            let n = world.nearby([m.x, m.y], t, sp.range, &mut near);
+            barriers = sp.barriers(&near[..n.min(MAX_NEARBY)], self.brake);
+        }
+        let b = barriers.as_slice();
+        let mut safety_active = false;
         // the parameters are matched by reference: no copy of them per tick
-        let kin = match &p.kinematic {
+        let mut kin = match &p.kinematic {
+            KinematicLaw::Potential(kp) if p.safety.is_some() => {
+                kinematic_law_filtered(kp, &mut self.state.kinematic, m, sincos, reference, &potential, |u, ud| {
+                    let (w, active, n) = project(b, u);
+                    safety_active |= active > 0;
+                    match active {
+                        0 => (u, ud),
+                        // sliding along one boundary: keep the tangential part of u_d'
+                        1 => {
+                            let a = dot(ud, n);
+                            (w, [ud[0] - a * n[0], ud[1] - a * n[1]])
+                        }
+                        _ => (w, [0.0; 2]),
+                    }
+                })
+            }
             KinematicLaw::Potential(kp) => {
                 kinematic_law(kp, &mut self.state.kinematic, m, sincos, reference, &potential)
             }
             KinematicLaw::Kanayama(kp) => kanayama_law(kp, m, sincos, reference, &potential),
         };
+        let mut interval: Option<SpeedInterval> = None;
+        if let Some(sp) = &p.safety {
+            let si = speed_interval(b, [sincos.1, sincos.0], sp.speed_limit);
+            if kin.v_r < si.lo || kin.v_r > si.hi {
+                kin.v_r = clamp_to(kin.v_r, si.lo, si.hi);
+                kin.v_r_dot = 0.0;
+                kin.ff[0] = 0.0;
+                safety_active = true;
+            }
+            if libm::fabs(kin.omega_r) > sp.turn_rate_limit {
+                kin.omega_r = clamp_abs(kin.omega_r, sp.turn_rate_limit);
+                kin.omega_r_dot = 0.0;
+                kin.ff[1] = 0.0;
+                safety_active = true;
+            }
+            interval = Some(si);
+        }
         let nu_r = [kin.v_r, kin.omega_r];
         let e_nu = [nu_r[0] - y[0], nu_r[1] - y[1]];
         let ff = kin.ff;
         let eso = self.state.eso.state;
-        let u = match &p.law {
+        let mut u = match &p.law {
             LawParams::Eso(lp) => eso_law(lp, &self.law_fal, e_nu, eso.x2, ff),
             LawParams::Pd(pp) => pd_law(pp, &mut self.state.pd, e_nu, dt),
             LawParams::Ladrc(lp) => ladrc_law(lp, nu_r, eso.x1, eso.x2, ff),
             LawParams::ComputedTorque(cp) => computed_torque_law(cp, &p.nominal, e_nu, y, ff),
         };
+        let mut braking = false;
+        if let Some(si) = &interval {
+            let capped = accel_cap(u[0], m.v, si);
+            safety_active |= capped != u[0];
+            braking = si.lo_obstacle || si.hi_obstacle || capped * m.v < 0.0;
+            u[0] = capped;
+        }
         let nom = &p.nominal;
         let tau_cmd = [nom.mass * u[0], nom.inertia * u[1]];
         let mut wheels = nom.generalized_to_wheels(tau_cmd);
@@ -212,7 +281,16 @@ impl Controller {
         let (tau_bar, u_applied) = match p.torque_limit {
             Some(lim) if libm::fabs(wheels[0]) > lim || libm::fabs(wheels[1]) > lim => {
                 saturated = true;
-                wheels = [clamp_abs(wheels[0], lim), clamp_abs(wheels[1], lim)];
+                wheels = match &p.safety {
+                    // braking first, `turn_reserve` of the limit kept for turning
+                    Some(sp) if braking => allocate(
+                        0.5 * (wheels[0] + wheels[1]),
+                        0.5 * (wheels[0] - wheels[1]),
+                        lim,
+                        sp.turn_reserve,
+                    ),
+                    _ => [clamp_abs(wheels[0], lim), clamp_abs(wheels[1], lim)],
+                };
                 let tb = nom.wheels_to_generalized(wheels);
                 (tb, [tb[0] / nom.mass, tb[1] / nom.inertia])
             }
@@ -227,6 +305,7 @@ impl Controller {
             eso: if uses_observer { eso } else { EsoState::default() },
             potential,
             saturated,
+            safety_active,
         }
     }
 }

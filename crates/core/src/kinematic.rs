@@ -241,6 +241,22 @@ pub fn kinematic_law(
     r: &RefSample,
     pot: &PotentialEval,
 ) -> KinematicOutput {
+    kinematic_law_filtered(p, state, m, sincos, r, pot, |u, u_dot| (u, u_dot))
+}
+
+/// [`kinematic_law`] with `(u_d, u_d')` passed through `filter` before the heading law (the
+/// safety layer's projection, [`crate::safety::project`]). With the identity it is
+/// `kinematic_law`, bit for bit.
+#[inline]
+pub fn kinematic_law_filtered<F: FnOnce(Vec2, Vec2) -> (Vec2, Vec2)>(
+    p: &KinematicParams,
+    state: &mut KinematicState,
+    m: &Measurement,
+    sincos: (f64, f64),
+    r: &RefSample,
+    pot: &PotentialEval,
+    filter: F,
+) -> KinematicOutput {
     let (sin, cos) = sincos;
     let h = [cos, sin];
     let zdot = [m.v * cos, m.v * sin];
@@ -324,6 +340,7 @@ pub fn kinematic_law(
             u_d_dot[i] += s * (f_dot * jg[i] + f * jh[i]);
         }
     }
+    let (u_d, u_d_dot) = filter(u_d, u_d_dot);
     if p.heading_epsilon > 0.0 {
         return regularised_heading(p, state, m, h, r, u_d, u_d_dot, ff_ud);
     }

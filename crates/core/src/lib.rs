@@ -31,6 +31,7 @@ pub mod paper;
 pub mod plant;
 pub mod potential;
 pub mod reference;
+pub mod safety;
 
 pub use controller::{Command, Controller, ControllerParams, KinematicLaw, LawParams, Measurement};
 pub use kanayama::KanayamaParams;

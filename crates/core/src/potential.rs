@@ -50,6 +50,7 @@
 //! caller passes `w = z'`.
 
 use crate::math::{dot, norm};
+use crate::safety::{insert_nearest, Near, MAX_NEARBY};
 use crate::Vec2;
 
 /// Radii of the avoidance and detection regions, measured from the obstacle's surface (S5).
@@ -580,6 +581,17 @@ impl Obstacle {
         self.shape.surely_beyond(self.local(z, t), limit)
     }
 
+    /// The obstacle as the safety layer sees it from `z` at time `t`, if `L < range` (m).
+    #[inline]
+    pub fn near(&self, z: Vec2, t: f64, range: f64) -> Option<Near> {
+        let zl = self.local(z, t);
+        if self.shape.surely_beyond(zl, range) {
+            return None;
+        }
+        let sd = self.shape.surface_distance(zl, [0.0; 2]);
+        (sd.l < range).then_some(Near { l: sd.l, normal: sd.grad, d_s: self.avoidance.d_s, velocity: self.velocity })
+    }
+
     /// Add this obstacle's contribution to `acc` at point `z` and time `t`, the Hessian
     /// applied to the relative velocity `w - c'`. Obstacles whose bounding circle is at least
     /// `d_d` away cost one squared-distance test.
@@ -611,6 +623,14 @@ pub trait PotentialField {
     /// The total potential at `z` (m) and time `t` (s), its gradient, and `Hess V (w - c')`
     /// (for static obstacles `Hess V w`; `w` is the robot's planar velocity, m/s).
     fn potential(&self, z: Vec2, w: Vec2, t: f64) -> PotentialEval;
+
+    /// The known obstacles with surface distance `L < range` (m) from `z` at time `t`, the
+    /// nearest (by `L - d_s`) [`MAX_NEARBY`] of them, sorted, in `out`; returns how many. Used
+    /// by the safety layer ([`crate::safety`]). A field without obstacles has none.
+    fn nearby(&self, z: Vec2, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        let _ = (z, t, range, out);
+        0
+    }
 }
 
 impl PotentialField for [Obstacle] {
@@ -621,6 +641,16 @@ impl PotentialField for [Obstacle] {
             ob.accumulate(z, w, t, &mut acc);
         }
         acc
+    }
+
+    fn nearby(&self, z: Vec2, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        let mut n = 0;
+        for ob in self {
+            if let Some(x) = ob.near(z, t, range) {
+                n = insert_nearest(out, n, x);
+            }
+        }
+        n
     }
 }
 

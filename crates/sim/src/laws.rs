@@ -18,7 +18,9 @@
 //! assert!(laws::apply_law(&mut s, "nope").unwrap_err().contains("enhanced"));
 //! ```
 
-use crate::scenario::{ControllerCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, Scenario};
+use crate::scenario::{
+    ControllerCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, SafetyCfg, Scenario,
+};
 
 /// A named law: its name (as given to `--law`) and what it is, in one line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,6 +76,9 @@ pub fn enhanced_kinematic() -> KinematicCfg {
     }
 }
 
+/// Bound on the `enhanced` law's avoidance speed, m/s (`c tanh(q / c)`).
+pub const ENHANCED_REPULSION_LIMIT: f64 = 1.0;
+
 /// Potential gain `g_V` of the `enhanced` law, m^2, also given to the baselines.
 pub const ENHANCED_POTENTIAL_GAIN: f64 = 0.1;
 
@@ -88,7 +93,11 @@ pub fn preset(name: &str) -> Option<(ControllerCfg, ObserverCfg)> {
     let c = match name {
         "paper" => paper,
         "pd" => ControllerCfg { law: LawKind::Pd, ..paper },
-        "enhanced" => with_feedforward(ControllerCfg { kinematic: enhanced_kinematic(), ..paper }),
+        "enhanced" => with_feedforward(ControllerCfg {
+            kinematic: KinematicCfg { repulsion_limit: Some(ENHANCED_REPULSION_LIMIT), ..enhanced_kinematic() },
+            safety: Some(SafetyCfg::default()),
+            ..paper
+        }),
         "kanayama" => with_feedforward(ControllerCfg {
             kinematic_law: KinematicLawKind::Kanayama,
             kinematic: KinematicCfg { potential_gain: ENHANCED_POTENTIAL_GAIN, ..KinematicCfg::default() },

@@ -643,6 +643,67 @@ pub struct ControllerCfg {
     pub ladrc: LadrcCfg,
     /// Computed torque (used with `law = "computed_torque"`).
     pub computed_torque: ComputedTorqueCfg,
+    /// The safety layer (issue 11, `docs/laws.md`): barrier conditions that know the torque
+    /// limit. Absent: off (paper); on in the `enhanced` preset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety: Option<SafetyCfg>,
+}
+
+/// The safety layer's keys (`[controller.safety]`); see [`wmr_core::safety`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SafetyCfg {
+    /// On or off (a table that is present is on unless this says otherwise).
+    pub enabled: bool,
+    /// Margin added to `d_s` in the clearance `h = L - d_s - margin`, m. Default 0.05.
+    pub margin: f64,
+    /// Class-K gain `alpha` of the barrier, 1/s. Default 2.
+    pub alpha: f64,
+    /// Largest deceleration the barrier counts on, m/s^2. Default 2.
+    pub brake_decel: f64,
+    /// Fraction (0..1] of the deceleration the torque limit allows that the barrier counts on. Default 0.5.
+    pub brake_fraction: f64,
+    /// Largest reference speed, m/s. Default 1.
+    pub speed_limit: f64,
+    /// Largest reference turning rate, rad/s. Default 3.
+    pub turn_rate_limit: f64,
+    /// Fraction [0, 1) of the wheel torque limit kept for turning while braking. Default 0.3.
+    pub turn_reserve: f64,
+    /// Obstacles nearer than this surface distance are looked at, m. Default 1.
+    pub range: f64,
+}
+
+impl Default for SafetyCfg {
+    fn default() -> Self {
+        let p = wmr_core::safety::SafetyParams::default();
+        Self {
+            enabled: true,
+            margin: p.margin,
+            alpha: p.alpha,
+            brake_decel: p.brake_decel,
+            brake_fraction: p.brake_fraction,
+            speed_limit: p.speed_limit,
+            turn_rate_limit: p.turn_rate_limit,
+            turn_reserve: p.turn_reserve,
+            range: p.range,
+        }
+    }
+}
+
+impl SafetyCfg {
+    /// The core's parameters, if enabled.
+    pub fn params(&self) -> Option<wmr_core::safety::SafetyParams> {
+        self.enabled.then_some(wmr_core::safety::SafetyParams {
+            margin: self.margin,
+            alpha: self.alpha,
+            brake_decel: self.brake_decel,
+            brake_fraction: self.brake_fraction,
+            speed_limit: self.speed_limit,
+            turn_rate_limit: self.turn_rate_limit,
+            turn_reserve: self.turn_reserve,
+            range: self.range,
+        })
+    }
 }
 
 impl Default for ControllerCfg {
@@ -656,6 +717,7 @@ impl Default for ControllerCfg {
             pd: PdCfg::default(),
             ladrc: LadrcCfg::default(),
             computed_torque: ComputedTorqueCfg::default(),
+            safety: None,
         }
     }
 }
@@ -722,6 +784,11 @@ pub struct KinematicCfg {
     /// Absent: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading_rate_limit: Option<f64>,
+    /// Bound on the avoidance term's speed `k g_V |grad V|`, m/s, applied as `c tanh(q / c)`
+    /// (also by the Kanayama law, with `k = Kx`). Absent: the safeguard every law carries
+    /// (untouched up to 5 m/s, never above 10 m/s; paper mode never reaches it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repulsion_limit: Option<f64>,
 }
 
 impl Default for KinematicCfg {
@@ -739,6 +806,7 @@ impl Default for KinematicCfg {
             circulation_speed: k.circulation_speed,
             circulation_ramp: k.circulation_ramp,
             heading_rate_limit: k.heading_rate_limit,
+            repulsion_limit: None,
         }
     }
 }

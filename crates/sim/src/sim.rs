@@ -128,6 +128,8 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
         law,
         observer: EsoParams { beta01: o.beta01, beta02: o.beta02, alpha: o.alpha, delta: o.delta },
         torque_limit: r.torque_limit,
+        repulsion: k.repulsion_limit.map_or(wmr_core::safety::SAFEGUARD, wmr_core::safety::RepulsionBound::tanh),
+        safety: c.safety.as_ref().and_then(|s| s.params()),
     }
 }
 
@@ -188,7 +190,8 @@ impl Simulation {
             disturbance: Disturbance::from_cfg(&scenario.disturbance, scenario.simulation.seed),
             d_next: None,
             reference: Reference::from_cfg(&scenario.reference),
-            world: World::new(obstacles(&scenario), scenario.sensors.detection_range, scenario.robot.footprint_radius),
+            world: World::new(obstacles(&scenario), scenario.sensors.detection_range, scenario.robot.footprint_radius)
+                .with_safety_range(controller.params.safety.map_or(0.0, |s| s.range)),
             footprint: scenario.robot.footprint_radius,
             sensors,
             arc: 0.0,

@@ -104,6 +104,53 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
             ));
         }
     }
+    if let Some(v) = k.repulsion_limit {
+        if !bad(v) && v <= 0.0 {
+            out.push(Diagnostic::error(
+                "controller.kinematic.repulsion_limit",
+                format!("the bound on the avoidance speed (m/s) must be positive (leave the key out for the safeguard), got {v}"),
+            ));
+        }
+    }
+    if let Some(sf) = &c.safety {
+        let positive = [
+            ("alpha", sf.alpha, "the barrier gain alpha (1/s)"),
+            ("brake_decel", sf.brake_decel, "the braking deceleration (m/s^2)"),
+            ("speed_limit", sf.speed_limit, "the speed limit (m/s)"),
+            ("turn_rate_limit", sf.turn_rate_limit, "the turn-rate limit (rad/s)"),
+            ("range", sf.range, "the safety range (m)"),
+        ];
+        for (key, v, what) in positive {
+            if !bad(v) && v <= 0.0 {
+                out.push(Diagnostic::error(&format!("controller.safety.{key}"), format!("{what} must be positive, got {v}")));
+            }
+        }
+        if !bad(sf.margin) && sf.margin < 0.0 {
+            out.push(Diagnostic::error(
+                "controller.safety.margin",
+                format!("the margin (m) must not be negative, got {}", sf.margin),
+            ));
+        }
+        if !bad(sf.brake_fraction) && !(sf.brake_fraction > 0.0 && sf.brake_fraction <= 1.0) {
+            out.push(Diagnostic::error(
+                "controller.safety.brake_fraction",
+                format!("the braking fraction must be in (0, 1], got {}", sf.brake_fraction),
+            ));
+        }
+        if !bad(sf.turn_reserve) && !(0.0..1.0).contains(&sf.turn_reserve) {
+            out.push(Diagnostic::error(
+                "controller.safety.turn_reserve",
+                format!("the turn reserve must be in [0, 1), got {}", sf.turn_reserve),
+            ));
+        }
+        let d_d = s.avoidance.detection_distance;
+        if !bad(sf.range) && sf.range > 0.0 && sf.range < d_d {
+            out.push(Diagnostic::warning(
+                "controller.safety.range",
+                format!("the safety range {} m is below the detection radius d_d = {d_d} m: obstacles are seen late", sf.range),
+            ));
+        }
+    }
     if k.circulation_gain > 0.0 && c.kinematic_law == KinematicLawKind::Kanayama {
         out.push(Diagnostic::warning(
             "controller.kinematic.circulation_gain",
@@ -152,5 +199,29 @@ mod tests {
             ]
         );
         assert!(d[2].message.contains("unstable"), "{}", d[2].message);
+    }
+
+    #[test]
+    fn safety_keys_are_checked() {
+        let d = findings(|s| {
+            crate::laws::apply_law(s, "enhanced").unwrap();
+            s.controller.kinematic.repulsion_limit = Some(0.0);
+            let sf = s.controller.safety.as_mut().unwrap();
+            sf.alpha = -1.0;
+            sf.brake_fraction = 1.5;
+            sf.turn_reserve = 1.0;
+            sf.margin = -0.1;
+        });
+        let keys: Vec<&str> = d.iter().filter(|d| d.severity == Severity::Error).map(|d| d.key.as_str()).collect();
+        assert_eq!(
+            keys,
+            [
+                "controller.kinematic.repulsion_limit",
+                "controller.safety.alpha",
+                "controller.safety.margin",
+                "controller.safety.brake_fraction",
+                "controller.safety.turn_reserve"
+            ]
+        );
     }
 }

@@ -17,6 +17,7 @@
 //! can hold a nearer obstacle. So a world of 200 obstacles costs about what the few near ones
 //! cost. Moving obstacles are checked one by one. Nothing is allocated per tick.
 
+use wmr_core::safety::{insert_nearest, Near, MAX_NEARBY};
 use wmr_core::{Obstacle, PotentialEval, PotentialField, Vec2};
 
 /// Up to this many obstacles the world is scanned one by one instead of through the grid
@@ -165,6 +166,23 @@ impl World {
         Self { truth: obstacles, range, known, unknown, movers, grid, reach }
     }
 
+    /// The same world with every grid cell listing the obstacles within `range` (m of surface
+    /// distance) of it, so that [`PotentialField::nearby`] finds every known obstacle nearer
+    /// than `range` (the safety layer's range). A no-op when the grid already reaches that far.
+    pub fn with_safety_range(mut self, range: f64) -> Self {
+        if range.is_finite() && range > self.reach {
+            self.reach = range;
+            if self.truth.len() > SMALL_WORLD {
+                let statics: Vec<usize> = (0..self.truth.len()).filter(|&i| self.truth[i].velocity == [0.0; 2]).collect();
+                self.grid = Grid::new(&self.truth, &statics, range);
+                if self.grid.is_none() {
+                    self.movers = (0..self.truth.len()).collect();
+                }
+            }
+        }
+        self
+    }
+
     /// Every obstacle of the true world.
     pub fn truth(&self) -> &[Obstacle] {
         &self.truth
@@ -299,6 +317,30 @@ impl PotentialField for World {
             }
         }
         acc
+    }
+
+    /// The known obstacles within `range` of `z`: those of `z`'s grid cell and the moving ones
+    /// (complete for `range` up to the grid's reach, see [`World::with_safety_range`]).
+    #[inline]
+    fn nearby(&self, z: Vec2, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        let mut n = 0;
+        let mut look = |i: usize| {
+            if self.known[i] {
+                if let Some(x) = self.truth[i].near(z, t, range) {
+                    n = insert_nearest(out, n, x);
+                }
+            }
+        };
+        if let Some(g) = &self.grid {
+            let (cx, cy) = g.cell(z);
+            for &i in g.items(cx, cy) {
+                look(i as usize);
+            }
+        }
+        for &i in &self.movers {
+            look(i);
+        }
+        n
     }
 }
 

@@ -1,0 +1,528 @@
+//! Bounded repulsion and the safety layer (issue 11; `docs/laws.md`, "Safe in clutter").
+//!
+//! # Bounded repulsion
+//!
+//! The avoidance term of a kinematic law is a velocity, `q = k g_V grad V` (`k = k1` for the
+//! S6 law, `Kx` for Kanayama's), and `|grad V|` grows without bound as `L -> d_s`. A
+//! [`RepulsionBound`] replaces it by `f(|q|) q / |q|` with
+//!
+//! ```text
+//! f(q) = q                                  for q <= q_lin
+//! f(q) = q_lin + c tanh((q - q_lin) / c),   c = q_max - q_lin, for q > q_lin
+//! ```
+//!
+//! which is C2 (`f' = 1`, `f'' = 0` on both sides of `q_lin`) and below `q_max`. Its
+//! derivative along the motion is the Jacobian of the radial map applied to `q'`:
+//! `DB q' = f'(|q|) (n . q') n + f(|q|) / |q| (q' - (n . q') n)`, `n = q / |q|`, so the law's
+//! `u_d'` and `theta_a'` stay consistent with the bounded term. Below `q_lin` the potential is
+//! passed on untouched (same bits): every law carries [`SAFEGUARD`] (identity up to 5 m/s, far
+//! beyond anything paper mode reaches, 0.79 m/s), so a command can no longer grow without bound,
+//! and paper mode is bit for bit what it was.
+//!
+//! # The safety layer
+//!
+//! At torque level the clearance `h_i = L_i - d_s - margin` has relative degree 2. The layer
+//! keeps, for each of the nearest obstacles (at most [`MAX_NEARBY`], those with `L < range`),
+//! the first-order barrier condition on the planar velocity
+//!
+//! ```text
+//! (z' - c_i') . n_i >= -beta(h_i),    beta(h) = min(alpha h, sqrt(2 a_b h))  (h > 0),  alpha h (h <= 0)
+//! ```
+//!
+//! (`n_i = grad L_i`, `c_i'` the obstacle's velocity), a braking-distance-aware barrier: the
+//! square root is the speed from which the robot can still stop within `h` at deceleration
+//! `a_b` (Fox, Burgard and Thrun 1997, admissible velocities), the linear part the class-K
+//! function of a CBF (Ames et al. 2017/2019). `a_b` is the smaller of `brake_decel` and
+//! `brake_fraction` times the deceleration the torque limit allows (`2 tau_max / (r m)`),
+//! so the bound knows the actuators. The condition is enforced three times:
+//!
+//! 1. [`project`]: the S6 law's desired velocity `u_d` is projected (least squares) onto the
+//!    half-planes, so the robot slides along the boundary instead of pushing into it;
+//! 2. [`speed_interval`]: the reference speed `v_r` is clamped to the interval of speeds along
+//!    the heading that satisfy every condition, and to `speed_limit`; `omega_r` to
+//!    `turn_rate_limit`;
+//! 3. the second-order part ([`accel_cap`]): when an obstacle sets an end of that interval the
+//!    forward acceleration is capped at `K_STOP (v_end - v)` (a high-order CBF on the speed, with
+//!    the end clipped at zero: it never asks for more than braking to a stop), and when wheel
+//!    torques saturate [`allocate`] gives braking priority over turning, keeping
+//!    `turn_reserve` of the limit for turning.
+//!
+//! Nothing here allocates; every loop is bounded by [`MAX_NEARBY`].
+
+use crate::math::{clamp_abs, dot, norm};
+use crate::potential::PotentialEval;
+use crate::Vec2;
+
+/// A smooth bound on the avoidance velocity (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RepulsionBound {
+    /// Asymptote `q_max` of the bounded avoidance speed, m/s (`> linear`).
+    pub limit: f64,
+    /// Speed `q_lin` up to which the avoidance term is left untouched, m/s (`0 <= linear < limit`).
+    pub linear: f64,
+}
+
+/// The bound every law carries: untouched up to 5 m/s, never above 10 m/s.
+pub const SAFEGUARD: RepulsionBound = RepulsionBound { limit: 10.0, linear: 5.0 };
+
+impl Default for RepulsionBound {
+    fn default() -> Self {
+        SAFEGUARD
+    }
+}
+
+impl RepulsionBound {
+    /// A pure `c tanh(q / c)` bound at `limit` m/s.
+    pub fn tanh(limit: f64) -> Self {
+        Self { limit, linear: 0.0 }
+    }
+
+    /// `f(q)` and `f'(q)` (module docs).
+    #[inline]
+    pub fn radial(&self, q: f64) -> (f64, f64) {
+        if q <= self.linear {
+            return (q, 1.0);
+        }
+        let c = self.limit - self.linear;
+        let th = libm::tanh((q - self.linear) / c);
+        (self.linear + c * th, 1.0 - th * th)
+    }
+
+    /// The potential with its gradient bounded so that `k |grad V| <= limit` (`k` in m/s per
+    /// unit of `grad V`, i.e. the law's gain times `g_V`), and its Hessian product replaced by
+    /// the bounded gradient's time derivative. Untouched (same bits) where `k |grad V| <= linear`.
+    #[inline]
+    pub fn apply(&self, pot: &PotentialEval, k: f64) -> PotentialEval {
+        let gn = norm(pot.grad);
+        let q = k * gn;
+        // also false for a NaN: nothing to bound
+        if !(q > self.linear) {
+            return *pot;
+        }
+        let (f, fp) = self.radial(q);
+        let s = f / q;
+        let n = [pot.grad[0] / gn, pot.grad[1] / gn];
+        let r = dot(n, pot.hess_w);
+        let mut out = *pot;
+        for i in 0..2 {
+            out.grad[i] = s * pot.grad[i];
+            out.hess_w[i] = s * pot.hess_w[i] + (fp - s) * r * n[i];
+        }
+        out
+    }
+}
+
+/// Largest number of obstacles the safety layer looks at in one tick (the nearest ones).
+pub const MAX_NEARBY: usize = 8;
+
+/// One obstacle near the robot, as the safety layer sees it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Near {
+    /// Surface distance `L`, m.
+    pub l: f64,
+    /// `grad L` (unit outward normal at the robot), dimensionless.
+    pub normal: Vec2,
+    /// The obstacle's avoidance radius `d_s`, m.
+    pub d_s: f64,
+    /// The obstacle's velocity `c'`, m/s.
+    pub velocity: Vec2,
+}
+
+/// Keep the `n` entries of `out` sorted by `l - d_s`, inserting `x` if it is among the
+/// nearest [`MAX_NEARBY`]; returns the new count.
+#[inline]
+pub fn insert_nearest(out: &mut [Near; MAX_NEARBY], n: usize, x: Near) -> usize {
+    let key = |a: &Near| a.l - a.d_s;
+    let n = n.min(MAX_NEARBY);
+    let mut j = if n < MAX_NEARBY {
+        out[n] = x;
+        n
+    } else if key(&x) < key(&out[MAX_NEARBY - 1]) {
+        out[MAX_NEARBY - 1] = x;
+        MAX_NEARBY - 1
+    } else {
+        return n;
+    };
+    while j > 0 && key(&out[j]) < key(&out[j - 1]) {
+        out.swap(j, j - 1);
+        j -= 1;
+    }
+    (n + 1).min(MAX_NEARBY)
+}
+
+/// Parameters of the safety layer (module docs). Defaults are the `enhanced` law's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SafetyParams {
+    /// Margin added to `d_s` in the clearance `h = L - d_s - margin`, m. Default 0.05.
+    pub margin: f64,
+    /// Class-K gain `alpha` of the barrier, 1/s. Default 2.
+    pub alpha: f64,
+    /// Largest deceleration `a_b` the barrier counts on, m/s^2. Default 2.
+    pub brake_decel: f64,
+    /// Fraction of the torque-limited deceleration `2 tau_max / (r m)` the barrier counts on
+    /// (dimensionless, `0 < f <= 1`; the rest is left for turning and model error). Default 0.5.
+    pub brake_fraction: f64,
+    /// Largest reference speed `|v_r|`, m/s. Default 1.
+    pub speed_limit: f64,
+    /// Largest reference turning rate `|omega_r|`, rad/s. Default 3.
+    pub turn_rate_limit: f64,
+    /// Fraction of the wheel torque limit kept for turning while braking under saturation
+    /// (dimensionless, `0..1`). Default 0.3.
+    pub turn_reserve: f64,
+    /// Obstacles with `L < range` are looked at, m. Default 1.0.
+    pub range: f64,
+}
+
+impl Default for SafetyParams {
+    fn default() -> Self {
+        Self {
+            margin: 0.05,
+            alpha: 2.0,
+            brake_decel: 2.0,
+            brake_fraction: 0.5,
+            speed_limit: 1.0,
+            turn_rate_limit: 3.0,
+            turn_reserve: 0.3,
+            range: 1.0,
+        }
+    }
+}
+
+/// Gain of the second-order (acceleration) barrier, 1/s.
+pub const K_STOP: f64 = 20.0;
+
+/// One barrier condition `w . n >= rhs` on the planar velocity `w`, m/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Barrier {
+    /// Unit normal `n` (pointing away from the obstacle).
+    pub n: Vec2,
+    /// Right-hand side, m/s: `-beta(h) + c' . n`.
+    pub rhs: f64,
+}
+
+/// The barriers of one tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Barriers {
+    /// The conditions; the first `len` are used.
+    pub items: [Barrier; MAX_NEARBY],
+    /// How many.
+    pub len: usize,
+}
+
+impl Barriers {
+    /// The conditions in use.
+    #[inline]
+    pub fn as_slice(&self) -> &[Barrier] {
+        &self.items[..self.len.min(MAX_NEARBY)]
+    }
+}
+
+impl SafetyParams {
+    /// The deceleration `a_b` the barrier counts on (m/s^2) for a robot of `mass` (kg) and
+    /// `wheel_radius` (m) with an optional per-wheel torque limit (N m).
+    pub fn brake(&self, mass: f64, wheel_radius: f64, torque_limit: Option<f64>) -> f64 {
+        match torque_limit {
+            Some(lim) => self.brake_decel.min(self.brake_fraction * 2.0 * lim / (wheel_radius * mass)),
+            None => self.brake_decel,
+        }
+    }
+
+    /// `beta(h)` of the module docs, m/s, for the deceleration `a_b` (m/s^2).
+    #[inline]
+    pub fn beta(&self, h: f64, a_b: f64) -> f64 {
+        if h <= 0.0 {
+            self.alpha * h
+        } else {
+            let lin = self.alpha * h;
+            let brake = libm::sqrt(2.0 * a_b * h);
+            if lin < brake {
+                lin
+            } else {
+                brake
+            }
+        }
+    }
+
+    /// The barrier conditions of the obstacles in `near`.
+    #[inline]
+    pub fn barriers(&self, near: &[Near], a_b: f64) -> Barriers {
+        let mut b = Barriers::default();
+        for o in near.iter().take(MAX_NEARBY) {
+            let h = o.l - o.d_s - self.margin;
+            b.items[b.len] = Barrier { n: o.normal, rhs: -self.beta(h, a_b) + dot(o.velocity, o.normal) };
+            b.len += 1;
+        }
+        b
+    }
+}
+
+/// Tolerance of the feasibility tests, m/s.
+const FEASIBLE: f64 = 1e-12;
+
+#[inline]
+fn violation(b: &[Barrier], u: Vec2) -> f64 {
+    let mut worst = 0.0;
+    for c in b {
+        let v = c.rhs - dot(u, c.n);
+        if v > worst {
+            worst = v;
+        }
+    }
+    worst
+}
+
+/// The least-squares projection of `u` (m/s) onto `{w : w . n_i >= rhs_i}`, with the number of
+/// active conditions (0, 1 or 2) and the normal of the active one (when one). Exact in the
+/// plane: the minimiser lies on at most two boundary lines, so every single and pairwise
+/// candidate is tried. If the set is empty, the candidate with the smallest worst violation.
+#[inline]
+pub fn project(b: &[Barrier], u: Vec2) -> (Vec2, usize, Vec2) {
+    if violation(b, u) <= FEASIBLE {
+        return (u, 0, [0.0; 2]);
+    }
+    let mut best = u;
+    let mut best_key = (violation(b, u), f64::INFINITY);
+    let mut active = (0usize, [0.0; 2]);
+    let mut consider = |w: Vec2, k: usize, n: Vec2| {
+        let d = [w[0] - u[0], w[1] - u[1]];
+        let key = (violation(b, w).max(FEASIBLE), dot(d, d));
+        if key.0 < best_key.0 || (key.0 == best_key.0 && key.1 < best_key.1) {
+            best = w;
+            best_key = key;
+            active = (k, n);
+        }
+    };
+    for (i, c) in b.iter().enumerate() {
+        let s = c.rhs - dot(u, c.n);
+        if s > 0.0 {
+            consider([u[0] + s * c.n[0], u[1] + s * c.n[1]], 1, c.n);
+        }
+        for d in b.iter().skip(i + 1) {
+            let det = c.n[0] * d.n[1] - c.n[1] * d.n[0];
+            if libm::fabs(det) > 1e-9 {
+                let w = [(c.rhs * d.n[1] - d.rhs * c.n[1]) / det, (c.n[0] * d.rhs - d.n[0] * c.rhs) / det];
+                consider(w, 2, [0.0; 2]);
+            }
+        }
+    }
+    (best, active.0, active.1)
+}
+
+/// The interval of reference speeds the safety layer allows along the heading `h`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedInterval {
+    /// Lowest speed, m/s.
+    pub lo: f64,
+    /// Highest speed, m/s.
+    pub hi: f64,
+    /// True if an obstacle (not the speed limit) sets `lo`.
+    pub lo_obstacle: bool,
+    /// True if an obstacle sets `hi`.
+    pub hi_obstacle: bool,
+}
+
+/// Speeds `v` with `v (h . n_i) >= rhs_i` for every condition and `|v| <= speed_limit` (m/s).
+/// If they contradict each other, the interval shrinks to the single speed that violates the
+/// worst of them least.
+#[inline]
+pub fn speed_interval(b: &[Barrier], h: Vec2, speed_limit: f64) -> SpeedInterval {
+    let mut s = SpeedInterval { lo: -speed_limit, hi: speed_limit, lo_obstacle: false, hi_obstacle: false };
+    for c in b {
+        let a = dot(h, c.n);
+        if a > 1e-9 {
+            let v = c.rhs / a;
+            if v > s.lo {
+                s.lo = v;
+                s.lo_obstacle = true;
+            }
+        } else if a < -1e-9 {
+            let v = c.rhs / a;
+            if v < s.hi {
+                s.hi = v;
+                s.hi_obstacle = true;
+            }
+        }
+    }
+    if s.lo > s.hi {
+        let mid = 0.5 * (s.lo + s.hi);
+        s.lo = mid;
+        s.hi = mid;
+    }
+    s
+}
+
+/// Clamp `x` to `[lo, hi]` (`lo <= hi`); no panic path, unlike `f64::clamp`.
+#[inline]
+pub fn clamp_to(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
+/// The forward acceleration `u_v` (m/s^2) capped by the second-order barrier: with the speed
+/// `v` (m/s) and the interval `s`, `u_v <= K_STOP (max(hi, 0) - v)` when an obstacle sets `hi`
+/// and `u_v >= K_STOP (min(lo, 0) - v)` when one sets `lo`.
+#[inline]
+pub fn accel_cap(u_v: f64, v: f64, s: &SpeedInterval) -> f64 {
+    let mut u = u_v;
+    if s.hi_obstacle {
+        let cap = K_STOP * (if s.hi > 0.0 { s.hi } else { 0.0 } - v);
+        if u > cap {
+            u = cap;
+        }
+    }
+    if s.lo_obstacle {
+        let cap = K_STOP * (if s.lo < 0.0 { s.lo } else { 0.0 } - v);
+        if u < cap {
+            u = cap;
+        }
+    }
+    u
+}
+
+/// Wheel torques `(tau_r, tau_l)` (N m) within `limit` from the forward part `fwd` (the same
+/// torque on both wheels) and the turning part `turn` (opposite torques), braking first: the
+/// forward part keeps up to `(1 - reserve) limit`, the turning part gets what is left (at
+/// least `reserve limit`).
+#[inline]
+pub fn allocate(fwd: f64, turn: f64, limit: f64, reserve: f64) -> Vec2 {
+    let f = clamp_abs(fwd, (1.0 - reserve) * limit);
+    let room = limit - libm::fabs(f);
+    let t = clamp_abs(turn, if room > 0.0 { room } else { 0.0 });
+    [f + t, f - t]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radial_bound_is_c1_bounded_and_identity_below_the_knee() {
+        let b = SAFEGUARD;
+        assert_eq!(b.radial(3.0), (3.0, 1.0));
+        let (f, fp) = b.radial(5.0 + 1e-9);
+        assert!((f - 5.0).abs() < 1e-8 && (fp - 1.0).abs() < 1e-12);
+        assert!(b.radial(1e12).0 <= 10.0);
+        let t = RepulsionBound::tanh(1.0);
+        // tanh(1) = 0.7615941559557649
+        assert!((t.radial(1.0).0 - 0.7615941559557649).abs() < 1e-15);
+        for k in 1..1000 {
+            let q = 0.01 * k as f64;
+            let (f1, d1) = t.radial(q);
+            let (f2, _) = t.radial(q + 1e-6);
+            assert!(f1 < 1.0 && f2 > f1);
+            assert!(((f2 - f1) / 1e-6 - d1).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn apply_leaves_small_repulsion_untouched_and_bounds_large() {
+        let p = PotentialEval { value: 1.0, grad: [3.0, 4.0], hess_w: [0.5, -0.25], violated: false, in_detection: true };
+        assert_eq!(SAFEGUARD.apply(&p, 0.5), p);
+        let b = RepulsionBound::tanh(1.0).apply(&p, 1.0);
+        // |q| = 5: |grad_b| = tanh(5)
+        assert!((norm(b.grad) - libm::tanh(5.0)).abs() < 1e-14);
+        assert!((b.grad[0] / b.grad[1] - 0.75).abs() < 1e-14);
+    }
+
+    proptest::proptest! {
+        /// The bounded gradient's time derivative is what `apply` puts in `hess_w`: move along
+        /// `grad(t) = g0 + t hw` and difference.
+        #[test]
+        fn bounded_hessian_is_the_derivative(gx in -20.0f64..20.0, gy in -20.0f64..20.0,
+                                            hx in -5.0f64..5.0, hy in -5.0f64..5.0, k in 0.05f64..2.0) {
+            let b = RepulsionBound { limit: 2.0, linear: 0.5 };
+            let at = |t: f64| PotentialEval { grad: [gx + t * hx, gy + t * hy], hess_w: [hx, hy], ..Default::default() };
+            let e = 1e-6;
+            let (p, m) = (b.apply(&at(e), k), b.apply(&at(-e), k));
+            let c = b.apply(&at(0.0), k);
+            proptest::prop_assert!(k * norm(c.grad) <= 2.0 + 1e-12);
+            for i in 0..2 {
+                let fd = (p.grad[i] - m.grad[i]) / (2.0 * e);
+                proptest::prop_assert!((fd - c.hess_w[i]).abs() < 1e-5 * (1.0 + fd.abs()), "{} vs {}", fd, c.hess_w[i]);
+            }
+        }
+
+        /// The projection is feasible when the set is non-empty, and no feasible point among
+        /// many samples is nearer.
+        #[test]
+        fn projection_is_feasible_and_nearest(a0 in 0.0f64..6.3, a1 in 0.0f64..6.3, a2 in 0.0f64..6.3,
+                                              r0 in -1.0f64..0.3, r1 in -1.0f64..0.3, r2 in -1.0f64..0.3,
+                                              ux in -2.0f64..2.0, uy in -2.0f64..2.0) {
+            let mk = |a: f64, r: f64| Barrier { n: [libm::cos(a), libm::sin(a)], rhs: r };
+            let b = [mk(a0, r0), mk(a1, r1), mk(a2, r2)];
+            let (w, _, _) = project(&b, [ux, uy]);
+            let feasible_exists = (0..400).any(|k| {
+                let p = [-2.0 + 0.2 * (k % 20) as f64, -2.0 + 0.2 * (k / 20) as f64];
+                violation(&b, p) <= 0.0
+            });
+            if feasible_exists {
+                proptest::prop_assert!(violation(&b, w) <= 1e-9);
+                let dw = (w[0] - ux).hypot(w[1] - uy);
+                for k in 0..1600 {
+                    let p = [-2.0 + 0.1 * (k % 40) as f64, -2.0 + 0.1 * (k / 40) as f64];
+                    if violation(&b, p) <= 0.0 {
+                        proptest::prop_assert!((p[0] - ux).hypot(p[1] - uy) >= dw - 1e-9);
+                    }
+                }
+            }
+        }
+
+        /// Every speed in the interval satisfies every condition along the heading.
+        #[test]
+        fn speeds_in_the_interval_are_safe(a0 in 0.0f64..6.3, a1 in 0.0f64..6.3, r0 in -1.0f64..0.2,
+                                           r1 in -1.0f64..0.2, th in 0.0f64..6.3, f in 0.0f64..1.0) {
+            let mk = |a: f64, r: f64| Barrier { n: [libm::cos(a), libm::sin(a)], rhs: r };
+            let b = [mk(a0, r0), mk(a1, r1)];
+            let h = [libm::cos(th), libm::sin(th)];
+            let s = speed_interval(&b, h, 1.0);
+            proptest::prop_assert!(s.lo <= s.hi && s.hi <= 1.0 && s.lo >= -1.0 - 1e-12 || s.lo == s.hi);
+            if r0 <= 0.0 && r1 <= 0.0 {
+                // zero is always safe then: the interval is not empty
+                let v = s.lo + f * (s.hi - s.lo);
+                for c in &b {
+                    proptest::prop_assert!(v * dot(h, c.n) >= c.rhs - 1e-12);
+                }
+            }
+        }
+
+        /// Allocated torques stay within the limit and braking keeps its share.
+        #[test]
+        fn allocation_respects_the_limit(fwd in -5.0f64..5.0, turn in -5.0f64..5.0, lim in 0.1f64..3.0, res in 0.0f64..0.9) {
+            let w = allocate(fwd, turn, lim, res);
+            proptest::prop_assert!(w[0].abs() <= lim + 1e-12 && w[1].abs() <= lim + 1e-12);
+            let f = 0.5 * (w[0] + w[1]);
+            proptest::prop_assert!((f - clamp_abs(fwd, (1.0 - res) * lim)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn beta_hand_values() {
+        let s = SafetyParams::default();
+        // h = 0.1, a_b = 2: min(0.2, sqrt(0.4) = 0.632) = 0.2; h = 1: min(2, 2) = 2; h = 2: min(4, 2.83)
+        assert!((s.beta(0.1, 2.0) - 0.2).abs() < 1e-15);
+        assert!((s.beta(2.0, 2.0) - libm::sqrt(8.0)).abs() < 1e-15);
+        assert!((s.beta(-0.1, 2.0) - -0.2).abs() < 1e-15);
+        // 1.5 N m, r = 0.05 m, 10 kg: 0.5 * 2 * 1.5 / 0.5 = 3 m/s^2, capped at 2
+        assert_eq!(s.brake(10.0, 0.05, Some(1.5)), 2.0);
+        assert!((s.brake(10.0, 0.05, Some(0.5)) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn insert_keeps_the_nearest_sorted() {
+        let mut out = [Near::default(); MAX_NEARBY];
+        let mut n = 0;
+        for k in 0..20 {
+            let l = ((k * 7) % 20) as f64 * 0.1;
+            n = insert_nearest(&mut out, n, Near { l, d_s: 0.0, ..Default::default() });
+        }
+        assert_eq!(n, MAX_NEARBY);
+        for (j, o) in out.iter().enumerate() {
+            assert!((o.l - 0.1 * j as f64).abs() < 1e-12);
+        }
+    }
+}
