@@ -17,8 +17,10 @@ use crate::observer::{Eso, EsoParams, EsoState};
 use crate::plant::RobotParams;
 use crate::potential::{PotentialEval, PotentialField};
 use crate::reference::RefSample;
+use crate::safety::{
+    accel_cap, allocate, clamp_to, project, speed_interval, Barriers, Near, SpeedInterval, MAX_NEARBY,
+};
 pub use crate::safety::{RepulsionBound, SafetyParams};
-use crate::safety::{accel_cap, allocate, clamp_to, project, speed_interval, Barriers, Near, SpeedInterval, MAX_NEARBY};
 use crate::Vec2;
 
 /// Which kinematic (outer-loop) law turns the tracking error into reference velocities.
@@ -112,6 +114,9 @@ pub struct ControllerState {
     pub pd: PdState,
     /// `u = C0^-1 tau_bar_applied` of the previous interval (zero before the first), m/s^2 and rad/s^2.
     pub u_prev: Vec2,
+    /// Guided mode (a detour planner drives the reference, [`Controller::set_guided`]): the
+    /// unit vector across the planned path; `None`: normal tracking.
+    pub guided: Option<Vec2>,
 }
 
 /// What one controller tick produces (all at `t_k`).
@@ -163,12 +168,22 @@ impl Controller {
                 eso: Eso::new(params.effective_observer(), [first.v, first.omega]),
                 pd: PdState::default(),
                 u_prev: [0.0; 2],
+                guided: None,
             },
             law_fal,
-            brake: params.safety.map_or(0.0, |s| {
-                s.brake(params.nominal.mass, params.nominal.wheel_radius, params.torque_limit)
-            }),
+            brake: params
+                .safety
+                .map_or(0.0, |s| s.brake(params.nominal.mass, params.nominal.wheel_radius, params.torque_limit)),
         }
+    }
+
+    /// Enter guided mode with `across` the unit normal of the planned path (or leave it with
+    /// `None`): while guided, the reference handed to [`step`](Self::step) is a point on a
+    /// planned detour, the circulation is off (the path already goes around), and only the
+    /// part of the repulsion across the path is kept, so the potential cannot stall the robot
+    /// along a path that is clear by construction.
+    pub fn set_guided(&mut self, across: Option<Vec2>) {
+        self.state.guided = across;
     }
 
     /// One tick at time `t` (s) with period `dt` (s): observer update from the previous
@@ -204,7 +219,13 @@ impl Controller {
             self.state.eso.step(y, self.state.u_prev, dt);
         }
         let zdot = [m.v * sincos.1, m.v * sincos.0];
-        let raw = world.potential([m.x, m.y], zdot, t);
+        let mut raw = world.potential([m.x, m.y], zdot, t);
+        let guided = self.state.guided;
+        if let Some(a) = guided {
+            let (g, hw) = (dot(raw.grad, a), dot(raw.hess_w, a));
+            raw.grad = [g * a[0], g * a[1]];
+            raw.hess_w = [hw * a[0], hw * a[1]];
+        }
         // bounded avoidance term (untouched, same bits, below the bound's linear range)
         let potential = match &p.kinematic {
             KinematicLaw::Potential(kp) => p.repulsion.apply(&raw, kp.k1 * kp.potential_gain),
@@ -219,7 +240,13 @@ impl Controller {
         let b = barriers.as_slice();
         let mut safety_active = false;
         // the parameters are matched by reference: no copy of them per tick
-        let mut kin = match &p.kinematic {
+        let unguided;
+        let mut kinematic = &p.kinematic;
+        if let (Some(_), KinematicLaw::Potential(kp)) = (guided, kinematic) {
+            unguided = KinematicLaw::Potential(KinematicParams { circulation_gain: 0.0, ..*kp });
+            kinematic = &unguided;
+        }
+        let mut kin = match kinematic {
             KinematicLaw::Potential(kp) if p.safety.is_some() => {
                 kinematic_law_filtered(kp, &mut self.state.kinematic, m, sincos, reference, &potential, |u, ud| {
                     let (w, active, n) = project(b, u);
@@ -283,12 +310,9 @@ impl Controller {
                 saturated = true;
                 wheels = match &p.safety {
                     // braking first, `turn_reserve` of the limit kept for turning
-                    Some(sp) if braking => allocate(
-                        0.5 * (wheels[0] + wheels[1]),
-                        0.5 * (wheels[0] - wheels[1]),
-                        lim,
-                        sp.turn_reserve,
-                    ),
+                    Some(sp) if braking => {
+                        allocate(0.5 * (wheels[0] + wheels[1]), 0.5 * (wheels[0] - wheels[1]), lim, sp.turn_reserve)
+                    }
                     _ => [clamp_abs(wheels[0], lim), clamp_abs(wheels[1], lim)],
                 };
                 let tb = nom.wheels_to_generalized(wheels);

@@ -421,7 +421,8 @@ mod tests {
 
     #[test]
     fn apply_leaves_small_repulsion_untouched_and_bounds_large() {
-        let p = PotentialEval { value: 1.0, grad: [3.0, 4.0], hess_w: [0.5, -0.25], violated: false, in_detection: true };
+        let p =
+            PotentialEval { value: 1.0, grad: [3.0, 4.0], hess_w: [0.5, -0.25], violated: false, in_detection: true };
         assert_eq!(SAFEGUARD.apply(&p, 0.5), p);
         let b = RepulsionBound::tanh(1.0).apply(&p, 1.0);
         // |q| = 5: |grad_b| = tanh(5)

@@ -19,7 +19,7 @@
 //! ```
 
 use crate::scenario::{
-    ControllerCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, SafetyCfg, Scenario,
+    ControllerCfg, DetourCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, SafetyCfg, Scenario,
 };
 
 /// A named law: its name (as given to `--law`) and what it is, in one line.
@@ -96,6 +96,7 @@ pub fn preset(name: &str) -> Option<(ControllerCfg, ObserverCfg)> {
         "enhanced" => with_feedforward(ControllerCfg {
             kinematic: KinematicCfg { repulsion_limit: Some(ENHANCED_REPULSION_LIMIT), ..enhanced_kinematic() },
             safety: Some(SafetyCfg::default()),
+            detour: Some(DetourCfg::default()),
             ..paper
         }),
         "kanayama" => with_feedforward(ControllerCfg {

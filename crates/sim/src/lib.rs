@@ -17,6 +17,7 @@ pub mod disturbance;
 pub mod laws;
 pub mod load;
 pub mod metrics;
+pub mod navigator;
 pub mod output;
 pub mod reference;
 pub mod scenario;

@@ -647,6 +647,79 @@ pub struct ControllerCfg {
     /// limit. Absent: off (paper); on in the `enhanced` preset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety: Option<SafetyCfg>,
+    /// The detour planner (issue 11, `docs/laws.md`): plans around obstacles when the straight
+    /// way to the reference is blocked. Absent: off (paper); on in the `enhanced` preset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detour: Option<DetourCfg>,
+}
+
+/// The detour planner's keys (`[controller.detour]`); see [`crate::navigator`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DetourCfg {
+    /// On or off (a table that is present is on unless this says otherwise).
+    pub enabled: bool,
+    /// Grid cell size, m. Default 0.1.
+    pub resolution: f64,
+    /// Growth of the planning box around robot and goal, m. Default 3.
+    pub window_margin: f64,
+    /// Largest number of grid cells (the cell size grows to respect it). Default 40000.
+    pub max_cells: usize,
+    /// Clearance `L - d_s` a way must keep to count as clear, m. Default 0.4.
+    pub clearance: f64,
+    /// Clearance below which a grid cell is blocked, m. Default 0.05.
+    pub hard_clearance: f64,
+    /// Distance of the followed point ahead of the robot along the path, m. Default 0.6.
+    pub lookahead: f64,
+    /// Speed of the followed point along the path, m/s. Default 0.6.
+    pub speed: f64,
+    /// Replanning period while on a detour, s. Default 0.5.
+    pub replan: f64,
+    /// Period of the line-of-sight check, s. Default 0.1.
+    pub check: f64,
+    /// How long the way to the reference must stay clear before tracking resumes, s. Default 0.5.
+    pub release: f64,
+    /// How far ahead on the reference a goal is looked for, s. Default 30.
+    pub horizon: f64,
+}
+
+impl Default for DetourCfg {
+    fn default() -> Self {
+        let p = crate::navigator::DetourParams::default();
+        Self {
+            enabled: true,
+            resolution: p.resolution,
+            window_margin: p.window_margin,
+            max_cells: p.max_cells,
+            clearance: p.clearance,
+            hard_clearance: p.hard_clearance,
+            lookahead: p.lookahead,
+            speed: p.speed,
+            replan: p.replan,
+            check: p.check,
+            release: p.release,
+            horizon: p.horizon,
+        }
+    }
+}
+
+impl DetourCfg {
+    /// The planner's parameters, if enabled.
+    pub fn params(&self) -> Option<crate::navigator::DetourParams> {
+        self.enabled.then_some(crate::navigator::DetourParams {
+            resolution: self.resolution,
+            window_margin: self.window_margin,
+            max_cells: self.max_cells,
+            clearance: self.clearance,
+            hard_clearance: self.hard_clearance,
+            lookahead: self.lookahead,
+            speed: self.speed,
+            replan: self.replan,
+            check: self.check,
+            release: self.release,
+            horizon: self.horizon,
+        })
+    }
 }
 
 /// The safety layer's keys (`[controller.safety]`); see [`wmr_core::safety`].
@@ -718,6 +791,7 @@ impl Default for ControllerCfg {
             ladrc: LadrcCfg::default(),
             computed_torque: ComputedTorqueCfg::default(),
             safety: None,
+            detour: None,
         }
     }
 }

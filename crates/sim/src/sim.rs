@@ -25,6 +25,7 @@ use wmr_core::{
 
 use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, Status, Summary, TickFacts};
+use crate::navigator::Navigator;
 use crate::reference::Reference;
 use crate::scenario::{HeadingCfg, LawKind, Scenario};
 use crate::sensors::{Sensors, WheelGeometry};
@@ -59,6 +60,7 @@ pub struct Simulation {
     /// Arc length travelled by P0, m (integrated only when encoders need it).
     arc: f64,
     controller: Controller,
+    navigator: Option<Navigator>,
     state: PlantState,
     k: u64,
     n: u64,
@@ -185,13 +187,24 @@ impl Simulation {
         // noise streams are part of the run (a noise-free sensor gives the same value twice).
         let first = sensors.clone().measure(&state, 0.0);
         let controller = Controller::new(controller_params(&scenario), &first);
+        let navigator = scenario.controller.detour.as_ref().and_then(|d| d.params()).map(|p| {
+            let max_d_s = obstacles(&scenario).iter().map(|o| o.avoidance.d_s).fold(0.0, f64::max);
+            Navigator::new(p, max_d_s)
+        });
         Self {
             plant: plant(&scenario),
             disturbance: Disturbance::from_cfg(&scenario.disturbance, scenario.simulation.seed),
             d_next: None,
             reference: Reference::from_cfg(&scenario.reference),
             world: World::new(obstacles(&scenario), scenario.sensors.detection_range, scenario.robot.footprint_radius)
-                .with_safety_range(controller.params.safety.map_or(0.0, |s| s.range)),
+                .with_safety_range(
+                    controller
+                        .params
+                        .safety
+                        .map_or(0.0, |s| s.range)
+                        .max(navigator.as_ref().map_or(0.0, |n| n.range())),
+                ),
+            navigator,
             footprint: scenario.robot.footprint_radius,
             sensors,
             arc: 0.0,
@@ -203,6 +216,11 @@ impl Simulation {
             log_every: scenario.simulation.log_every.max(1),
             scenario,
         }
+    }
+
+    /// The detour planner, if the controller has one (`[controller.detour]`).
+    pub fn navigator(&self) -> Option<&Navigator> {
+        self.navigator.as_ref()
     }
 
     /// The plant's true state at the current tick.
@@ -246,7 +264,16 @@ impl Simulation {
         // the heading is measured exactly
         let sc = libm::sincos(s.theta);
         let sc_m = if m.theta == s.theta { sc } else { libm::sincos(m.theta) };
-        let cmd = self.controller.step_sincos(&m, sc_m, &r, &self.world, t, dt);
+        // the detour planner (part of the controller: it sees the measurement and the known world)
+        let mut r_ctrl = r;
+        if let Some(nav) = &mut self.navigator {
+            let g = nav.update(t, [m.x, m.y], &self.reference, &self.world);
+            self.controller.set_guided(g.map(|g| g.across));
+            if let Some(g) = g {
+                r_ctrl = g.sample;
+            }
+        }
+        let cmd = self.controller.step_sincos(&m, sc_m, &r_ctrl, &self.world, t, dt);
         // the plant turns the wheel torques into generalized forces with its true geometry
         let tau_bar = self.plant.robot.wheels_to_generalized(cmd.wheels);
         let d0 = self.d_next.take().unwrap_or_else(|| self.disturbance.eval(t));

@@ -122,7 +122,10 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
         ];
         for (key, v, what) in positive {
             if !bad(v) && v <= 0.0 {
-                out.push(Diagnostic::error(&format!("controller.safety.{key}"), format!("{what} must be positive, got {v}")));
+                out.push(Diagnostic::error(
+                    &format!("controller.safety.{key}"),
+                    format!("{what} must be positive, got {v}"),
+                ));
             }
         }
         if !bad(sf.margin) && sf.margin < 0.0 {
@@ -147,7 +150,10 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
         if !bad(sf.range) && sf.range > 0.0 && sf.range < d_d {
             out.push(Diagnostic::warning(
                 "controller.safety.range",
-                format!("the safety range {} m is below the detection radius d_d = {d_d} m: obstacles are seen late", sf.range),
+                format!(
+                    "the safety range {} m is below the detection radius d_d = {d_d} m: obstacles are seen late",
+                    sf.range
+                ),
             ));
         }
     }

@@ -173,7 +173,8 @@ impl World {
         if range.is_finite() && range > self.reach {
             self.reach = range;
             if self.truth.len() > SMALL_WORLD {
-                let statics: Vec<usize> = (0..self.truth.len()).filter(|&i| self.truth[i].velocity == [0.0; 2]).collect();
+                let statics: Vec<usize> =
+                    (0..self.truth.len()).filter(|&i| self.truth[i].velocity == [0.0; 2]).collect();
                 self.grid = Grid::new(&self.truth, &statics, range);
                 if self.grid.is_none() {
                     self.movers = (0..self.truth.len()).collect();
