@@ -57,7 +57,7 @@ fn piece_kinematic(
 ) -> KinematicOutput {
     match &c.params.kinematic {
         KinematicLaw::Potential(kp) => kinematic_law(kp, &mut c.state.kinematic, m, sc, r, pot),
-        KinematicLaw::Kanayama(_) => KinematicOutput::default(),
+        KinematicLaw::Kanayama(_) | KinematicLaw::Dwa(_) => KinematicOutput::default(),
     }
 }
 

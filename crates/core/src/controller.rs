@@ -9,9 +9,10 @@ pub use crate::dynamic::{ComputedTorqueParams, EsoLawParams, LadrcParams, PdPara
 pub use crate::kanayama::KanayamaParams;
 pub use crate::kinematic::{KinematicOutput, KinematicState, Measurement};
 
+use crate::dwa::{dwa_law, DwaLimits, DwaParams, DwaState};
 use crate::dynamic::{computed_torque_law, eso_law, ladrc_law, pd_law};
 use crate::kanayama::kanayama_law;
-use crate::kinematic::{kinematic_law, kinematic_law_filtered, KinematicParams};
+use crate::kinematic::{kinematic_law_filtered, KinematicParams};
 use crate::math::{clamp_abs, dot, Fal};
 use crate::observer::{Eso, EsoParams, EsoState};
 use crate::plant::RobotParams;
@@ -30,6 +31,8 @@ pub enum KinematicLaw {
     Potential(KinematicParams),
     /// Kanayama et al. (1990), with the S6 potential added to its error.
     Kanayama(KanayamaParams),
+    /// The dynamic window approach (Fox, Burgard and Thrun 1997), [`crate::dwa`].
+    Dwa(DwaParams),
 }
 
 impl Default for KinematicLaw {
@@ -117,6 +120,8 @@ pub struct ControllerState {
     /// Guided mode (a detour planner drives the reference, [`Controller::set_guided`]): the
     /// unit vector across the planned path; `None`: normal tracking.
     pub guided: Option<Vec2>,
+    /// State of the DWA law (its held choice).
+    pub dwa: DwaState,
 }
 
 /// What one controller tick produces (all at `t_k`).
@@ -151,6 +156,8 @@ pub struct Controller {
     law_fal: Fal,
     /// The deceleration the safety layer counts on, m/s^2 ([`SafetyParams::brake`]).
     brake: f64,
+    /// The accelerations of the DWA law's dynamic window.
+    dwa_limits: DwaLimits,
 }
 
 impl Controller {
@@ -169,11 +176,27 @@ impl Controller {
                 pd: PdState::default(),
                 u_prev: [0.0; 2],
                 guided: None,
+                dwa: DwaState::default(),
             },
             law_fal,
             brake: params
                 .safety
                 .map_or(0.0, |s| s.brake(params.nominal.mass, params.nominal.wheel_radius, params.torque_limit)),
+            dwa_limits: Self::dwa_limits(&params),
+        }
+    }
+
+    /// The DWA window's accelerations: what the torque limit allows with the nominal model, or
+    /// the law's own without a limit.
+    fn dwa_limits(p: &ControllerParams) -> DwaLimits {
+        let n = &p.nominal;
+        match (p.kinematic, p.torque_limit) {
+            (KinematicLaw::Dwa(_), Some(lim)) => DwaLimits {
+                a_v: 2.0 * lim / (n.wheel_radius * n.mass),
+                a_w: 2.0 * n.half_track * lim / (n.wheel_radius * n.inertia),
+            },
+            (KinematicLaw::Dwa(d), None) => DwaLimits { a_v: d.accel, a_w: d.angular_accel },
+            _ => DwaLimits { a_v: 0.0, a_w: 0.0 },
         }
     }
 
@@ -230,6 +253,7 @@ impl Controller {
         let potential = match &p.kinematic {
             KinematicLaw::Potential(kp) => p.repulsion.apply(&raw, kp.k1 * kp.potential_gain),
             KinematicLaw::Kanayama(kp) => p.repulsion.apply(&raw, kp.kx * kp.potential_gain),
+            KinematicLaw::Dwa(_) => raw,
         };
         let mut barriers = Barriers::default();
         if let Some(sp) = &p.safety {
@@ -247,8 +271,13 @@ impl Controller {
             kinematic = &unguided;
         }
         let mut kin = match kinematic {
-            KinematicLaw::Potential(kp) if p.safety.is_some() => {
+            // one call site of the S6 law (a second would double its code on a microcontroller):
+            // without barriers the filter is the identity
+            KinematicLaw::Potential(kp) => {
                 kinematic_law_filtered(kp, &mut self.state.kinematic, m, sincos, reference, &potential, |u, ud| {
+                    if b.is_empty() {
+                        return (u, ud);
+                    }
                     let (w, active, n) = project(b, u);
                     safety_active |= active > 0;
                     match active {
@@ -262,10 +291,8 @@ impl Controller {
                     }
                 })
             }
-            KinematicLaw::Potential(kp) => {
-                kinematic_law(kp, &mut self.state.kinematic, m, sincos, reference, &potential)
-            }
             KinematicLaw::Kanayama(kp) => kanayama_law(kp, m, sincos, reference, &potential),
+            KinematicLaw::Dwa(dp) => dwa_law(dp, &self.dwa_limits, &mut self.state.dwa, m, reference, world, t),
         };
         let mut interval: Option<SpeedInterval> = None;
         if let Some(sp) = &p.safety {

@@ -19,7 +19,8 @@
 //! ```
 
 use crate::scenario::{
-    ControllerCfg, DetourCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, SafetyCfg, Scenario,
+    ControllerCfg, DetourCfg, DwaCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, SafetyCfg,
+    Scenario,
 };
 
 /// A named law: its name (as given to `--law`) and what it is, in one line.
@@ -53,6 +54,10 @@ pub const LAWS: &[LawPreset] = &[
     LawPreset {
         name: "ladrc",
         description: "enhanced kinematic law + linear ADRC (Gao 2003): linear ESO, bandwidths w_c = 10, w_o = 40 rad/s",
+    },
+    LawPreset {
+        name: "dwa",
+        description: "dynamic window approach (Fox, Burgard & Thrun 1997), DWB-style critics, the detour planner, nonlinear ESO inner loop",
     },
 ];
 
@@ -111,6 +116,12 @@ pub fn preset(name: &str) -> Option<(ControllerCfg, ObserverCfg)> {
             ..paper
         },
         "ladrc" => ControllerCfg { law: LawKind::Ladrc, kinematic: enhanced_kinematic(), ..paper },
+        "dwa" => with_feedforward(ControllerCfg {
+            kinematic_law: KinematicLawKind::Dwa,
+            dwa: Some(DwaCfg::default()),
+            detour: Some(DetourCfg::default()),
+            ..paper
+        }),
         _ => return None,
     };
     Some((c, observer))

@@ -651,6 +651,99 @@ pub struct ControllerCfg {
     /// way to the reference is blocked. Absent: off (paper); on in the `enhanced` preset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub detour: Option<DetourCfg>,
+    /// The dynamic window approach's gains (used with `kinematic_law = "dwa"`; absent: defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dwa: Option<DwaCfg>,
+}
+
+/// The DWA law's keys (`[controller.dwa]`); see [`wmr_core::dwa`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DwaCfg {
+    /// Time between two choices, s. Default 0.05.
+    pub period: f64,
+    /// Dynamic window: the time over which reachable velocities are counted, s. Default 0.25.
+    pub window: f64,
+    /// Rollout horizon, s. Default 1.5.
+    pub horizon: f64,
+    /// Rollout step, s. Default 0.1.
+    pub rollout_step: f64,
+    /// Largest forward speed, m/s. Default 1.
+    pub max_speed: f64,
+    /// Largest turning rate, rad/s. Default 3.
+    pub max_turn_rate: f64,
+    /// Forward acceleration of the window without a torque limit, m/s^2. Default 2.
+    pub accel: f64,
+    /// Angular acceleration of the window without a torque limit, rad/s^2. Default 6.
+    pub angular_accel: f64,
+    /// Braking deceleration counted on by the admissibility test, m/s^2. Default 1.
+    pub brake_decel: f64,
+    /// Clearance `L - d_s` below which an arc counts as hitting, m. Default 0.05.
+    pub margin: f64,
+    /// Clearance at which the obstacle critic vanishes, m. Default 0.3.
+    pub clear_ref: f64,
+    /// Samples of `v` in the window. Default 9.
+    pub n_v: usize,
+    /// Samples of `omega` in the window. Default 15.
+    pub n_w: usize,
+    /// Weight of the goal distance, 1/m. Default 4.
+    pub w_goal: f64,
+    /// Weight of the heading difference, 1/rad. Default 0.2.
+    pub w_heading: f64,
+    /// Weight of the obstacle critic. Default 1.
+    pub w_clear: f64,
+    /// Weight of the speed critic. Default 0.1.
+    pub w_speed: f64,
+}
+
+impl Default for DwaCfg {
+    fn default() -> Self {
+        let p = wmr_core::dwa::DwaParams::default();
+        Self {
+            period: p.period,
+            window: p.window,
+            horizon: p.horizon,
+            rollout_step: p.rollout_step,
+            max_speed: p.max_speed,
+            max_turn_rate: p.max_turn_rate,
+            accel: p.accel,
+            angular_accel: p.angular_accel,
+            brake_decel: p.brake_decel,
+            margin: p.margin,
+            clear_ref: p.clear_ref,
+            n_v: p.n_v,
+            n_w: p.n_w,
+            w_goal: p.w_goal,
+            w_heading: p.w_heading,
+            w_clear: p.w_clear,
+            w_speed: p.w_speed,
+        }
+    }
+}
+
+impl DwaCfg {
+    /// The core's parameters.
+    pub fn params(&self) -> wmr_core::dwa::DwaParams {
+        wmr_core::dwa::DwaParams {
+            period: self.period,
+            window: self.window,
+            horizon: self.horizon,
+            rollout_step: self.rollout_step,
+            max_speed: self.max_speed,
+            max_turn_rate: self.max_turn_rate,
+            accel: self.accel,
+            angular_accel: self.angular_accel,
+            brake_decel: self.brake_decel,
+            margin: self.margin,
+            clear_ref: self.clear_ref,
+            n_v: self.n_v,
+            n_w: self.n_w,
+            w_goal: self.w_goal,
+            w_heading: self.w_heading,
+            w_clear: self.w_clear,
+            w_speed: self.w_speed,
+        }
+    }
 }
 
 /// The detour planner's keys (`[controller.detour]`); see [`crate::navigator`].
@@ -792,6 +885,7 @@ impl Default for ControllerCfg {
             computed_torque: ComputedTorqueCfg::default(),
             safety: None,
             detour: None,
+            dwa: None,
         }
     }
 }
@@ -818,6 +912,8 @@ pub enum KinematicLawKind {
     Potential,
     /// Kanayama et al. (1990), reference point moved by `-g_V grad V`.
     Kanayama,
+    /// The dynamic window approach (Fox, Burgard and Thrun 1997), gains in `[controller.dwa]`.
+    Dwa,
 }
 
 /// Kinematic-law gains (SPEC S6).

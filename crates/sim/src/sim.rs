@@ -102,6 +102,7 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
             circulation_ramp: k.circulation_ramp,
             heading_rate_limit: k.heading_rate_limit,
         }),
+        KinematicLawKind::Dwa => KinematicLaw::Dwa(c.dwa.clone().unwrap_or_default().params()),
         KinematicLawKind::Kanayama => KinematicLaw::Kanayama(KanayamaParams {
             kx: c.kanayama.kx,
             ky: c.kanayama.ky,

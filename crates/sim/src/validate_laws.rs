@@ -157,6 +157,80 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
             ));
         }
     }
+    if let Some(d) = &c.detour {
+        let positive = [
+            ("resolution", d.resolution),
+            ("window_margin", d.window_margin),
+            ("clearance", d.clearance),
+            ("hard_clearance", d.hard_clearance),
+            ("lookahead", d.lookahead),
+            ("speed", d.speed),
+            ("replan", d.replan),
+            ("check", d.check),
+            ("release", d.release),
+            ("horizon", d.horizon),
+        ];
+        for (key, v) in positive {
+            if !bad(v) && v <= 0.0 {
+                out.push(Diagnostic::error(&format!("controller.detour.{key}"), format!("must be positive, got {v}")));
+            }
+        }
+        if d.max_cells < 16 {
+            out.push(Diagnostic::error(
+                "controller.detour.max_cells",
+                format!("the planning grid needs at least 16 cells, got {}", d.max_cells),
+            ));
+        }
+        if d.hard_clearance > 0.0 && d.clearance > 0.0 && d.hard_clearance >= d.clearance {
+            out.push(Diagnostic::error(
+                "controller.detour.hard_clearance",
+                format!("must be below `clearance` = {} m, got {} m", d.clearance, d.hard_clearance),
+            ));
+        }
+    }
+    if let (KinematicLawKind::Dwa, Some(d)) = (c.kinematic_law, &c.dwa) {
+        let positive = [
+            ("period", d.period),
+            ("window", d.window),
+            ("horizon", d.horizon),
+            ("rollout_step", d.rollout_step),
+            ("max_speed", d.max_speed),
+            ("max_turn_rate", d.max_turn_rate),
+            ("accel", d.accel),
+            ("angular_accel", d.angular_accel),
+            ("brake_decel", d.brake_decel),
+            ("margin", d.margin),
+            ("clear_ref", d.clear_ref),
+            ("w_goal", d.w_goal),
+            ("w_heading", d.w_heading),
+            ("w_clear", d.w_clear),
+            ("w_speed", d.w_speed),
+        ];
+        for (key, v) in positive {
+            if !bad(v) && v <= 0.0 {
+                out.push(Diagnostic::error(&format!("controller.dwa.{key}"), format!("must be positive, got {v}")));
+            }
+        }
+        for (key, v) in [("n_v", d.n_v), ("n_w", d.n_w)] {
+            if v == 0 || v > 101 {
+                out.push(Diagnostic::error(
+                    &format!("controller.dwa.{key}"),
+                    format!("must be 1 to 101 samples, got {v}"),
+                ));
+            }
+        }
+        if d.rollout_step > 0.0 && d.horizon > 0.0 && d.rollout_step > d.horizon {
+            out.push(Diagnostic::error(
+                "controller.dwa.rollout_step",
+                format!("must not exceed the horizon {} s, got {} s", d.horizon, d.rollout_step),
+            ));
+        } else if d.rollout_step > 0.0 && d.horizon / d.rollout_step > 1000.0 {
+            out.push(Diagnostic::error(
+                "controller.dwa.rollout_step",
+                format!("{} s gives more than 1000 rollout steps over the horizon {} s", d.rollout_step, d.horizon),
+            ));
+        }
+    }
     if k.circulation_gain > 0.0 && c.kinematic_law == KinematicLawKind::Kanayama {
         out.push(Diagnostic::warning(
             "controller.kinematic.circulation_gain",
