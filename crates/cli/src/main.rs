@@ -165,6 +165,9 @@ enum Command {
         /// Episodes of the sweep-throughput measurement.
         #[arg(long, default_value_t = 40)]
         episodes: usize,
+        /// Replace the scenario's controller with a named law preset before the `--set` overrides.
+        #[arg(long)]
+        law: Option<String>,
         #[command(flatten)]
         args: ScenarioArgs,
     },
@@ -205,6 +208,27 @@ pub(crate) fn load(name: &str, set: &[String], quiet: bool) -> Result<wmr_sim::l
         }
     }
     Ok(loaded)
+}
+
+/// [`load`] with a law preset: the scenario is loaded without the overrides, the preset
+/// replaces its controller, then the overrides apply on top, so that
+/// `--law enhanced --set controller.safety.enabled=false` changes the preset (the overrides
+/// are validated like the file).
+pub(crate) fn load_with_law(
+    name: &str,
+    law: Option<&str>,
+    set: &[String],
+    quiet: bool,
+) -> Result<wmr_sim::load::Loaded, Fail> {
+    let Some(law) = law else { return load(name, set, quiet) };
+    let mut loaded = load(name, &[], quiet)?;
+    crate::compare::apply_law(&mut loaded.scenario, law).map_err(Fail::Usage)?;
+    if set.is_empty() {
+        return Ok(loaded);
+    }
+    let text = loaded.scenario.to_toml();
+    let origin = format!("{name} with --law {law}");
+    wmr_sim::load::from_str(&text, &origin, set).map_err(Fail::Scenario)
 }
 
 fn real_main() -> Result<(), Fail> {
@@ -249,8 +273,8 @@ fn real_main() -> Result<(), Fail> {
         }
         Command::Merge { file, shards, out } => many::merge_command(&file, &shards, out),
         Command::Tune { file, out, threads } => many::tune_command(&file, out, threads),
-        Command::Bench { scenario, json, repeats, episodes, args } => {
-            many::bench_command(&scenario, json, repeats, episodes, &args.set)
+        Command::Bench { scenario, json, repeats, episodes, law, args } => {
+            many::bench_command(&scenario, json, repeats, episodes, law.as_deref(), &args.set)
         }
         Command::Playground { out } => {
             let dir = out.unwrap_or_else(|| std::path::PathBuf::from("out/playground"));

@@ -272,8 +272,15 @@ pub fn tune_command(file: &Path, out: Option<PathBuf>, threads: Option<usize>) -
 }
 
 /// `wmr bench [SCENARIO] [--json] [--repeats N] [--episodes N]`
-pub fn bench_command(name: &str, json: bool, repeats: usize, episodes: usize, set: &[String]) -> Result<(), Fail> {
-    let loaded = crate::load(name, set, json)?;
+pub fn bench_command(
+    name: &str,
+    json: bool,
+    repeats: usize,
+    episodes: usize,
+    law: Option<&str>,
+    set: &[String],
+) -> Result<(), Fail> {
+    let loaded = crate::load_with_law(name, law, set, json)?;
     let r = wmr_sweep::bench::bench(name, &loaded.scenario, repeats, episodes, &std::env::temp_dir())
         .map_err(|e| Fail::Run(format!("benchmark failed: {e}")))?;
     if json {

@@ -137,13 +137,10 @@ pub fn run_command(
     quiet: bool,
     mcap: Option<McapOptions>,
 ) -> Result<(), Fail> {
-    let loaded = crate::load(name, set, quiet)?;
-    let mut scenario = loaded.scenario;
+    let loaded = crate::load_with_law(name, law, set, quiet)?;
+    let scenario = loaded.scenario;
     let default_dir = match law {
-        Some(l) => {
-            crate::compare::apply_law(&mut scenario, l).map_err(Fail::Usage)?;
-            Path::new("out").join(format!("{}-{l}", scenario.name))
-        }
+        Some(l) => Path::new("out").join(format!("{}-{l}", scenario.name)),
         None => Path::new("out").join(&scenario.name),
     };
     let dir = out.unwrap_or(default_dir);

@@ -1,5 +1,7 @@
 //! Run a shipped scenario's closed loop without logging, `REPEATS` times (for profilers:
-//! `valgrind --tool=callgrind target/release/examples/loop paper 1`).
+//! `valgrind --tool=callgrind target/release/examples/loop paper 1`), optionally under a law
+//! preset, and with `bare` without the safety layer and the detour planner:
+//! `loop paper 1 enhanced bare` (what the safety layer costs per tick, docs/laws.md).
 //!
 //! `Simulation::run` takes a `&mut dyn Sink`, so this example and `wmr bench` run the same
 //! compiled loop: before, this binary's only `run::<NullSink>` had `tick` inlined while `wmr`,
@@ -10,13 +12,23 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let name = args.next().unwrap_or_else(|| "paper".into());
     let repeats: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(1);
-    let scenario = match wmr_sim::load::from_shipped(&name) {
+    let mut scenario = match wmr_sim::load::from_shipped(&name) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");
             std::process::exit(2);
         }
     };
+    if let Some(law) = args.next() {
+        if let Err(e) = wmr_sim::laws::apply_law(&mut scenario, &law) {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    }
+    if args.next().as_deref() == Some("bare") {
+        scenario.controller.safety = None;
+        scenario.controller.detour = None;
+    }
     let t = std::time::Instant::now();
     let mut ticks = 0;
     for _ in 0..repeats {

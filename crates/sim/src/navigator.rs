@@ -462,20 +462,27 @@ mod tests {
         let world = wall_world();
         let reference = Reference::from_cfg(&ReferenceCfg::default());
         let mut nav = Navigator::new(DetourParams::default(), 0.3);
-        // from (1, 1) the reference (on y = x beyond the wall, later) is blocked
-        let z = [1.0, 1.0];
-        assert!(!nav.segment_clear(&world, z, [3.0, 3.0], 0.0, 0.4));
-        assert!(nav.segment_clear(&world, [0.0, 0.0], [0.5, 0.5], 0.0, 0.4));
-        let ok = nav.plan(0.0, z, &reference, &world);
-        assert!(ok);
+        // the time at which the paper's line reference is beyond the wall
+        let t = (0..2000).map(|k| 0.1 * k as f64).find(|&t| reference.sample(t).pos[0] > 3.2).unwrap();
+        let z = [1.2, 1.2];
+        assert!(!nav.segment_clear(&world, z, reference.sample(t).pos, t, 0.4));
+        assert!(nav.segment_clear(&world, [0.0, 0.0], [0.5, 0.5], t, 0.4));
+        assert!(nav.plan(t, z, &reference, &world));
         let path = nav.path.clone();
         assert!(path.len() >= 3, "{path:?}");
-        // every segment of the pulled path keeps the hard clearance
+        // every segment of the pulled path keeps the hard clearance, and goes around the wall's end
         for w in path.windows(2) {
-            assert!(nav.segment_clear(&world, w[0], w[1], 0.0, 0.05), "{w:?}");
+            assert!(nav.segment_clear(&world, w[0], w[1], t, 0.05), "{w:?}");
         }
-        // the goal is clear by the clearance
         let goal = *path.last().unwrap();
-        assert!(nav.clearance(&world, goal, 0.0) >= 0.4);
+        assert!(nav.clearance(&world, goal, t) >= 0.4);
+        assert!(goal[0] > 2.0 && goal[1] > 2.0, "{goal:?}");
+        // the carrot is on the path, ahead of the robot, moving at the planner's speed
+        nav.guided = true;
+        let g = nav.carrot(z);
+        let d = (g.sample.pos[0] - z[0]).hypot(g.sample.pos[1] - z[1]);
+        assert!((d - 0.6).abs() < 1e-9, "{d}");
+        assert!((g.sample.vel[0].hypot(g.sample.vel[1]) - 0.6).abs() < 1e-12);
+        assert!((g.across[0] * g.sample.vel[0] + g.across[1] * g.sample.vel[1]).abs() < 1e-12);
     }
 }
