@@ -17,17 +17,16 @@
 
 use std::time::Instant;
 
-use wmr_core::math::{deg, wrap_angle};
+use wmr_core::math::wrap_angle;
 use wmr_core::{
-    Avoidance, Controller, ControllerParams, EsoParams, Friction, HeadingMode, KinematicParams, LawParams, Measurement,
-    Obstacle, Plant, PlantState, RobotParams, Stage,
+    Avoidance, ControllerParams, EsoParams, Friction, HeadingMode, KinematicParams, LawParams, Measurement, Obstacle,
+    Plant, PlantState, RobotParams,
 };
 
-use crate::disturbance::Disturbance;
 use crate::metrics::{Metrics, Status, Summary, TickFacts};
-use crate::reference::Reference;
+use crate::plant::SimPlant;
 use crate::scenario::{HeadingCfg, LawKind, Scenario};
-use crate::sensors::{Sensors, WheelGeometry};
+use crate::session::Session;
 use crate::sink::{Row, Sink};
 use crate::world::World;
 
@@ -42,25 +41,15 @@ pub const STATE_BOUNDS: [(&str, f64); 3] = [("position", 1e6), ("forward speed",
 #[error("writing the trajectory failed: {0}")]
 pub struct SinkError(#[from] pub std::io::Error);
 
-/// One simulation: the plant, the world, the sensors, the controller, and the clock.
+/// One simulation: the scenario's plant (with its sensors, disturbance and clock), the
+/// control session (controller, reference, world), and the loop that joins them.
 #[derive(Clone, Debug)]
 pub struct Simulation {
     /// The resolved scenario this simulation was built from.
     pub scenario: Scenario,
-    plant: Plant,
-    disturbance: Disturbance,
-    /// `tau_d(t_k)` of the current tick when the previous RK4 step already evaluated it at its
-    /// last stage (`t_k-1 + Ts`, computed as `k Ts`): the disturbance is evaluated once per time.
-    d_next: Option<[f64; 2]>,
-    reference: Reference,
-    world: World,
+    plant: SimPlant,
+    session: Session,
     footprint: f64,
-    sensors: Sensors,
-    /// Arc length travelled by P0, m (integrated only when encoders need it).
-    arc: f64,
-    controller: Controller,
-    state: PlantState,
-    k: u64,
     n: u64,
     dt: f64,
     log_every: u64,
@@ -169,32 +158,10 @@ impl Simulation {
     /// Build a simulation at `t = 0` from a (validated) scenario.
     pub fn new(scenario: &Scenario) -> Self {
         let scenario = scenario.clone().resolve();
-        let i = &scenario.robot.initial;
-        let state = PlantState { x: i.x, y: i.y, theta: deg(i.heading_deg), v: i.v, omega: i.omega };
-        let (r, n) = (&scenario.robot, &scenario.nominal);
-        let geom = WheelGeometry {
-            half_track: r.half_track,
-            wheel_radius: r.wheel_radius,
-            nominal_half_track: n.half_track.unwrap_or(r.half_track),
-            nominal_wheel_radius: n.wheel_radius.unwrap_or(r.wheel_radius),
-        };
-        let sensors = Sensors::new(&scenario.sensors, scenario.simulation.seed, scenario.simulation.step, geom);
-        // The controller is started from the first measurement; tick 0 measures again, as the
-        // noise streams are part of the run (a noise-free sensor gives the same value twice).
-        let first = sensors.clone().measure(&state, 0.0);
-        let controller = Controller::new(controller_params(&scenario), &first);
         Self {
-            plant: plant(&scenario),
-            disturbance: Disturbance::from_cfg(&scenario.disturbance, scenario.simulation.seed),
-            d_next: None,
-            reference: Reference::from_cfg(&scenario.reference),
-            world: World::new(obstacles(&scenario), scenario.sensors.detection_range, scenario.robot.footprint_radius),
+            plant: SimPlant::new(&scenario),
+            session: Session::new(&scenario),
             footprint: scenario.robot.footprint_radius,
-            sensors,
-            arc: 0.0,
-            controller,
-            state,
-            k: 0,
             n: scenario.ticks(),
             dt: scenario.simulation.step,
             log_every: scenario.simulation.log_every.max(1),
@@ -202,19 +169,24 @@ impl Simulation {
         }
     }
 
+    /// The control session the simulation calls for the command at every tick.
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+
     /// The plant's true state at the current tick.
     pub fn state(&self) -> &PlantState {
-        &self.state
+        self.plant.state()
     }
 
     /// The true world and what the controller knows of it.
     pub fn world(&self) -> &World {
-        &self.world
+        self.session.world()
     }
 
     /// The current time, s.
     pub fn time(&self) -> f64 {
-        self.k as f64 * self.dt
+        self.plant.time()
     }
 
     /// The number of integration steps `N` of the whole run.
@@ -224,32 +196,30 @@ impl Simulation {
 
     /// True once the last tick has run.
     pub fn finished(&self) -> bool {
-        self.k > self.n
+        self.plant.tick_index() > self.n
     }
 
     /// Run one tick (SPEC S2 steps 1-7). Returns the row of `t_k` and what the metrics need.
     #[inline]
     pub fn tick(&mut self) -> (Row, TickFacts) {
-        let k = self.k;
-        let dt = self.dt;
-        let t = k as f64 * dt;
-        let s = self.state;
-        // 1. measure (and detect the obstacles within the sensors' range)
-        let m: Measurement = self.sensors.measure(&s, self.arc);
-        self.world.sense([s.x, s.y], t);
-        // 3. reference (2, 4, 5 are inside the controller's step)
-        let r = self.reference.sample(t);
+        let k = self.plant.tick_index();
+        let t = self.plant.time();
+        let s = *self.plant.state();
+        // 1. measure
+        let m: Measurement = self.plant.measure();
         // sin and cos of the heading serve the controller and the first RK4 stage alike when
         // the heading is measured exactly
         let sc = libm::sincos(s.theta);
         let sc_m = if m.theta == s.theta { sc } else { libm::sincos(m.theta) };
-        let cmd = self.controller.step_sincos(&m, sc_m, &r, &self.world, t, dt);
+        // 2-5: the session detects the obstacles within the sensors' range (from the true
+        // position), samples the reference and runs the controller
+        let cmd = self.session.step_sincos(t, &m, sc_m, [s.x, s.y]);
+        let r = self.session.last_reference();
         // the plant turns the wheel torques into generalized forces with its true geometry
-        let tau_bar = self.plant.robot.wheels_to_generalized(cmd.wheels);
-        let d0 = self.d_next.take().unwrap_or_else(|| self.disturbance.eval(t));
-        let k1 = self.plant.derivative_sincos(&s, sc, tau_bar, d0);
+        let tau_bar = self.plant.model().robot.wheels_to_generalized(cmd.wheels);
+        let k1 = self.plant.derivative(sc, tau_bar);
         // true surface distances (collisions are judged against the true world)
-        let contact = self.world.contact([s.x, s.y], t, self.footprint);
+        let contact = self.session.world().contact([s.x, s.y], t, self.footprint);
         let distance = contact.distance;
         let mut facts = TickFacts { integrates: k < self.n, ..Default::default() };
         facts.collided = contact.collided;
@@ -285,40 +255,15 @@ impl Simulation {
         };
         // 7. integrate to t_k+1 under the held input
         if facts.integrates {
-            let h = dt;
-            let (disturbance, d_next) = (&self.disturbance, &mut self.d_next);
-            let step = self.plant.rk4_zoh(&s, sc, &k1, tau_bar, h, |stage| match stage {
-                Stage::Mid => disturbance.eval(t + 0.5 * h),
-                // the last stage is at t_k+1 = (k + 1) Ts, the next tick's time, which reuses it
-                Stage::End => *d_next.insert(disturbance.eval((k + 1) as f64 * dt)),
-            });
-            self.state = step.state;
-            if self.sensors.has_encoders() {
-                // s' = v, integrated by the same RK4 step (the stage values of v)
-                let v = step.stage_v;
-                self.arc += h / 6.0 * (v[0] + 2.0 * v[1] + 2.0 * v[2] + v[3]);
-            }
+            self.plant.integrate(sc, &k1, tau_bar);
         }
-        self.k += 1;
+        self.plant.advance_clock();
         (row, facts)
     }
 
-    /// Why the current state is unphysical, if it is.
-    fn fault(&self) -> Option<String> {
-        let s = &self.state;
-        if !s.is_finite() {
-            return Some(format!(
-                "the state became non-finite (x={}, y={}, theta={}, v={}, omega={})",
-                s.x, s.y, s.theta, s.v, s.omega
-            ));
-        }
-        let vals = [s.x.abs().max(s.y.abs()), s.v.abs(), s.omega.abs()];
-        for ((what, bound), val) in STATE_BOUNDS.iter().zip(vals) {
-            if val > *bound {
-                return Some(format!("the {what} reached {val:.3e}, beyond the physical bound {bound:.0e}"));
-            }
-        }
-        None
+    /// Why the current state is unphysical, if it is ([`fault`]).
+    pub fn fault(&self) -> Option<String> {
+        fault(self.plant.state())
     }
 
     /// Run every remaining tick, streaming logged rows into `sink`; returns the summary.
@@ -330,10 +275,10 @@ impl Simulation {
     /// of line in all of them (about 13 % more CPU time per tick in `wmr`, docs/firmware.md).
     pub fn run(&mut self, sink: &mut dyn Sink) -> Result<Summary, SinkError> {
         let start = Instant::now();
-        let mut metrics = Metrics::new(self.dt, self.n, FINAL_WINDOW, self.controller.params.law.uses_observer());
+        let mut metrics = Metrics::new(self.dt, self.n, FINAL_WINDOW, self.session.params().law.uses_observer());
         let mut diverged = None;
         while !self.finished() {
-            let k = self.k;
+            let k = self.plant.tick_index();
             let (row, facts) = self.tick();
             metrics.add(k, &row, facts);
             if k % self.log_every == 0 || k == self.n {
@@ -345,7 +290,7 @@ impl Simulation {
             }
         }
         sink.finish()?;
-        let steps = self.k.min(self.n);
+        let steps = self.plant.tick_index().min(self.n);
         let mut summary = metrics.summary(steps, self.scenario.simulation.duration, start.elapsed().as_secs_f64());
         if let Some((t, reason)) = diverged {
             summary.status = Status::Diverged;
@@ -354,4 +299,22 @@ impl Simulation {
         }
         Ok(summary)
     }
+}
+
+/// Why a state is unphysical, if it is: non-finite, or beyond [`STATE_BOUNDS`] (the one
+/// divergence test of the simulator and the playground).
+pub fn fault(s: &PlantState) -> Option<String> {
+    if !s.is_finite() {
+        return Some(format!(
+            "the state became non-finite (x={}, y={}, theta={}, v={}, omega={})",
+            s.x, s.y, s.theta, s.v, s.omega
+        ));
+    }
+    let vals = [s.x.abs().max(s.y.abs()), s.v.abs(), s.omega.abs()];
+    for ((what, bound), val) in STATE_BOUNDS.iter().zip(vals) {
+        if val > *bound {
+            return Some(format!("the {what} reached {val:.3e}, beyond the physical bound {bound:.0e}"));
+        }
+    }
+    None
 }

@@ -13,7 +13,8 @@ use wmr_sim::load::{self, Severity};
 use wmr_sim::metrics::Metrics;
 use wmr_sim::reference::Reference;
 use wmr_sim::scenario::{DisturbanceCfg, DisturbanceTerm, LawKind, ObstacleCfg, ReferenceCfg};
-use wmr_sim::sim::{FINAL_WINDOW, STATE_BOUNDS};
+use wmr_sim::session::render_errors;
+use wmr_sim::sim::FINAL_WINDOW;
 use wmr_sim::{laws, shipped, Row, Scenario, Simulation, COLUMNS};
 
 /// Values per logged row: the columns of [`wmr_sim::COLUMNS`], in that order.
@@ -26,7 +27,7 @@ pub enum Status {
     Running = 0,
     /// The last tick (`t = T`) has run.
     Finished = 1,
-    /// The state became non-finite or left [`STATE_BOUNDS`]; stepping stops.
+    /// The state became non-finite or left [`wmr_sim::sim::STATE_BOUNDS`]; stepping stops.
     Diverged = 2,
 }
 
@@ -56,16 +57,6 @@ pub struct Session {
     rows: Vec<f64>,
     /// Why the run diverged, when it did.
     reason: String,
-}
-
-/// The errors of a scenario text, one per line, rendered like the CLI renders them.
-fn render_errors(e: &load::ScenarioError) -> String {
-    e.diagnostics
-        .iter()
-        .filter(|d| d.severity == Severity::Error)
-        .map(|d| load::render(&e.origin, &e.source, d))
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 /// Validate a set-up; the first error's key and message when it is not valid.
@@ -367,19 +358,10 @@ impl Session {
         done
     }
 
-    /// Why the state (after the last integration) is unphysical, if it is: the same test as
-    /// [`Simulation::run`]'s.
+    /// Why the state (after the last integration) is unphysical, if it is: the simulator's
+    /// own test ([`wmr_sim::sim::fault`]).
     fn fault(&self) -> Option<String> {
-        let s = self.sim.state();
-        if !s.is_finite() {
-            return Some("the state became non-finite".into());
-        }
-        let vals = [s.x.abs().max(s.y.abs()), s.v.abs(), s.omega.abs()];
-        STATE_BOUNDS
-            .iter()
-            .zip(vals)
-            .find(|((_, bound), val)| val > bound)
-            .map(|((what, bound), val)| format!("the {what} reached {val:.3e}, beyond the physical bound {bound:.0e}"))
+        self.sim.fault()
     }
 
     /// The rows kept by the last [`step`](Self::step), flattened ([`ROW_LEN`] values each).

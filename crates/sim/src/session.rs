@@ -1,0 +1,361 @@
+//! The control session: the controller as a component that someone else's loop calls once per
+//! control period (measurements in, wheel torques out), with the reference and the obstacle
+//! world it knows.
+//!
+//! Layering: `wmr-core` has the laws, the observer and the plant model (`no_std`); this module
+//! puts a scenario's controller, reference and world together into one [`Session`]; the
+//! simulator ([`crate::Simulation`]) owns the plant, the clock and the integrator
+//! ([`crate::plant::SimPlant`]) and calls the session for the command at every tick; the
+//! bindings (the C ABI in `wmr-ffi`, the Python package, the wasm playground) are thin layers
+//! over the session and the plant. No rule lives in two places.
+//!
+//! # Tick order
+//!
+//! At each control instant `t_k` the caller
+//!
+//! 1. measures the robot (`x, y, theta, v, omega` of P0);
+//! 2. calls [`Session::step`] with `t_k` and the measurement, which
+//!    - checks the inputs (see [`StepStatus`]); a rejected input gives zero torque;
+//!    - marks as known the obstacles within the detection range of the measured position;
+//!    - advances the observer from the previous accepted step to `t_k`, assuming the torque the
+//!      previous step returned was applied over the whole period (zero after a rejection);
+//!    - samples the reference at `t_k`, runs the kinematic and dynamic laws, saturates;
+//! 3. applies the returned wheel torques (N m, right then left) until `t_k+1 = t_k + Ts`.
+//!
+//! The controller is a discrete-time one designed for the scenario's period `Ts`
+//! (`simulation.step`): it always integrates its observer over `Ts`, whatever the spacing of the
+//! times it is given; the times are checked (increasing, no more than 1.5 `Ts` apart) and used
+//! to sample the reference and the moving obstacles.
+//!
+//! `step` makes no heap allocation (tested in `tests/session.rs`).
+
+use wmr_core::math::deg;
+use wmr_core::reference::RefSample;
+use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, Vec2};
+
+use crate::load::{self, Severity};
+use crate::reference::Reference;
+use crate::scenario::Scenario;
+use crate::sim::{controller_params, obstacles};
+use crate::world::World;
+
+/// Largest accepted spacing of two consecutive step times, in control periods `Ts`.
+pub const MAX_GAP_PERIODS: f64 = 1.5;
+
+/// What a [`Session::step`] did with its inputs. Every status but [`StepStatus::Ok`] comes
+/// with zero wheel torques, the controller's safe output.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum StepStatus {
+    /// No step has been made since the session was built or reset.
+    #[default]
+    NotStarted,
+    /// The controller ran; the torques are its command.
+    Ok,
+    /// The time is NaN or infinite. Nothing changes.
+    NonFiniteTime,
+    /// A measurement is NaN or infinite. Nothing changes but the assumed applied torque (zero).
+    NonFiniteMeasurement,
+    /// The time is not later than the previous accepted step's. Nothing changes but the
+    /// assumed applied torque (zero).
+    TimeNotIncreasing,
+    /// The time is more than [`MAX_GAP_PERIODS`] periods after the previous accepted step's:
+    /// the step is refused and the session's clock is set to this time, so that the next step,
+    /// one period later, runs normally (the observer does not integrate across the gap).
+    TimeSkipped,
+    /// The controller's command came out NaN or infinite (its state has diverged): `reset` it.
+    NonFiniteCommand,
+}
+
+impl StepStatus {
+    /// The status's name, as the bindings print it (`ok`, `time_not_increasing`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            StepStatus::NotStarted => "not_started",
+            StepStatus::Ok => "ok",
+            StepStatus::NonFiniteTime => "non_finite_time",
+            StepStatus::NonFiniteMeasurement => "non_finite_measurement",
+            StepStatus::TimeNotIncreasing => "time_not_increasing",
+            StepStatus::TimeSkipped => "time_skipped",
+            StepStatus::NonFiniteCommand => "non_finite_command",
+        }
+    }
+
+    /// A sentence saying why the step gave zero torque (empty for `Ok` and `NotStarted`).
+    pub fn message(self) -> &'static str {
+        match self {
+            StepStatus::NotStarted | StepStatus::Ok => "",
+            StepStatus::NonFiniteTime => "the time is not finite",
+            StepStatus::NonFiniteMeasurement => "a measurement is not finite",
+            StepStatus::TimeNotIncreasing => "the time is not later than the previous step's",
+            StepStatus::TimeSkipped => "the time skips more than 1.5 control periods after the previous step's",
+            StepStatus::NonFiniteCommand => "the controller's command is not finite (its state diverged); reset it",
+        }
+    }
+}
+
+/// The answer of one [`Session::step`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Wheel torques to apply until the next step, N m: `[right, left]`.
+    pub wheels: Vec2,
+    /// What the step did.
+    pub status: StepStatus,
+}
+
+/// What the controller computed at its last accepted step, and how the last step went.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Diagnostics {
+    /// Status of the last step (accepted or not).
+    pub status: StepStatus,
+    /// Accepted steps since the session was built or reset.
+    pub steps: u64,
+    /// Time of the last accepted step, s.
+    pub t: f64,
+    /// The measurement of the last accepted step (m, rad, m/s, rad/s).
+    pub measurement: Measurement,
+    /// The reference at the last accepted step (m, m/s, m/s^2, rad).
+    pub reference: RefSample,
+    /// The controller's full output at the last accepted step: wheel torques (N m), the
+    /// generalized force and input, the kinematic law's output (`v_r` m/s, `omega_r` rad/s),
+    /// the observer's estimates (`x1` = `[v, omega]` estimate, `x2` = lumped disturbance
+    /// estimate, m/s^2 and rad/s^2), the potential and whether the torque saturated.
+    pub command: Command,
+    /// Smallest surface distance from the measured position to an obstacle of the world the
+    /// session was given, minus the footprint radius, m (`inf` without obstacles).
+    pub clearance: f64,
+    /// The number of obstacles the controller knows (all of them without a detection range).
+    pub known_obstacles: usize,
+}
+
+/// One controller with its reference and world, stepped by the caller's loop (see the
+/// [module docs](self) for the tick order).
+#[derive(Clone, Debug)]
+pub struct Session {
+    params: ControllerParams,
+    controller: Controller,
+    reference: Reference,
+    world: World,
+    /// The world as built, for [`reset`](Self::reset) (detection marks forgotten).
+    world0: World,
+    footprint: f64,
+    dt: f64,
+    started: bool,
+    steps: u64,
+    t_prev: f64,
+    status: StepStatus,
+    last_m: Measurement,
+    last_r: RefSample,
+    last_cmd: Command,
+}
+
+/// The errors of a scenario text, one per line, rendered as the CLI renders them.
+pub fn render_errors(e: &load::ScenarioError) -> String {
+    e.diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .map(|d| load::render(&e.origin, &e.source, d))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Load and validate a scenario text (TOML) as `wmr run` does, then apply the law preset `law`
+/// (`wmr laws`; `None`, `""` or `"scenario"` keep the scenario's own controller).
+pub fn scenario_from_text(text: &str, origin: &str, law: Option<&str>) -> Result<Scenario, String> {
+    let mut s = load::from_str(text, origin, &[]).map_err(|e| render_errors(&e))?.scenario;
+    if let Some(l) = law.filter(|l| !l.is_empty() && *l != "scenario") {
+        crate::laws::apply_law(&mut s, l)?;
+    }
+    Ok(s)
+}
+
+/// The shipped scenario `name` (`wmr scenarios`), with the law preset `law` as in
+/// [`scenario_from_text`].
+pub fn scenario_from_name(name: &str, law: Option<&str>) -> Result<Scenario, String> {
+    let s = crate::shipped::find(name).ok_or_else(|| {
+        format!("no shipped scenario named `{name}`; shipped: {}", crate::shipped::names().join(", "))
+    })?;
+    scenario_from_text(s.text, s.name, law)
+}
+
+impl Session {
+    /// The session of a (validated) scenario: its controller exactly as the simulator builds
+    /// it ([`controller_params`]), its reference, its obstacles and detection range, its period.
+    pub fn new(scenario: &Scenario) -> Self {
+        let s = scenario.clone().resolve();
+        let world = World::new(obstacles(&s), s.sensors.detection_range, s.robot.footprint_radius);
+        Self::from_params(
+            controller_params(&s),
+            Reference::from_cfg(&s.reference),
+            world,
+            s.robot.footprint_radius,
+            s.simulation.step,
+        )
+    }
+
+    /// A session built from parameters, without a scenario file: the controller's parameters,
+    /// the reference, the world (see [`World::new`]), the footprint radius (m) and the control
+    /// period `Ts` (s).
+    pub fn from_params(params: ControllerParams, reference: Reference, world: World, footprint: f64, dt: f64) -> Self {
+        let m0 = Measurement::default();
+        Self {
+            params,
+            controller: Controller::new(params, &m0),
+            reference,
+            world0: world.clone(),
+            world,
+            footprint,
+            dt,
+            started: false,
+            steps: 0,
+            t_prev: 0.0,
+            status: StepStatus::NotStarted,
+            last_m: m0,
+            last_r: RefSample::default(),
+            last_cmd: Command::default(),
+        }
+    }
+
+    /// A session with the obstacles given as the core's obstacles (no detection range).
+    pub fn with_obstacles(
+        params: ControllerParams,
+        reference: Reference,
+        obstacles: Vec<Obstacle>,
+        footprint: f64,
+        dt: f64,
+    ) -> Self {
+        Self::from_params(params, reference, World::new(obstacles, None, footprint), footprint, dt)
+    }
+
+    /// The controller's parameters.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// The controller (its parameters and state).
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The world the controller knows (and, in the simulator, the true one).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The reference.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// The control period `Ts`, s.
+    pub fn period(&self) -> f64 {
+        self.dt
+    }
+
+    /// The robot's footprint radius, m.
+    pub fn footprint(&self) -> f64 {
+        self.footprint
+    }
+
+    /// Back to the state just after construction: the observer and the laws' memories are
+    /// restarted by the next step's measurement, detected obstacles are forgotten, the clock
+    /// accepts any time. (May allocate: it copies the world back.)
+    pub fn reset(&mut self) {
+        self.world = self.world0.clone();
+        self.controller = Controller::new(self.params, &Measurement::default());
+        self.started = false;
+        self.steps = 0;
+        self.t_prev = 0.0;
+        self.status = StepStatus::NotStarted;
+        self.last_m = Measurement::default();
+        self.last_r = RefSample::default();
+        self.last_cmd = Command::default();
+    }
+
+    /// One control step at time `t` (s) with measurement `m`: the wheel torques to apply until
+    /// the next step, and why they are zero when they are (see [`StepStatus`]). No allocation.
+    #[inline]
+    pub fn step(&mut self, t: f64, m: &Measurement) -> Step {
+        let status = if !t.is_finite() {
+            StepStatus::NonFiniteTime
+        } else if ![m.x, m.y, m.theta, m.v, m.omega].iter().all(|v| v.is_finite()) {
+            StepStatus::NonFiniteMeasurement
+        } else if self.started && !(t > self.t_prev) {
+            StepStatus::TimeNotIncreasing
+        } else if self.started && t - self.t_prev > MAX_GAP_PERIODS * self.dt {
+            self.t_prev = t;
+            StepStatus::TimeSkipped
+        } else {
+            let cmd = self.step_sincos(t, m, libm::sincos(m.theta), [m.x, m.y]);
+            if cmd.wheels[0].is_finite() && cmd.wheels[1].is_finite() {
+                self.status = StepStatus::Ok;
+                return Step { wheels: cmd.wheels, status: StepStatus::Ok };
+            }
+            StepStatus::NonFiniteCommand
+        };
+        self.status = status;
+        if status != StepStatus::NonFiniteTime {
+            // the caller applies zero torque until the next step: the observer assumes so
+            self.controller.state.u_prev = [0.0; 2];
+        }
+        Step { wheels: [0.0; 2], status }
+    }
+
+    /// The step without input checks, as the simulator calls it: `sincos` is that of
+    /// `m.theta`, and obstacles are detected from `sense_at` (the simulator's true position).
+    #[inline(always)]
+    pub(crate) fn step_sincos(&mut self, t: f64, m: &Measurement, sincos: (f64, f64), sense_at: Vec2) -> Command {
+        self.world.sense(sense_at, t);
+        let r = self.reference.sample(t);
+        if !self.started {
+            // the observer starts at the first measurement
+            self.controller = Controller::new(self.params, m);
+            self.started = true;
+        }
+        let cmd = self.controller.step_sincos(m, sincos, &r, &self.world, t, self.dt);
+        self.t_prev = t;
+        self.steps += 1;
+        self.last_m = *m;
+        self.last_r = r;
+        self.last_cmd = cmd;
+        cmd
+    }
+
+    /// The reference sampled by the last accepted step.
+    #[inline]
+    pub fn last_reference(&self) -> RefSample {
+        self.last_r
+    }
+
+    /// The status of the last step.
+    pub fn status(&self) -> StepStatus {
+        self.status
+    }
+
+    /// What the controller computed at its last accepted step (clearance computed here, from
+    /// the measured position: the step itself does not compute it).
+    pub fn diagnostics(&self) -> Diagnostics {
+        let m = &self.last_m;
+        let clearance = if self.started {
+            self.world.contact([m.x, m.y], self.t_prev, self.footprint).distance - self.footprint
+        } else {
+            f64::INFINITY
+        };
+        Diagnostics {
+            status: self.status,
+            steps: self.steps,
+            t: self.t_prev,
+            measurement: *m,
+            reference: self.last_r,
+            command: self.last_cmd,
+            clearance,
+            known_obstacles: self.world.known_count(),
+        }
+    }
+}
+
+/// The initial measurement of a scenario's robot without sensor noise (its initial state),
+/// m, rad, m/s, rad/s.
+pub fn initial_measurement(s: &Scenario) -> Measurement {
+    let i = &s.robot.initial;
+    Measurement { x: i.x, y: i.y, theta: deg(i.heading_deg), v: i.v, omega: i.omega }
+}
