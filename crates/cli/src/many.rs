@@ -7,9 +7,10 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use wmr_sim::output::write_atomic;
 use wmr_sweep::output::{merge, run_dir, shard_dir_name, SweepOutput};
+use wmr_sweep::run::PlanError;
 use wmr_sweep::run::OWN_LAW;
 use wmr_sweep::tune::{Evaluation, Problem, TuneSpec};
-use wmr_sweep::{Plan, SweepSpec};
+use wmr_sweep::Plan;
 
 use crate::fail::Fail;
 
@@ -35,47 +36,15 @@ pub fn plan<'a>(
 ) -> Result<Plan<'a>, Fail> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Fail::Usage(format!("cannot read the sweep file {}: {e}", path.display())))?;
-    let mut spec = SweepSpec::parse(&text).map_err(|m| Fail::Usage(format!("{}: {m}", path.display())))?;
-    for s in set {
-        let Some((k, v)) = s.split_once('=') else {
-            return Err(Fail::Usage(format!("--set {s}: expected key.path=value")));
-        };
-        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {v}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(v.to_string()));
-        spec.set.insert(k.trim().to_string(), value);
-    }
-    let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
-        Some(s) => (s.text.to_string(), s.name.to_string()),
-        None => {
-            let p = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
-            let t = std::fs::read_to_string(&p).map_err(|e| {
-                Fail::Usage(format!(
-                    "{}: base `{}`: not a shipped scenario, and {}: {e}",
-                    path.display(),
-                    spec.base,
-                    p.display()
-                ))
-            })?;
-            (t, p.display().to_string())
-        }
-    };
-    // the base must load with the fixed overrides, so that a typo fails before any episode runs
-    let fixed: Vec<String> =
-        spec.set.iter().map(|(k, v)| format!("{k}={}", wmr_sweep::episode::value_text(v))).collect();
-    wmr_sim::load::from_str(&base_text, &base_origin, &fixed).map_err(Fail::Scenario)?;
-    let mut probe = wmr_sim::load::from_str(&base_text, &base_origin, &[]).map_err(Fail::Scenario)?.scenario;
-    let laws = if spec.laws.is_empty() { vec![OWN_LAW.to_string()] } else { spec.laws.clone() };
-    for l in &laws {
-        if l != OWN_LAW {
-            law_fn(&mut probe, l).map_err(Fail::Usage)?;
-        }
-    }
-    let plan = Plan { spec, base_text, base_origin, laws, law_fn, shard };
-    // every varied key must exist: build episode 0 and report what is wrong
-    if let Err(m) = plan.scenario(0, &plan.laws[0]) {
-        eprintln!("warning: episode 0 cannot be built: {m}");
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let (plan, warning) =
+        Plan::from_text(&text, &path.display().to_string(), dir, set, law_fn, shard).map_err(|e| match e {
+            PlanError::Usage(m) | PlanError::Law(m) => Fail::Usage(m),
+            PlanError::Scenario(e) => Fail::Scenario(e),
+        })?;
+    // every varied key must exist: episode 0 says what is wrong
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
     }
     Ok(plan)
 }

@@ -27,6 +27,8 @@ pub struct SimPlant {
     /// Arc length travelled by P0, m (integrated only when encoders need it).
     arc: f64,
     state: PlantState,
+    /// The measurement of the current tick, once taken.
+    measured: Option<Measurement>,
     initial: PlantState,
     sensors0: Sensors,
     k: u64,
@@ -55,6 +57,7 @@ impl SimPlant {
             sensors,
             arc: 0.0,
             state,
+            measured: None,
             initial: state,
             k: 0,
             dt: s.simulation.step,
@@ -66,6 +69,7 @@ impl SimPlant {
         self.state = self.initial;
         self.sensors = self.sensors0.clone();
         self.d_next = None;
+        self.measured = None;
         self.arc = 0.0;
         self.k = 0;
     }
@@ -96,10 +100,17 @@ impl SimPlant {
     }
 
     /// What the sensors report at the current tick (noise, encoders, delay as configured).
-    /// Call it once per tick, before [`step`](Self::step).
+    /// The sensors sample once per tick: a second call in the same tick returns the same
+    /// measurement; a tick that is never measured is skipped by the sensors (their noise
+    /// streams and delay line advance only when measured).
     #[inline]
     pub fn measure(&mut self) -> Measurement {
-        self.sensors.measure(&self.state, self.arc)
+        if let Some(m) = self.measured {
+            return m;
+        }
+        let m = self.sensors.measure(&self.state, self.arc);
+        self.measured = Some(m);
+        m
     }
 
     /// The state derivative at the current tick under the generalized force `tau_bar`, with
@@ -133,6 +144,7 @@ impl SimPlant {
     /// Move to the next tick without integrating (the simulator's last tick).
     #[inline]
     pub(crate) fn advance_clock(&mut self) {
+        self.measured = None;
         self.k += 1;
     }
 
@@ -144,6 +156,6 @@ impl SimPlant {
         let tau_bar = self.plant.robot.wheels_to_generalized(wheels);
         let k1 = self.derivative(sc, tau_bar);
         self.integrate(sc, &k1, tau_bar);
-        self.k += 1;
+        self.advance_clock();
     }
 }

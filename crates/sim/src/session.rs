@@ -162,10 +162,17 @@ pub fn render_errors(e: &load::ScenarioError) -> String {
 /// (`wmr laws`; `None`, `""` or `"scenario"` keep the scenario's own controller).
 pub fn scenario_from_text(text: &str, origin: &str, law: Option<&str>) -> Result<Scenario, String> {
     let mut s = load::from_str(text, origin, &[]).map_err(|e| render_errors(&e))?.scenario;
-    if let Some(l) = law.filter(|l| !l.is_empty() && *l != "scenario") {
-        crate::laws::apply_law(&mut s, l)?;
-    }
+    apply_law(&mut s, law)?;
     Ok(s)
+}
+
+/// Apply the law preset `law` (`wmr laws`); `None`, `""` and `"scenario"` keep the scenario's
+/// own controller. The error names the presets.
+pub fn apply_law(s: &mut Scenario, law: Option<&str>) -> Result<(), String> {
+    match law.filter(|l| !l.is_empty() && *l != "scenario") {
+        Some(l) => crate::laws::apply_law(s, l),
+        None => Ok(()),
+    }
 }
 
 /// The shipped scenario `name` (`wmr scenarios`), with the law preset `law` as in

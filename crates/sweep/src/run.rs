@@ -43,6 +43,75 @@ pub struct Plan<'a> {
     pub shard: Option<(u64, u64)>,
 }
 
+/// Why a sweep could not be planned ([`Plan::from_text`]).
+#[derive(Debug)]
+pub enum PlanError {
+    /// The sweep does not parse, a `--set` is malformed, or the base cannot be read: the
+    /// message, naming the sweep file.
+    Usage(String),
+    /// A law of the sweep is not a preset: the preset function's message.
+    Law(String),
+    /// The base scenario does not load with the sweep's fixed overrides.
+    Scenario(wmr_sim::load::ScenarioError),
+}
+
+impl<'a> Plan<'a> {
+    /// Plan the sweep whose TOML `text` came from `origin` (a path, for messages), its `base`
+    /// relative to `dir` unless it is a shipped scenario, with `set` (`key=value`, as
+    /// `wmr sweep --set`) added to its `[set]`. This is the one place of the checks every front
+    /// end makes before a sweep runs: the base must load with the fixed overrides (so a typo
+    /// fails before any episode runs) and every law must exist.
+    ///
+    /// Returns the plan and, when episode 0 cannot be built (a varied key that does not
+    /// exist, say), why: a warning for the caller to show.
+    pub fn from_text(
+        text: &str,
+        origin: &str,
+        dir: &std::path::Path,
+        set: &[String],
+        law_fn: &'a LawFn,
+        shard: Option<(u64, u64)>,
+    ) -> Result<(Self, Option<String>), PlanError> {
+        let mut spec = SweepSpec::parse(text).map_err(|m| PlanError::Usage(format!("{origin}: {m}")))?;
+        for s in set {
+            let Some((k, v)) = s.split_once('=') else {
+                return Err(PlanError::Usage(format!("--set {s}: expected key.path=value")));
+            };
+            let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {v}"))
+                .ok()
+                .and_then(|mut t| t.remove("v"))
+                .unwrap_or_else(|| toml::Value::String(v.to_string()));
+            spec.set.insert(k.trim().to_string(), value);
+        }
+        let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
+            Some(s) => (s.text.to_string(), s.name.to_string()),
+            None => {
+                let p = dir.join(&spec.base);
+                let t = std::fs::read_to_string(&p).map_err(|e| {
+                    PlanError::Usage(format!(
+                        "{origin}: base `{}`: not a shipped scenario, and {}: {e}",
+                        spec.base,
+                        p.display()
+                    ))
+                })?;
+                (t, p.display().to_string())
+            }
+        };
+        let fixed: Vec<String> = spec.set.iter().map(|(k, v)| format!("{k}={}", value_text(v))).collect();
+        wmr_sim::load::from_str(&base_text, &base_origin, &fixed).map_err(PlanError::Scenario)?;
+        let mut probe = wmr_sim::load::from_str(&base_text, &base_origin, &[]).map_err(PlanError::Scenario)?.scenario;
+        let laws = if spec.laws.is_empty() { vec![OWN_LAW.to_string()] } else { spec.laws.clone() };
+        for l in &laws {
+            if l != OWN_LAW {
+                law_fn(&mut probe, l).map_err(PlanError::Law)?;
+            }
+        }
+        let plan = Plan { spec, base_text, base_origin, laws, law_fn, shard };
+        let warning = plan.scenario(0, &plan.laws[0]).err().map(|m| format!("episode 0 cannot be built: {m}"));
+        Ok((plan, warning))
+    }
+}
+
 /// One row of `episodes.csv`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Record {

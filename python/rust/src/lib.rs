@@ -922,47 +922,17 @@ fn sweep<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (text, dir, origin) = sweep_source(path_or_text)?;
-    let mut spec = wmr_sweep::SweepSpec::parse(&text).map_err(|m| PyValueError::new_err(format!("{origin}: {m}")))?;
-    for s in collect_overrides(overrides, kwargs)? {
-        let Some((k, v)) = s.split_once('=') else {
-            return Err(PyValueError::new_err(format!("--set {s}: expected key.path=value")));
-        };
-        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {v}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(v.to_string()));
-        spec.set.insert(k.trim().to_string(), value);
-    }
-    let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
-        Some(s) => (s.text.to_string(), s.name.to_string()),
-        None => {
-            let p = dir.join(&spec.base);
-            let t = std::fs::read_to_string(&p).map_err(|e| {
-                PyValueError::new_err(format!(
-                    "{origin}: base `{}`: not a shipped scenario, and {}: {e}",
-                    spec.base,
-                    p.display()
-                ))
-            })?;
-            (t, p.display().to_string())
-        }
-    };
-    // as the CLI: the base must load with the fixed overrides, every law must exist
-    let fixed: Vec<String> =
-        spec.set.iter().map(|(k, v)| format!("{k}={}", wmr_sweep::episode::value_text(v))).collect();
-    wmr_sim::load::from_str(&base_text, &base_origin, &fixed).map_err(|e| scenario_error(py, &e))?;
-    let mut probe =
-        wmr_sim::load::from_str(&base_text, &base_origin, &[]).map_err(|e| scenario_error(py, &e))?.scenario;
-    let laws = if spec.laws.is_empty() { vec![wmr_sweep::run::OWN_LAW.to_string()] } else { spec.laws.clone() };
-    for l in &laws {
-        if l != wmr_sweep::run::OWN_LAW {
-            wmr_sim::laws::apply_law(&mut probe, l).map_err(law_error)?;
-        }
-    }
+    let set = collect_overrides(overrides, kwargs)?;
     let law_fn = |s: &mut Scenario, l: &str| wmr_sim::laws::apply_law(s, l);
-    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &law_fn, shard: None };
-    if let Err(m) = plan.scenario(0, &plan.laws[0]) {
-        let msg = CString::new(format!("episode 0 cannot be built: {m}").replace('\0', " ")).unwrap_or_default();
+    // the CLI's own checks (wmr_sweep::Plan::from_text), with the CLI's messages
+    let (plan, warning) =
+        wmr_sweep::Plan::from_text(&text, &origin, &dir, &set, &law_fn, None).map_err(|e| match e {
+            wmr_sweep::run::PlanError::Usage(m) => PyValueError::new_err(m),
+            wmr_sweep::run::PlanError::Law(m) => law_error(m),
+            wmr_sweep::run::PlanError::Scenario(e) => scenario_error(py, &e),
+        })?;
+    if let Some(w) = warning {
+        let msg = CString::new(w.replace('\0', " ")).unwrap_or_default();
         PyErr::warn(py, py.get_type::<ScenarioWarning>().as_any(), &msg, 1)?;
     }
     let pool = pool(threads)?;
@@ -1028,6 +998,211 @@ fn text_column<'py>(py: Python<'py>, texts: &[&str], metric: bool) -> PyResult<B
     Ok(PyList::new(py, texts)?.into_any())
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Controller and Plant: the control session and the scenario's plant, stepped from Python
+
+/// A scenario argument for `Controller` / `Plant`: a Scenario, a shipped name or a path, then
+/// the law preset.
+fn session_scenario(py: Python<'_>, obj: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Scenario> {
+    with_law(scenario_arg(py, obj)?.scenario, law)
+}
+
+fn to_measurement(t: [f64; 5]) -> wmr_core::Measurement {
+    wmr_core::Measurement { x: t[0], y: t[1], theta: t[2], v: t[3], omega: t[4] }
+}
+
+/// The scenario's controller (every law, its reference and its obstacle world) as a component:
+/// call `step` once per control period with the time and the measurement, apply the returned
+/// wheel torques until the next step. Built exactly as `wmr run` builds it (`wmr_sim::Session`).
+///
+/// Tick order: measure at `t_k`, `step(t_k, ...)`, apply the torques over `[t_k, t_k + Ts)`.
+/// The observer assumes the torques the previous step returned were applied (zero after a
+/// rejected step). Times must increase, at most 1.5 `Ts` apart.
+///
+/// Bad input does not raise: a NaN or infinite time or measurement, a time that does not
+/// increase or skips more than 1.5 periods, or a non-finite command give `(0.0, 0.0)` (the
+/// safe output), and `status` says why. A wrong-length array raises `ValueError`.
+#[pyclass(module = "wmr", name = "Controller")]
+struct PyController {
+    session: wmr_sim::Session,
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    #[pyo3(signature = (scenario_or_name, law=None))]
+    fn new(py: Python<'_>, scenario_or_name: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Self> {
+        let s = session_scenario(py, scenario_or_name, law)?;
+        Ok(Self { session: wmr_sim::Session::new(&s) })
+    }
+
+    /// One control step at time `t` (s) with the measurement of P0 (`x`, `y` m, `theta` rad,
+    /// `v` m/s, `omega` rad/s): the wheel torques `(tau_r, tau_l)`, N m.
+    fn step(&mut self, t: f64, x: f64, y: f64, theta: f64, v: f64, omega: f64) -> (f64, f64) {
+        let r = self.session.step(t, &to_measurement([x, y, theta, v, omega]));
+        (r.wheels[0], r.wheels[1])
+    }
+
+    /// `step` with the measurement as a sequence of 5 floats `[x, y, theta, v, omega]` (a NumPy
+    /// array works); returns a NumPy array `[tau_r, tau_l]`.
+    fn step_array<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        measurement: Vec<f64>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let m: [f64; 5] = measurement.as_slice().try_into().map_err(|_| {
+            PyValueError::new_err(format!(
+                "the measurement has {} values; expected 5: x, y, theta, v, omega",
+                measurement.len()
+            ))
+        })?;
+        let r = self.session.step(t, &to_measurement(m));
+        Ok(r.wheels.to_vec().into_pyarray(py))
+    }
+
+    /// Back to the state just after construction (the next step restarts the observer).
+    fn reset(&mut self) {
+        self.session.reset();
+    }
+
+    /// The last step's status: `ok`, `not_started`, `non_finite_time`,
+    /// `non_finite_measurement`, `time_not_increasing`, `time_skipped`, `non_finite_command`.
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.session.status().name()
+    }
+
+    /// The control period `Ts` the controller is designed for, s.
+    #[getter]
+    fn period(&self) -> f64 {
+        self.session.period()
+    }
+
+    /// What the last accepted step computed, as a dict: `status`, `message` (why the last step
+    /// gave zero torque, or empty), `steps`, `t` (s), `measurement` (x, y, theta, v, omega),
+    /// `reference` (x, y, vx, vy, ax, ay, heading), `v_r`, `omega_r`, `e_heading`, `tau_r`,
+    /// `tau_l` (N m), `saturated`, `eso_v`, `eso_omega` (observer velocity estimates),
+    /// `eso_f_v`, `eso_f_omega` (lumped disturbance estimates, m/s^2 and rad/s^2; zero for laws
+    /// without an observer), `potential`, `clearance` (m, from the measured position; inf
+    /// without obstacles), `known_obstacles`.
+    #[getter]
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = self.session.diagnostics();
+        let c = &d.command;
+        let out = PyDict::new(py);
+        out.set_item("status", d.status.name())?;
+        out.set_item("message", d.status.message())?;
+        out.set_item("steps", d.steps)?;
+        out.set_item("t", d.t)?;
+        let m = PyDict::new(py);
+        let mm = &d.measurement;
+        for (k, v) in [("x", mm.x), ("y", mm.y), ("theta", mm.theta), ("v", mm.v), ("omega", mm.omega)] {
+            m.set_item(k, v)?;
+        }
+        out.set_item("measurement", m)?;
+        let r = PyDict::new(py);
+        let rr = &d.reference;
+        for (k, v) in [
+            ("x", rr.pos[0]),
+            ("y", rr.pos[1]),
+            ("vx", rr.vel[0]),
+            ("vy", rr.vel[1]),
+            ("ax", rr.acc[0]),
+            ("ay", rr.acc[1]),
+            ("heading", rr.heading),
+        ] {
+            r.set_item(k, v)?;
+        }
+        out.set_item("reference", r)?;
+        for (k, v) in [
+            ("v_r", c.kin.v_r),
+            ("omega_r", c.kin.omega_r),
+            ("e_heading", c.kin.e_th),
+            ("tau_r", c.wheels[0]),
+            ("tau_l", c.wheels[1]),
+            ("eso_v", c.eso.x1[0]),
+            ("eso_omega", c.eso.x1[1]),
+            ("eso_f_v", c.eso.x2[0]),
+            ("eso_f_omega", c.eso.x2[1]),
+            ("potential", c.potential.value),
+            ("clearance", d.clearance),
+        ] {
+            out.set_item(k, v)?;
+        }
+        out.set_item("saturated", c.saturated)?;
+        out.set_item("known_obstacles", d.known_obstacles)?;
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Controller(status={:?}, steps={})", self.session.status().name(), self.session.diagnostics().steps)
+    }
+}
+
+/// The scenario's robot as a simulated plant: its true dynamics, disturbances, sensors (noise,
+/// encoders, delay) and clock, integrated by RK4 with the torques held over each period, as
+/// `wmr run` integrates it. `measure()` then `step(tau_r, tau_l)`, once per period `Ts`.
+#[pyclass(module = "wmr", name = "Plant")]
+struct PyPlant {
+    plant: wmr_sim::SimPlant,
+}
+
+#[pymethods]
+impl PyPlant {
+    #[new]
+    fn new(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = session_scenario(py, scenario, None)?;
+        Ok(Self { plant: wmr_sim::SimPlant::new(&s) })
+    }
+
+    /// What the sensors report at the current time: `(x, y, theta, v, omega)` (m, rad, m/s,
+    /// rad/s). Sampled once per period: a second call before `step` returns the same values.
+    fn measure(&mut self) -> (f64, f64, f64, f64, f64) {
+        let m = self.plant.measure();
+        (m.x, m.y, m.theta, m.v, m.omega)
+    }
+
+    /// Apply the wheel torques (N m) over one period and integrate to the next time. Raises
+    /// `ValueError` for a NaN or infinite torque (the plant is left unchanged).
+    fn step(&mut self, tau_r: f64, tau_l: f64) -> PyResult<()> {
+        if !(tau_r.is_finite() && tau_l.is_finite()) {
+            return Err(PyValueError::new_err(format!("the torques must be finite, not ({tau_r}, {tau_l})")));
+        }
+        self.plant.step([tau_r, tau_l]);
+        Ok(())
+    }
+
+    /// Back to `t = 0` and the initial state.
+    fn reset(&mut self) {
+        self.plant.reset();
+    }
+
+    /// The current time `k Ts`, s.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.plant.time()
+    }
+
+    /// The integration period `Ts`, s.
+    #[getter]
+    fn period(&self) -> f64 {
+        self.plant.period()
+    }
+
+    /// The true state `(x, y, theta, v, omega)` (what a noise-free sensor would report).
+    #[getter]
+    fn state(&self) -> (f64, f64, f64, f64, f64) {
+        let s = self.plant.state();
+        (s.x, s.y, s.theta, s.v, s.omega)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Plant(t={})", self.plant.time())
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 
 #[pymodule]
@@ -1037,6 +1212,8 @@ fn _wmr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioWarning", py.get_type::<ScenarioWarning>())?;
     m.add_class::<PyScenario>()?;
     m.add_class::<PyRunResult>()?;
+    m.add_class::<PyController>()?;
+    m.add_class::<PyPlant>()?;
     m.add("COLUMNS", PyTuple::new(py, COLUMNS)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;

@@ -15,12 +15,24 @@ scenario files, overrides, validation messages, simulator and metrics as the ``w
 >>> wmr.run(s, law="pd").summary["jitter"] >= 0.0
 True
 
+The controller is also a component for your own loop (docs/embedding.md): ``Controller``
+steps the scenario's controller once per period, ``Plant`` is the scenario's simulated robot.
+
+>>> c, p = wmr.Controller("paper"), wmr.Plant("paper")
+>>> for k in range(3):
+...     tau = c.step(k * c.period, *p.measure())
+...     p.step(*tau)
+>>> c.status
+'ok'
+
 Runs release the GIL: Python threads (``concurrent.futures.ThreadPoolExecutor``) run
 episodes in parallel. ``compare`` and ``sweep`` run in parallel on their own.
 """
 
 from ._wmr import (
     COLUMNS,
+    Controller,
+    Plant,
     Result,
     Scenario,
     ScenarioError,
@@ -38,6 +50,8 @@ from ._wmr import (
 
 __all__ = [
     "COLUMNS",
+    "Controller",
+    "Plant",
     "Result",
     "Scenario",
     "ScenarioError",

@@ -104,6 +104,64 @@ class Result:
         when the file cannot be written.
         """
 
+#: The status of a ``Controller`` step.
+StepStatus = str
+
+class Controller:
+    """The scenario's controller as a component for your own loop (docs/embedding.md).
+
+    Built exactly as ``wmr run`` builds it: every law, the reference and the obstacle world.
+    Tick order: measure at ``t_k``, ``step(t_k, ...)``, apply the torques over ``[t_k, t_k + Ts)``.
+    Bad input (NaN/inf, a time that does not increase or skips more than 1.5 ``Ts``) gives
+    ``(0.0, 0.0)`` and ``status`` says why; it does not raise.
+    """
+
+    def __init__(self, scenario_or_name: ScenarioLike, law: Optional[str] = None) -> None:
+        """A controller of a Scenario, a shipped scenario's name or a scenario file, with the
+        law preset ``law`` (``wmr.laws()``; None keeps the scenario's own). Raises
+        ScenarioError for an invalid scenario, ValueError for an unknown law."""
+    def step(self, t: float, x: float, y: float, theta: float, v: float, omega: float) -> Tuple[float, float]:
+        """One step at time ``t`` (s) with the measurement of P0 (m, m, rad, m/s, rad/s):
+        the wheel torques ``(tau_r, tau_l)``, N m."""
+    def step_array(self, t: float, measurement: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]:
+        """``step`` with ``[x, y, theta, v, omega]``; returns ``array([tau_r, tau_l])``.
+        Raises ValueError unless there are exactly 5 values."""
+    def reset(self) -> None:
+        """Back to the state just after construction."""
+    @property
+    def status(self) -> StepStatus:
+        """``ok``, ``not_started``, ``non_finite_time``, ``non_finite_measurement``,
+        ``time_not_increasing``, ``time_skipped`` or ``non_finite_command``."""
+    @property
+    def period(self) -> float:
+        """The control period ``Ts`` the controller is designed for, s."""
+    @property
+    def diagnostics(self) -> Dict[str, Any]:
+        """The last accepted step: status, message, steps, t, measurement, reference, v_r,
+        omega_r, e_heading, tau_r, tau_l, saturated, eso_v, eso_omega, eso_f_v, eso_f_omega,
+        potential, clearance, known_obstacles."""
+
+class Plant:
+    """The scenario's simulated robot: true dynamics, disturbances, sensors, RK4 with the
+    torques held over each period, as ``wmr run`` integrates it."""
+
+    def __init__(self, scenario: ScenarioLike) -> None: ...
+    def measure(self) -> Tuple[float, float, float, float, float]:
+        """The sensors' ``(x, y, theta, v, omega)`` at the current time (once per period)."""
+    def step(self, tau_r: float, tau_l: float) -> None:
+        """Apply the wheel torques (N m) for one period. ValueError if not finite."""
+    def reset(self) -> None:
+        """Back to ``t = 0`` and the initial state."""
+    @property
+    def t(self) -> float:
+        """The current time, s."""
+    @property
+    def period(self) -> float:
+        """The period ``Ts``, s."""
+    @property
+    def state(self) -> Tuple[float, float, float, float, float]:
+        """The true state."""
+
 def scenarios() -> Dict[str, str]:
     """The shipped scenarios: name to one-line summary."""
 
