@@ -499,6 +499,37 @@ pub unsafe extern "C" fn wmr_controller_period(c: *const wmr_controller, out: *m
     })
 }
 
+/// The controller's nominal wheel geometry: half the track `b` (m) and the wheel radius `r`
+/// (m), to turn wheel rates into body velocities (`v = r (w_r + w_l) / 2`,
+/// `omega = r (w_r - w_l) / (2 b)`). Either output may be NULL.
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT` (`c` NULL).
+///
+/// # Safety
+/// `c` is NULL or a live handle; each output is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_geometry(
+    c: *const wmr_controller,
+    half_track: *mut f64,
+    wheel_radius: *mut f64,
+) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let c = unsafe { c.as_ref() }.ok_or_else(|| null(c"wmr_controller_geometry: `c` is NULL"))?;
+        let n = &c.session.params().nominal;
+        // SAFETY: each is NULL or writable (caller's promise).
+        unsafe {
+            if let Some(o) = half_track.as_mut() {
+                *o = n.half_track;
+            }
+            if let Some(o) = wheel_radius.as_mut() {
+                *o = n.wheel_radius;
+            }
+        }
+        Ok(())
+    })
+}
+
 /// What the controller computed at its last accepted step, and the status of its last step.
 ///
 /// Errors: `WMR_ERR_NULL_ARGUMENT`.
