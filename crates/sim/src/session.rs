@@ -286,7 +286,7 @@ impl Session {
             StepStatus::NonFiniteTime
         } else if ![m.x, m.y, m.theta, m.v, m.omega].iter().all(|v| v.is_finite()) {
             StepStatus::NonFiniteMeasurement
-        } else if self.started && !(t > self.t_prev) {
+        } else if self.started && t <= self.t_prev {
             StepStatus::TimeNotIncreasing
         } else if self.started && t - self.t_prev > MAX_GAP_PERIODS * self.dt {
             self.t_prev = t;
