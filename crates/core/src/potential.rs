@@ -977,6 +977,9 @@ mod tests {
             };
             let z = [v[0] + rad * libm::cos(ang), v[1] + rad * libm::sin(ang)];
             proptest::prop_assume!(!near_kink(&shape, z, 1e-4));
+            // near a vertex the Hessian of L jumps across the surface itself (curvature 1/r
+            // outside, flat inside): a central difference that straddles it is not a derivative
+            proptest::prop_assume!(shape.distance(z).abs() > 1e-4);
             fd_shape(&shape, z, [wx, wy]).map_err(proptest::test_runner::TestCaseError::fail)?;
         }
 
