@@ -116,6 +116,11 @@ pub struct RobotCfg {
     /// Per-wheel torque limit, N m (absent: no limit, as in the paper).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub torque_limit: Option<f64>,
+    /// Coefficient of friction between the wheels and the ground (absent: not given). wmr's own
+    /// plant assumes ideal rolling and does not use it; a plant with wheel-ground contact does
+    /// (`wmr.mujoco`, docs/mujoco.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_friction: Option<f64>,
     /// Initial state.
     pub initial: InitialCfg,
 }
@@ -130,6 +135,7 @@ impl Default for RobotCfg {
             wheel_radius: 0.05,
             footprint_radius: 0.25,
             torque_limit: None,
+            ground_friction: None,
             initial: InitialCfg::default(),
         }
     }

@@ -30,6 +30,12 @@ pub const SHIPPED: &[Shipped] = &[
         text: include_str!("../../../scenarios/paper-mismatch.toml"),
     },
     Shipped {
+        name: "paper-traction",
+        summary:
+            "the paper's world with a 1 N m torque limit and ground friction 1 (MuJoCo comparison, docs/mujoco.md)",
+        text: include_str!("../../../scenarios/paper-traction.toml"),
+    },
+    Shipped {
         name: "table1",
         summary: "Table I: velocity noise 0.005, PD against the ESO law (`wmr compare table1`)",
         text: include_str!("../../../scenarios/table1.toml"),

@@ -158,6 +158,9 @@ fn robot(s: &Scenario, v: &mut Checks) {
     if let Some(t) = r.torque_limit {
         v.positive("robot.torque_limit", t, "the torque limit (N m)");
     }
+    if let Some(mu) = r.ground_friction {
+        v.positive("robot.ground_friction", mu, "the wheel-ground friction coefficient");
+    }
     let md2 = r.mass * r.com_offset * r.com_offset;
     if r.mass > 0.0 && r.inertia > 0.0 && md2.is_finite() && r.inertia < md2 {
         v.error(
