@@ -21,6 +21,8 @@ use rayon::prelude::*;
 use wmr_sim::metrics::Metrics;
 use wmr_sim::{Row, Scenario, Simulation, Sink, Status, Summary, COLUMNS};
 
+mod external;
+
 pyo3::create_exception!(
     wmr,
     ScenarioError,
@@ -1047,5 +1049,6 @@ fn _wmr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario_from_parts, m)?)?;
+    external::register(m)?;
     Ok(())
 }

@@ -1,0 +1,178 @@
+//! What a plant written outside wmr (the MuJoCo plant of `wmr.mujoco`, docs/mujoco.md) needs
+//! from the Rust crates to run a scenario and report it as `wmr.run` does: the scenario's
+//! disturbance `tau_d(t)` at given times, and the `Result` of a run whose states came from that
+//! plant, with the reference, the true surface distances, the S11 trajectory and the S9 summary
+//! computed by the same `wmr_sim` code as `wmr.run`'s. Nothing here knows MuJoCo.
+
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::{PyKeyError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use wmr_core::math::wrap_angle;
+use wmr_sim::disturbance::Disturbance;
+use wmr_sim::metrics::{Metrics, TickFacts};
+use wmr_sim::reference::Reference;
+use wmr_sim::sim::{controller_params, obstacles, FINAL_WINDOW};
+use wmr_sim::world::World;
+use wmr_sim::{Row, Sink, Status};
+
+use super::{make_result, scenario_arg, with_law, Columns, Outcome, PyRunResult};
+
+/// The scenario's disturbance `tau_d` (SPEC S1) at the times `t` (s): two float64 arrays, the
+/// forward force (N) and the turning torque (N m), exactly as wmr's own plant evaluates them.
+#[pyfunction]
+fn _disturbance<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    t: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let s = scenario_arg(py, scenario)?.scenario.resolve();
+    let d = Disturbance::from_cfg(&s.disturbance, s.simulation.seed);
+    let t = t.as_slice()?;
+    let (mut f, mut m) = (Vec::with_capacity(t.len()), Vec::with_capacity(t.len()));
+    for &ti in t {
+        let [a, b] = d.eval(ti);
+        f.push(a);
+        m.push(b);
+    }
+    Ok((f.into_pyarray(py), m.into_pyarray(py)))
+}
+
+/// The columns an external plant and its controller supply, one value per tick.
+const GIVEN: [&str; 18] = [
+    "t",
+    "x",
+    "y",
+    "theta",
+    "v",
+    "omega",
+    "v_r",
+    "omega_r",
+    "tau_r",
+    "tau_l",
+    "eso_v",
+    "eso_omega",
+    "eso_f_v",
+    "eso_f_omega",
+    "f_v",
+    "f_omega",
+    "e_heading",
+    "potential",
+];
+
+/// The `wmr.Result` of a run on an external plant.
+///
+/// `columns` maps each name of the ticks' values (`t, x, y, theta, v, omega` of the plant's true
+/// state, `v_r, omega_r, tau_r, tau_l, eso_v, eso_omega, eso_f_v, eso_f_omega, e_heading,
+/// potential` of the controller, `f_v, f_omega` the true lumped terms `nu' - u`) to a float64
+/// array, one value per tick from tick 0; `collided` says per tick whether the plant saw the
+/// robot touch an obstacle (it replaces the footprint test of wmr's own plant). The reference,
+/// the errors and the surface distances are computed here, as `wmr.run` computes them; rows are
+/// kept every `simulation.log_every` ticks and at the last. `stopped` = `(t, reason)` marks a
+/// run that ended early (status `diverged`). Raises KeyError for a missing column and
+/// ValueError for arrays of different lengths or more ticks than the scenario has.
+#[pyfunction]
+#[pyo3(signature = (scenario, law, columns, collided, wall_seconds, stopped=None))]
+fn _external_result(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    law: Option<&str>,
+    columns: &Bound<'_, PyDict>,
+    collided: PyReadonlyArray1<'_, bool>,
+    wall_seconds: f64,
+    stopped: Option<(f64, String)>,
+) -> PyResult<PyRunResult> {
+    let s = with_law(scenario_arg(py, scenario)?.scenario, law)?.resolve();
+    let mut given: Vec<PyReadonlyArray1<'_, f64>> = Vec::with_capacity(GIVEN.len());
+    for name in GIVEN {
+        let col = columns.get_item(name)?.ok_or_else(|| PyKeyError::new_err(format!("columns: no `{name}`")))?;
+        given.push(
+            col.extract().map_err(|_| PyValueError::new_err(format!("columns[`{name}`]: expected a float64 array")))?,
+        );
+    }
+    let vals: Vec<&[f64]> = given.iter().map(|a| a.as_slice()).collect::<Result<_, _>>()?;
+    let collided = collided.as_slice()?;
+    let rows = vals[0].len();
+    if let Some((i, _)) = vals.iter().enumerate().find(|(_, v)| v.len() != rows) {
+        return Err(PyValueError::new_err(format!(
+            "columns[`{}`] has {} values, `t` has {rows}",
+            GIVEN[i],
+            vals[i].len()
+        )));
+    }
+    if collided.len() != rows {
+        return Err(PyValueError::new_err(format!("collided has {} values, `t` has {rows}", collided.len())));
+    }
+    let n = s.ticks();
+    if rows as u64 > n + 1 {
+        return Err(PyValueError::new_err(format!("{rows} ticks, but the scenario has {}", n + 1)));
+    }
+    let dt = s.simulation.step;
+    let footprint = s.robot.footprint_radius;
+    let reference = Reference::from_cfg(&s.reference);
+    let world = World::new(obstacles(&s), s.sensors.detection_range, footprint);
+    let has_observer = controller_params(&s).law.uses_observer();
+    let mut metrics = Metrics::new(dt, n, FINAL_WINDOW, has_observer);
+    let log_every = s.simulation.log_every.max(1);
+    let mut cols = Columns::with_capacity(rows / log_every as usize + 2);
+    let last = rows.saturating_sub(1);
+    for k in 0..rows {
+        let c = |i: usize| vals[i][k];
+        let (t, x, y, theta) = (c(0), c(1), c(2), c(3));
+        let r = reference.sample(t);
+        let contact = world.contact([x, y], t, footprint);
+        let row = Row {
+            t,
+            x,
+            y,
+            theta,
+            v: c(4),
+            omega: c(5),
+            x_ref: r.pos[0],
+            y_ref: r.pos[1],
+            theta_ref: r.heading,
+            e_x: x - r.pos[0],
+            e_y: y - r.pos[1],
+            e_theta: wrap_angle(theta - r.heading),
+            v_r: c(6),
+            omega_r: c(7),
+            tau_r: c(8),
+            tau_l: c(9),
+            eso_v: c(10),
+            eso_omega: c(11),
+            eso_f_v: c(12),
+            eso_f_omega: c(13),
+            clearance: contact.distance - footprint,
+            f_v: c(14),
+            f_omega: c(15),
+            distance: contact.distance,
+            e_heading: c(16),
+            potential: c(17),
+        };
+        let facts = TickFacts {
+            collided: collided[k],
+            violated: contact.violated,
+            in_detection: contact.in_detection,
+            integrates: (k as u64) < n,
+        };
+        metrics.add(k as u64, &row, facts);
+        if k as u64 % log_every == 0 || k == last {
+            cols.row(&row).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        }
+    }
+    let steps = (rows as u64).saturating_sub(1).min(n);
+    let mut summary = metrics.summary(steps, s.simulation.duration, wall_seconds);
+    if let Some((t, reason)) = stopped {
+        summary.status = Status::Diverged;
+        summary.stopped_at = Some(t);
+        summary.reason = Some(reason);
+    }
+    make_result(py, Outcome { scenario: s, summary, columns: Some(cols) }, law.map(String::from))
+}
+
+/// Add this module's functions to `wmr._wmr`.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_disturbance, m)?)?;
+    m.add_function(wrap_pyfunction!(_external_result, m)?)?;
+    Ok(())
+}

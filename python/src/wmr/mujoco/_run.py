@@ -1,0 +1,362 @@
+"""The closed loop: wmr's controller against the MuJoCo plant (docs/mujoco.md)."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+from . import _model
+
+#: Bounds beyond which a state is unphysical (the run stops as ``diverged``), as wmr's plant.
+_STATE_BOUNDS = (1e6, 1e3, 1e3)  # position m, speed m/s, turning rate rad/s
+
+
+def _mujoco():
+    try:
+        import mujoco  # noqa: PLC0415
+    except ImportError as e:  # pragma: no cover - exercised without the extra
+        raise ImportError(
+            "wmr.mujoco.run needs MuJoCo: pip install './python[mujoco]' (or pip install mujoco==4.0.1)"
+        ) from e
+    return mujoco
+
+
+def _scenario(scenario):
+    import wmr  # noqa: PLC0415
+
+    return scenario if isinstance(scenario, wmr.Scenario) else wmr.load(scenario)
+
+
+class Plant:
+    """The MuJoCo plant of a scenario: model, data and the indices the loop reads.
+
+    ``Plant(scenario, **params)`` compiles :func:`wmr.mujoco.model_xml`'s MJCF and puts the
+    robot in the scenario's initial state (pose and velocities, wheels rolling).
+    """
+
+    def __init__(self, scenario, **params: Any) -> None:
+        mujoco = _mujoco()
+        self.scenario = _scenario(scenario)
+        self.params = _model.Params(**params)
+        self.xml, self.world = _model.build(self.scenario.to_dict(), self.params)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.chassis = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "chassis")
+        self.footprint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "footprint")
+        self.ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+        self.wheels = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n) for n in ("wheel_r", "wheel_l", "caster")]
+        self.obstacle_geoms = {
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, g): i
+            for i, names in enumerate(self.world.obstacle_geoms)
+            for g in names
+        }
+        self.movers = [
+            (int(m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"mover{i}")]), v)
+            for i, v in self.world.moving
+        ]
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the scenario's initial state."""
+        mujoco = _mujoco()
+        d, w = self.data, self.world
+        mujoco.mj_resetData(self.model, d)
+        init = self.scenario.to_dict()["robot"]["initial"]
+        th, v, om = math.radians(init["heading_deg"]), float(init["v"]), float(init["omega"])
+        b, r = w.half_track, w.wheel_radius
+        d.qvel[0:6] = [v * math.cos(th), v * math.sin(th), 0.0, 0.0, 0.0, om]
+        d.qvel[6] = (v + b * om) / r
+        d.qvel[7] = (v - b * om) / r
+        for mid, _ in self.movers:
+            d.mocap_pos[mid] = 0.0
+        mujoco.mj_forward(self.model, d)
+
+    def check(self) -> Dict[str, Any]:
+        """The robot's mass properties as MuJoCo computes them (``mj_forward``, ``mj_fullM``).
+
+        Returns ``mass`` (``body_subtreemass``, kg), ``com_offset`` (``subtree_com`` ahead of P0
+        along the heading, m), ``com_lateral`` (m), ``yaw_inertia`` (the free joint's yaw entry of
+        the joint-space inertia matrix, wheels locked: the inertia about the vertical through P0,
+        kg m^2), ``effective`` (``G^T M G`` for the rolling map ``G: (v, omega) -> qvel``: the
+        2x2 inertia seen by ``(v, omega)``), ``coriolis`` (``g_lat^T M g_omega``: ``M d`` of S1's
+        Coriolis term, kg m) and ``wheel_spin`` (each wheel's inertia about its axle, kg m^2).
+        """
+        mujoco = _mujoco()
+        m, d = self.model, self.data
+        mujoco.mj_forward(m, d)
+        full = np.zeros((m.nv, m.nv))
+        _full_m(mujoco, m, d, full)
+        q = d.qpos
+        th = _yaw(q[3], q[4], q[5], q[6])
+        c, s = math.cos(th), math.sin(th)
+        com = d.subtree_com[self.chassis] - d.xpos[self.chassis]
+        b, r = self.world.half_track, self.world.wheel_radius
+        g = np.zeros((m.nv, 2))
+        g[0, 0], g[1, 0] = c, s
+        g[5, 1] = 1.0
+        g[6] = [1 / r, b / r]
+        g[7] = [1 / r, -b / r]
+        g_lat = np.zeros(m.nv)
+        g_lat[0], g_lat[1] = -s, c
+        eff = g.T @ full @ g
+        wr = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "wheel_r")
+        return {
+            "mass": float(m.body_subtreemass[self.chassis]),
+            "com_offset": float(com[0] * c + com[1] * s),
+            "com_lateral": float(-com[0] * s + com[1] * c),
+            "yaw_inertia": float(full[5, 5]),
+            "effective": eff,
+            "coriolis": float(g_lat @ full @ g[:, 1]),
+            "wheel_spin": float(full[m.jnt_dofadr[wr], m.jnt_dofadr[wr]]),
+        }
+
+
+def _full_m(mujoco, m, d, out) -> None:
+    """The dense joint-space inertia matrix (MuJoCo 4: ``mj_fullM(m, d, dst)``)."""
+    try:
+        mujoco.mj_fullM(m, d, out)
+    except TypeError:  # MuJoCo 3: mj_fullM(m, dst, d.qM)
+        mujoco.mj_fullM(m, out, d.qM)
+
+
+def _yaw(w: float, x: float, y: float, z: float) -> float:
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+#: The controller diagnostics logged per tick, as trajectory columns (name in the trajectory,
+#: key in ``Controller.diagnostics``).
+_DIAG = (
+    ("v_r", "v_r"),
+    ("omega_r", "omega_r"),
+    ("eso_v", "eso_v"),
+    ("eso_omega", "eso_omega"),
+    ("eso_f_v", "eso_f_v"),
+    ("eso_f_omega", "eso_f_omega"),
+    ("e_heading", "e_heading"),
+    ("potential", "potential"),
+    ("u_v", "u_v"),
+    ("u_omega", "u_omega"),
+)
+
+
+class MujocoResult:
+    """A run on the MuJoCo plant: the same shape as :class:`wmr.Result` (``summary``,
+    ``trajectory``, ``scenario``, ``law``, ``failure``, ``status``, ``ok``, ``to_pandas``,
+    ``to_mcap``) plus ``mujoco``, the facts only this plant has (see :func:`wmr.mujoco.run`)."""
+
+    def __init__(self, result: Any, facts: Dict[str, Any], plant: Plant) -> None:
+        self._result = result
+        #: MuJoCo's facts of the run (wheel slip, contact losses, resets, obstacle contacts, ...).
+        self.mujoco = facts
+        #: The plant the run used (its ``model``, ``data``, ``xml`` and ``world``).
+        self.plant = plant
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._result, name)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"<wmr.mujoco result {self.scenario.name!r} law={self.law!r} status={self.status} "
+            f"final_e=({s['final_e_x']:.4f}, {s['final_e_y']:.4f}) m, peak slip {self.mujoco['max_slip']:.2e} m/s, "
+            f"resets {self.mujoco['resets']}, obstacle contacts {self.mujoco['obstacle_contact_ticks']}>"
+        )
+
+
+def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) -> MujocoResult:
+    """Close the loop of ``scenario`` with wmr's controller on the MuJoCo plant (see the package)."""
+    import wmr  # noqa: PLC0415
+
+    from .. import _wmr  # noqa: PLC0415
+
+    mujoco = _mujoco()
+    plant = Plant(scenario, **params)
+    s = plant.scenario
+    sd = s.to_dict()
+    ctrl = controller if controller is not None else wmr.Controller(s, law)
+    m, d, w = plant.model, plant.data, plant.world
+    dt = w.step
+    nsub = plant.params.substeps
+    n = int(round(sd["simulation"]["duration"] / dt))
+    fr = sd["friction"]
+    cv, fc, sv = float(fr["viscous_v"]), float(fr["coulomb_v"]), float(fr["smoothing_v"])
+    cw, tc, sw = float(fr["viscous_omega"]), float(fr["coulomb_omega"]), float(fr["smoothing_omega"])
+    # the disturbance held over [t_k, t_k+1): its mean by Simpson's rule (wmr's RK4 stages)
+    ts = np.arange(2 * n + 1, dtype=np.float64) * (0.5 * dt)
+    dv, dw = _wmr._disturbance(s, ts)
+    hold_v = ((dv[0:-1:2] + 4.0 * dv[1::2] + dv[2::2]) / 6.0).tolist() + [float(dv[-1])]
+    hold_w = ((dw[0:-1:2] + 4.0 * dw[1::2] + dw[2::2]) / 6.0).tolist() + [float(dw[-1])]
+    qpos, qvel, qacc, ctrl_in = d.qpos, d.qvel, d.qacc, d.ctrl
+    xfrc = d.xfrc_applied[plant.chassis]
+    movers = plant.movers
+    mocap = d.mocap_pos
+    step = ctrl.step
+    mj_step = mujoco.mj_step
+    atan2, sin, cos, tanh, pi = math.atan2, math.sin, math.cos, math.tanh, math.pi
+    two_pi = 2.0 * pi
+    rec_q: List[List[float]] = []
+    rec_v: List[List[float]] = []
+    rec_a: List[List[float]] = []
+    rec_tau: List[tuple] = []
+    rec_diag: List[tuple] = []
+    rec_theta: List[float] = []
+    odd: List[tuple] = []  # (tick, contacts) where the contact set is not the three ground contacts
+    diag_keys = [k for _, k in _DIAG]
+    has_diag = hasattr(ctrl, "diagnostics")
+    expected_contacts = 3
+    theta = None
+    stopped = None
+    t0 = time.perf_counter()
+    for k in range(n + 1):
+        t = k * dt
+        q = qpos.tolist()
+        qv = qvel.tolist()
+        yaw = atan2(2.0 * (q[3] * q[6] + q[4] * q[5]), 1.0 - 2.0 * (q[5] * q[5] + q[6] * q[6]))
+        if theta is None:
+            theta = yaw
+        else:  # continuous heading, as wmr's trajectory
+            dth = yaw - theta
+            dth -= two_pi * round(dth / two_pi)
+            theta += dth
+        c, sn = cos(yaw), sin(yaw)
+        v = qv[0] * c + qv[1] * sn
+        # world-frame turning rate: the local angular velocity's z component in the world
+        om = (
+            2.0 * (q[4] * q[6] - q[3] * q[5]) * qv[3]
+            + 2.0 * (q[5] * q[6] + q[3] * q[4]) * qv[4]
+            + (1.0 - 2.0 * (q[4] * q[4] + q[5] * q[5])) * qv[5]
+        )
+        rec_q.append(q)
+        rec_v.append(qv)
+        rec_theta.append(theta)
+        if not (abs(q[0]) < _STATE_BOUNDS[0] and abs(q[1]) < _STATE_BOUNDS[0] and abs(v) < _STATE_BOUNDS[1] and abs(om) < _STATE_BOUNDS[2]):
+            stopped = (t, f"the MuJoCo state left physical bounds (x={q[0]}, y={q[1]}, v={v}, omega={om})")
+            rec_q.pop(), rec_v.pop(), rec_theta.pop()
+            break
+        tau_r, tau_l = step(t, q[0], q[1], theta, v, om)
+        rec_tau.append((tau_r, tau_l))
+        if has_diag:
+            dg = ctrl.diagnostics
+            rec_diag.append(tuple(dg.get(key, 0.0) for key in diag_keys))
+        if k == n:
+            break
+        ctrl_in[0] = tau_r
+        ctrl_in[1] = tau_l
+        f = -(cv * v + fc * tanh(v / sv) + hold_v[k])
+        xfrc[0] = f * c
+        xfrc[1] = f * sn
+        xfrc[5] = -(cw * om + tc * tanh(om / sw) + hold_w[k])
+        if movers:
+            for mid, (vx, vy) in movers:
+                mocap[mid, 0] = vx * t
+                mocap[mid, 1] = vy * t
+        mj_step(m, d, nsub)
+        rec_a.append(qacc.tolist())
+        if d.ncon != expected_contacts:
+            odd.append((k, d.contact.geom1.tolist(), d.contact.geom2.tolist()))
+        if abs(d.time - (k + 1) * dt) > 0.5 * dt:
+            # MuJoCo reset the simulation (bad acceleration, position or velocity): the state is
+            # the model's initial one again, so the run cannot go on
+            stopped = ((k + 1) * dt, "MuJoCo reset the simulation (unstable: bad acceleration, velocity or position)")
+            break
+    wall = time.perf_counter() - t0
+    return _finish(plant, s, law, ctrl, n, dt, rec_q, rec_v, rec_a, rec_tau, rec_diag, rec_theta, odd, stopped, wall)
+
+
+def _finish(plant, s, law, ctrl, n, dt, rec_q, rec_v, rec_a, rec_tau, rec_diag, rec_theta, odd, stopped, wall):
+    from .. import _wmr  # noqa: PLC0415
+
+    rows = len(rec_tau)
+    q = np.asarray(rec_q[:rows], dtype=np.float64)
+    qv = np.asarray(rec_v[:rows], dtype=np.float64)
+    th = np.asarray(rec_theta[:rows], dtype=np.float64)
+    tau = np.asarray(rec_tau, dtype=np.float64).reshape(rows, 2)
+    w = plant.world
+    b, r = w.half_track, w.wheel_radius
+    c, sn = np.cos(th), np.sin(th)
+    v = qv[:, 0] * c + qv[:, 1] * sn
+    v_lat = -qv[:, 0] * sn + qv[:, 1] * c
+    qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+    rz = np.stack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)], axis=1)
+    om = np.einsum("ij,ij->i", rz, qv[:, 3:6])
+    # true accelerations at t_k under the held input (MuJoCo's qacc of the step from t_k)
+    steps = len(rec_a)
+    acc = np.zeros((rows, qv.shape[1]))
+    if steps:
+        acc[:steps] = np.asarray(rec_a, dtype=np.float64)
+    acc_v = acc[:, 0] * c + acc[:, 1] * sn + om * v_lat
+    acc_w = np.einsum("ij,ij->i", rz, acc[:, 3:6])
+    if steps < rows:  # the last tick has no step after it: repeat the previous acceleration
+        acc_v[steps:] = acc_v[steps - 1] if steps else 0.0
+        acc_w[steps:] = acc_w[steps - 1] if steps else 0.0
+    diag = np.asarray(rec_diag, dtype=np.float64).reshape(rows, len(_DIAG)) if rec_diag else np.zeros((rows, len(_DIAG)))
+    names = [nm for nm, _ in _DIAG]
+    col = {nm: diag[:, i].copy() for i, nm in enumerate(names)}
+    t = np.arange(rows, dtype=np.float64) * dt
+    cols = {
+        "t": t,
+        "x": q[:, 0].copy(),
+        "y": q[:, 1].copy(),
+        "theta": th,
+        "v": v,
+        "omega": om,
+        "tau_r": tau[:, 0].copy(),
+        "tau_l": tau[:, 1].copy(),
+        "f_v": acc_v - col["u_v"],
+        "f_omega": acc_w - col["u_omega"],
+    }
+    for nm in names[:8]:
+        cols[nm] = col[nm]
+    # wheel slip: the contact point's velocity over the ground (rim speed against ground speed
+    # along the wheel, and the sideways speed)
+    slip_r = np.hypot(r * qv[:, 6] - (v + b * om), v_lat)
+    slip_l = np.hypot(r * qv[:, 7] - (v - b * om), v_lat)
+    collided = np.zeros(rows, dtype=bool)
+    lost = np.zeros((rows, 3), dtype=bool)
+    obstacles_hit = set()
+    geoms = plant.wheels
+    for k, g1, g2 in odd:
+        pairs = list(zip(g1, g2))
+        for gi, g in enumerate(geoms):
+            if not any(g in p and plant.ground in p for p in pairs):
+                lost[k, gi] = True
+        for p in pairs:
+            if plant.footprint in p:
+                other = p[1] if p[0] == plant.footprint else p[0]
+                if other in plant.obstacle_geoms:
+                    collided[k] = True
+                    obstacles_hit.add(plant.obstacle_geoms[other])
+    mj = _mujoco()
+    warn = {
+        nm: int(plant.data.warning[getattr(mj.mjtWarning, nm)].number)
+        for nm in ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_CONTACTFULL", "mjWARN_CNSTRFULL")
+    }
+    resets = warn["mjWARN_BADQACC"] + warn["mjWARN_BADQVEL"] + warn["mjWARN_BADQPOS"]
+    if resets and stopped is None:
+        stopped = (rows * dt, "MuJoCo reported an unstable simulation (it resets the state)")
+    result = _wmr._external_result(s, law, cols, collided, wall, stopped)
+    facts = {
+        "max_slip": float(max(slip_r.max(initial=0.0), slip_l.max(initial=0.0))),
+        "max_slip_after_1s": float(
+            max(slip_r[t >= 1.0].max(initial=0.0), slip_l[t >= 1.0].max(initial=0.0))
+        ),
+        "rms_slip": float(np.sqrt(np.mean(np.concatenate([slip_r, slip_l]) ** 2))) if rows else 0.0,
+        "max_lateral_speed": float(np.abs(v_lat).max(initial=0.0)),
+        "max_rim_speed": float(r * np.abs(qv[:, 6:8]).max(initial=0.0)),
+        "contact_loss_ticks": {nm: int(lost[:, i].sum()) for i, nm in enumerate(("wheel_r", "wheel_l", "caster"))},
+        "contact_losses": int(lost.any(axis=1).sum()),
+        "obstacle_contact_ticks": int(collided.sum()),
+        "obstacles_touched": sorted(obstacles_hit),
+        "geometric_collision_ticks": int(np.sum(result.trajectory["clearance"] < 0.0)) if rows else 0,
+        "resets": resets,
+        "warnings": warn,
+        "timestep": float(plant.model.opt.timestep),
+        "substeps": plant.params.substeps,
+        "wall_seconds": wall,
+        "slip": {"t": t, "right": slip_r, "left": slip_l, "lateral": v_lat},
+    }
+    return MujocoResult(result, facts, plant)
