@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from . import _model
 from ._model import Inertia, Params, World
 from ._run import MujocoResult, Plant, run
 
@@ -47,11 +48,14 @@ def model_xml(scenario: Any, **params: Any) -> str:
     return _model.build(_scenario(scenario).to_dict(), Params(**params))[0]
 
 
-def compare(scenario: Any = "paper-traction", law: Any = None, **kwargs: Any):
-    """Both plants on one scenario: see :func:`wmr.mujoco._compare.compare`."""
+def compare(scenario: Any = "paper-traction", laws: Any = None, **kwargs: Any):
+    """Both plants on one scenario, side by side (``python -m wmr.mujoco compare``).
+
+    Runs each law (default: the scenario's own and ``enhanced``) on wmr's plant and on MuJoCo;
+    returns ``rows`` (S9 metrics of both, MuJoCo's facts) and ``runs``; with ``out=DIR`` writes
+    ``comparison.md/.csv/.json/.png/.svg`` and ``model.xml`` there. Other keywords are model
+    parameters.
+    """
     from ._compare import compare as _c
 
-    return _c(scenario, law, **kwargs)
-
-
-from . import _model  # noqa: E402  (re-exported for model_xml)
+    return _c(scenario, laws, **kwargs)

@@ -41,8 +41,10 @@ class Params:
     wheel_mass: float = 0.25
     #: Width of each wheel, m (enters the wheel's inertia about its diameter).
     wheel_width: float = 0.03
-    #: Caster position ahead of P0, m; None: the footprint radius less the caster radius.
-    caster_offset: Optional[float] = None
+    #: Caster position ahead of P0, m: far enough ahead of the centre of mass that the driven
+    #: wheels carry most of the weight (0.5 m with the paper's 0.17 m: two thirds, 32 N each,
+    #: enough for 1.6 N m per wheel at mu = 1; docs/mujoco.md).
+    caster_offset: float = 0.5
     #: Radius of the frictionless caster sphere, m.
     caster_radius: float = 0.02
     #: Height of the chassis' centre of mass above the axle, m.
@@ -51,6 +53,8 @@ class Params:
     substeps: int = 1
     #: Contact ``solref`` (time constant s, damping ratio) of the wheels and the caster.
     solref: Tuple[float, float] = (0.002, 1.0)
+    #: Time the robot settles on its wheels at rest before the run starts, s (see ``Plant.reset``).
+    settle: float = 0.2
     #: MuJoCo's integrator.
     integrator: str = "implicitfast"
     #: Gravity, m/s^2.
@@ -68,6 +72,8 @@ class Params:
             raise ValueError(f"friction: must be a positive finite number, got {self.friction!r}")
         if not (isinstance(self.substeps, int) and 1 <= self.substeps <= 1000):
             raise ValueError(f"substeps: must be an integer in 1..1000, got {self.substeps!r}")
+        if not (math.isfinite(self.settle) and 0 <= self.settle <= 10):
+            raise ValueError(f"settle: must be in 0..10 s, got {self.settle!r}")
         if not math.isfinite(self.com_height):
             raise ValueError(f"com_height: must be finite, got {self.com_height!r}")
         tc, dr = self.solref
@@ -221,7 +227,7 @@ def build(scenario: Dict[str, Any], p: Params) -> Tuple[str, World]:
     ine = _robot_inertia(robot, p)
     mc, xc, jc = ine.chassis
     mw, i_spin, i_diam = ine.wheel
-    caster_x = p.caster_offset if p.caster_offset is not None else foot - p.caster_radius
+    caster_x = float(p.caster_offset)
     if not (math.isfinite(caster_x) and caster_x > ine.com_offset):
         raise ValueError(
             f"caster_offset = {caster_x} m: the caster must be ahead of the centre of mass "

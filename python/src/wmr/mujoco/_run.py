@@ -61,19 +61,34 @@ class Plant:
         self.reset()
 
     def reset(self) -> None:
-        """Back to the scenario's initial state."""
+        """Back to the scenario's initial state, on wheels that already carry the robot's weight.
+
+        The soft contacts need a few milliseconds to build up their normal forces from a
+        robot placed exactly on the ground; during them the wheels would spin without grip. So
+        the robot first settles at rest for ``Params.settle`` seconds (no torque, no
+        external force), then gets the scenario's pose and velocities (wheels rolling) and
+        the clock starts at 0.
+        """
         mujoco = _mujoco()
-        d, w = self.data, self.world
-        mujoco.mj_resetData(self.model, d)
+        m, d, w = self.model, self.data, self.world
+        mujoco.mj_resetData(m, d)
         init = self.scenario.to_dict()["robot"]["initial"]
         th, v, om = math.radians(init["heading_deg"]), float(init["v"]), float(init["omega"])
         b, r = w.half_track, w.wheel_radius
+        for _ in range(int(round(self.params.settle / m.opt.timestep))):
+            mujoco.mj_step(m, d)
+        d.qpos[0] = float(init["x"])
+        d.qpos[1] = float(init["y"])
+        d.qpos[7:9] = 0.0
+        d.qvel[:] = 0.0
         d.qvel[0:6] = [v * math.cos(th), v * math.sin(th), 0.0, 0.0, 0.0, om]
         d.qvel[6] = (v + b * om) / r
         d.qvel[7] = (v - b * om) / r
+        d.qacc_warmstart[:] = 0.0
+        d.time = 0.0
         for mid, _ in self.movers:
             d.mocap_pos[mid] = 0.0
-        mujoco.mj_forward(self.model, d)
+        mujoco.mj_forward(m, d)
 
     def check(self) -> Dict[str, Any]:
         """The robot's mass properties as MuJoCo computes them (``mj_forward``, ``mj_fullM``).

@@ -1,0 +1,85 @@
+"""``python -m wmr.mujoco``: MuJoCo as an independent plant (docs/mujoco.md).
+
+    python -m wmr.mujoco compare [SCENARIO] [--law NAME ...] [--out DIR] [--set KEY=VALUE ...]
+    python -m wmr.mujoco model SCENARIO [--out FILE]
+    python -m wmr.mujoco run SCENARIO [--law NAME]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+
+def _param(text: str):
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    k, v = text.split("=", 1)
+    try:
+        val = json.loads(v)
+    except json.JSONDecodeError:
+        val = v
+    if isinstance(val, list):
+        val = tuple(val)
+    return k.strip(), val
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m wmr.mujoco", description="wmr's controller on a MuJoCo plant")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("compare", help="both plants on one scenario: a figure and a table of S9 metrics")
+    c.add_argument("scenario", nargs="?", default="paper-traction", help="shipped name or file (default paper-traction)")
+    c.add_argument("--law", action="append", help="law preset (repeatable; default: the scenario's own and enhanced)")
+    c.add_argument("--out", help="output folder (default out/mujoco-compare-<scenario>)")
+    c.add_argument("--no-figure", action="store_true", help="write the tables only")
+    m = sub.add_parser("model", help="print (or write) the MJCF of a scenario")
+    m.add_argument("scenario")
+    m.add_argument("--out", help="write the MJCF to this file instead of printing it")
+    r = sub.add_parser("run", help="run one scenario on MuJoCo and print its summary and MuJoCo's facts as JSON")
+    r.add_argument("scenario")
+    r.add_argument("--law")
+    for q in (c, m, r):
+        q.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scenario override (as wmr run --set)")
+        q.add_argument(
+            "--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
+            help="MuJoCo model parameter (wmr.mujoco.Params), e.g. --param inertia='\"effective\"' --param caster_offset=0.4",
+        )
+    a = p.parse_args(argv)
+    import wmr  # noqa: PLC0415
+
+    from . import compare, model_xml, run  # noqa: PLC0415
+
+    try:
+        s = wmr.load(a.scenario, list(a.set))
+        params = dict(a.param)
+        if a.cmd == "model":
+            xml = model_xml(s, **params)
+            if a.out:
+                from ._compare import _atomic  # noqa: PLC0415
+
+                _atomic(Path(a.out), xml)
+            else:
+                sys.stdout.write(xml)
+            return 0
+        if a.cmd == "run":
+            res = run(s, a.law, **params)
+            facts = {k: v for k, v in res.mujoco.items() if k != "slip"}
+            print(json.dumps({"summary": res.summary, "mujoco": facts}, indent=2, default=str))
+            return 0 if res.ok and res.mujoco["resets"] == 0 else 1
+        laws = a.law if a.law else None
+        out = Path(a.out) if a.out else Path("out") / f"mujoco-compare-{s.name}"
+        res = compare(s, laws, out=out, figure=not a.no_figure, **params)
+        print((out / "comparison.md").read_text())
+        for f in res["files"]:
+            print(f"wrote {f}")
+        return 0
+    except (ValueError, ImportError, OSError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
