@@ -170,9 +170,46 @@ fn _external_result(
     make_result(py, Outcome { scenario: s, summary, columns: Some(cols) }, law.map(String::from))
 }
 
+/// The scenarios of a sweep's episodes under one law, exactly as `wmr sweep` builds them
+/// (`wmr sweep FILE --episode N --law LAW` runs the same one): a list with one `Scenario` per
+/// episode (resolved, law applied, random obstacles added), or the message saying why the
+/// episode cannot be built. `law` None: the sweep's first law. `path_or_text` as in `wmr.sweep`.
+#[pyfunction]
+#[pyo3(signature = (path_or_text, law=None))]
+fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Vec<Py<PyAny>>> {
+    let (text, dir, origin) = super::sweep_source(path_or_text)?;
+    let spec = wmr_sweep::SweepSpec::parse(&text).map_err(|m| PyValueError::new_err(format!("{origin}: {m}")))?;
+    let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
+        Some(s) => (s.text.to_string(), s.name.to_string()),
+        None => {
+            let p = dir.join(&spec.base);
+            let t = std::fs::read_to_string(&p).map_err(|e| {
+                PyValueError::new_err(format!(
+                    "{origin}: base `{}`: not a shipped scenario, and {}: {e}",
+                    spec.base,
+                    p.display()
+                ))
+            })?;
+            (t, p.display().to_string())
+        }
+    };
+    let laws = if spec.laws.is_empty() { vec![wmr_sweep::run::OWN_LAW.to_string()] } else { spec.laws.clone() };
+    let law = law.map_or_else(|| laws[0].clone(), String::from);
+    let law_fn = |s: &mut wmr_sim::Scenario, l: &str| wmr_sim::laws::apply_law(s, l);
+    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &law_fn, shard: None };
+    plan.episodes()
+        .into_iter()
+        .map(|e| match plan.scenario(e, &law) {
+            Ok((s, _)) => Ok(Py::new(py, super::PyScenario::resolved(s))?.into_any()),
+            Err(m) => Ok(pyo3::types::PyString::new(py, &m).into_any().unbind()),
+        })
+        .collect()
+}
+
 /// Add this module's functions to `wmr._wmr`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_disturbance, m)?)?;
     m.add_function(wrap_pyfunction!(_external_result, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep_scenarios, m)?)?;
     Ok(())
 }
