@@ -170,13 +170,8 @@ fn _external_result(
     make_result(py, Outcome { scenario: s, summary, columns: Some(cols) }, law.map(String::from))
 }
 
-/// The scenarios of a sweep's episodes under one law, exactly as `wmr sweep` builds them
-/// (`wmr sweep FILE --episode N --law LAW` runs the same one): a list with one `Scenario` per
-/// episode (resolved, law applied, random obstacles added), or the message saying why the
-/// episode cannot be built. `law` None: the sweep's first law. `path_or_text` as in `wmr.sweep`.
-#[pyfunction]
-#[pyo3(signature = (path_or_text, law=None))]
-fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Vec<Py<PyAny>>> {
+/// A sweep file's spec, base scenario text and origin, and laws, as `wmr sweep` reads them.
+fn sweep_parts(path_or_text: &Bound<'_, PyAny>) -> PyResult<(wmr_sweep::SweepSpec, String, String, Vec<String>)> {
     let (text, dir, origin) = super::sweep_source(path_or_text)?;
     let spec = wmr_sweep::SweepSpec::parse(&text).map_err(|m| PyValueError::new_err(format!("{origin}: {m}")))?;
     let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
@@ -194,9 +189,23 @@ fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option
         }
     };
     let laws = if spec.laws.is_empty() { vec![wmr_sweep::run::OWN_LAW.to_string()] } else { spec.laws.clone() };
+    Ok((spec, base_text, base_origin, laws))
+}
+
+fn apply_law(s: &mut wmr_sim::Scenario, l: &str) -> Result<(), String> {
+    wmr_sim::laws::apply_law(s, l)
+}
+
+/// The scenarios of a sweep's episodes under one law, exactly as `wmr sweep` builds them
+/// (`wmr sweep FILE --episode N --law LAW` runs the same one): a list with one `Scenario` per
+/// episode (resolved, law applied, random obstacles added), or the message saying why the
+/// episode cannot be built. `law` None: the sweep's first law. `path_or_text` as in `wmr.sweep`.
+#[pyfunction]
+#[pyo3(signature = (path_or_text, law=None))]
+fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Vec<Py<PyAny>>> {
+    let (spec, base_text, base_origin, laws) = sweep_parts(path_or_text)?;
     let law = law.map_or_else(|| laws[0].clone(), String::from);
-    let law_fn = |s: &mut wmr_sim::Scenario, l: &str| wmr_sim::laws::apply_law(s, l);
-    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &law_fn, shard: None };
+    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &apply_law, shard: None };
     plan.episodes()
         .into_iter()
         .map(|e| match plan.scenario(e, &law) {
@@ -206,10 +215,34 @@ fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option
         .collect()
 }
 
+/// Judge run summaries by a sweep's `[success]` criteria, as `wmr sweep` judges its episodes:
+/// for each summary (the JSON text of a `Result.summary`), None for a success, else the
+/// failure (`diverged`, `collided`, `violated`, `stuck`, `final_error`).
+#[pyfunction]
+fn _sweep_failures(path_or_text: &Bound<'_, PyAny>, summaries: Vec<String>) -> PyResult<Vec<Option<&'static str>>> {
+    let (spec, base_text, base_origin, laws) = sweep_parts(path_or_text)?;
+    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &apply_law, shard: None };
+    summaries
+        .iter()
+        .enumerate()
+        .map(|(i, text)| {
+            let bad = |e: serde_json::Error| PyValueError::new_err(format!("summaries[{i}]: not a run summary: {e}"));
+            let v: serde_json::Value = serde_json::from_str(text).map_err(bad)?;
+            // a run that stopped early has no final errors (null): it failed as diverged
+            if v.get("status").and_then(|s| s.as_str()) != Some("completed") {
+                return Ok(Some("diverged"));
+            }
+            let s: wmr_sim::Summary = serde_json::from_value(v).map_err(bad)?;
+            Ok(plan.failure(&s))
+        })
+        .collect()
+}
+
 /// Add this module's functions to `wmr._wmr`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_disturbance, m)?)?;
     m.add_function(wrap_pyfunction!(_external_result, m)?)?;
     m.add_function(wrap_pyfunction!(_sweep_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep_failures, m)?)?;
     Ok(())
 }

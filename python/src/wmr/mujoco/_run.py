@@ -375,3 +375,30 @@ def _finish(plant, s, law, ctrl, n, dt, rec_q, rec_v, rec_a, rec_tau, rec_diag, 
         "slip": {"t": t, "right": slip_r, "left": slip_l, "lateral": v_lat},
     }
     return MujocoResult(result, facts, plant)
+
+
+def _one(job):
+    scenario, law, params = job
+    try:
+        r = run(scenario, law, **params)
+    except Exception as e:  # noqa: BLE001 - reported per run
+        return {"summary": None, "mujoco": None, "failure": None, "error": f"{type(e).__name__}: {e}"}
+    facts = {k: v for k, v in r.mujoco.items() if k != "slip"}
+    return {"summary": r.summary, "mujoco": facts, "failure": r.failure, "error": None}
+
+
+def run_many(scenarios, law: Optional[str] = None, *, processes: Optional[int] = None, **params: Any) -> List[Dict[str, Any]]:
+    """Run each scenario on MuJoCo (as :func:`run`), in ``processes`` worker processes (default:
+    one per core; 1: in this process). Returns one dict per scenario, in order: ``summary``,
+    ``mujoco`` (the facts without the per-tick slip arrays), ``failure`` and ``error`` (the
+    exception's text when the run could not be made, else None)."""
+    import os  # noqa: PLC0415
+
+    jobs = [(s, law, params) for s in scenarios]
+    n = processes or os.cpu_count() or 1
+    if n <= 1 or len(jobs) <= 1:
+        return [_one(j) for j in jobs]
+    from concurrent.futures import ProcessPoolExecutor  # noqa: PLC0415
+
+    with ProcessPoolExecutor(max_workers=n) as ex:
+        return list(ex.map(_one, jobs, chunksize=1))
