@@ -205,24 +205,26 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
     dv, dw = _wmr._disturbance(s, ts)
     hold_v = ((dv[0:-1:2] + 4.0 * dv[1::2] + dv[2::2]) / 6.0).tolist() + [float(dv[-1])]
     hold_w = ((dw[0:-1:2] + 4.0 * dw[1::2] + dw[2::2]) / 6.0).tolist() + [float(dw[-1])]
-    qpos, qvel, qacc, ctrl_in = d.qpos, d.qvel, d.qacc, d.ctrl
+    qpos, qvel, ctrl_in = d.qpos, d.qvel, d.ctrl
+    nq, nv = m.nq, m.nv
     xfrc = d.xfrc_applied[plant.chassis]
     movers = plant.movers
     mocap = d.mocap_pos
     step = ctrl.step
     mj_step = mujoco.mj_step
-    atan2, sin, cos, tanh, pi = math.atan2, math.sin, math.cos, math.tanh, math.pi
-    two_pi = 2.0 * pi
-    rec_q: List[List[float]] = []
-    rec_v: List[List[float]] = []
-    rec_a: List[List[float]] = []
-    rec_tau: List[tuple] = []
-    rec_diag: List[tuple] = []
+    atan2, sin, cos, tanh = math.atan2, math.sin, math.cos, math.tanh
+    two_pi = 2.0 * math.pi
+    pos_bound, v_bound, w_bound = _STATE_BOUNDS
+    # per tick, flat: the state (qpos, qvel), the continuous heading, the torques, the diagnostics
+    rec_q: List[float] = []
+    rec_v: List[float] = []
     rec_theta: List[float] = []
-    odd: List[tuple] = []  # (tick, contacts) where the contact set is not the three ground contacts
+    rec_tau: List[float] = []
+    rec_diag: List[float] = []
+    odd: List[tuple] = []  # (tick, geom1s, geom2s) where the contacts are not the three ground ones
     diag_keys = [k for _, k in _DIAG]
     has_diag = hasattr(ctrl, "diagnostics")
-    expected_contacts = 3
+    ground_contacts = 3
     theta = None
     stopped = None
     t0 = time.perf_counter()
@@ -230,33 +232,34 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
         t = k * dt
         q = qpos.tolist()
         qv = qvel.tolist()
-        yaw = atan2(2.0 * (q[3] * q[6] + q[4] * q[5]), 1.0 - 2.0 * (q[5] * q[5] + q[6] * q[6]))
+        qw, qx, qy, qz = q[3], q[4], q[5], q[6]
+        yaw = atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
         if theta is None:
             theta = yaw
-        else:  # continuous heading, as wmr's trajectory
+        else:  # a continuous heading, as wmr's trajectory has
             dth = yaw - theta
-            dth -= two_pi * round(dth / two_pi)
-            theta += dth
+            theta += dth - two_pi * round(dth / two_pi)
         c, sn = cos(yaw), sin(yaw)
         v = qv[0] * c + qv[1] * sn
-        # world-frame turning rate: the local angular velocity's z component in the world
+        # the turning rate in the world: the z row of the chassis' rotation times its local
+        # angular velocity (the free joint's angular dofs are in the body frame)
         om = (
-            2.0 * (q[4] * q[6] - q[3] * q[5]) * qv[3]
-            + 2.0 * (q[5] * q[6] + q[3] * q[4]) * qv[4]
-            + (1.0 - 2.0 * (q[4] * q[4] + q[5] * q[5])) * qv[5]
+            2.0 * (qx * qz - qw * qy) * qv[3]
+            + 2.0 * (qy * qz + qw * qx) * qv[4]
+            + (1.0 - 2.0 * (qx * qx + qy * qy)) * qv[5]
         )
-        rec_q.append(q)
-        rec_v.append(qv)
-        rec_theta.append(theta)
-        if not (abs(q[0]) < _STATE_BOUNDS[0] and abs(q[1]) < _STATE_BOUNDS[0] and abs(v) < _STATE_BOUNDS[1] and abs(om) < _STATE_BOUNDS[2]):
-            stopped = (t, f"the MuJoCo state left physical bounds (x={q[0]}, y={q[1]}, v={v}, omega={om})")
-            rec_q.pop(), rec_v.pop(), rec_theta.pop()
+        if not (abs(q[0]) < pos_bound and abs(q[1]) < pos_bound and abs(v) < v_bound and abs(om) < w_bound):
+            stopped = (t, f"the MuJoCo state left physical bounds (x={q[0]:.4g}, y={q[1]:.4g}, v={v:.4g}, omega={om:.4g})")
             break
+        rec_q.extend(q)
+        rec_v.extend(qv)
+        rec_theta.append(theta)
         tau_r, tau_l = step(t, q[0], q[1], theta, v, om)
-        rec_tau.append((tau_r, tau_l))
+        rec_tau.append(tau_r)
+        rec_tau.append(tau_l)
         if has_diag:
             dg = ctrl.diagnostics
-            rec_diag.append(tuple(dg.get(key, 0.0) for key in diag_keys))
+            rec_diag.extend([dg.get(key, 0.0) for key in diag_keys])
         if k == n:
             break
         ctrl_in[0] = tau_r
@@ -270,26 +273,34 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
                 mocap[mid, 0] = vx * t
                 mocap[mid, 1] = vy * t
         mj_step(m, d, nsub)
-        rec_a.append(qacc.tolist())
-        if d.ncon != expected_contacts:
+        if d.ncon != ground_contacts:
             odd.append((k, d.contact.geom1.tolist(), d.contact.geom2.tolist()))
         if abs(d.time - (k + 1) * dt) > 0.5 * dt:
-            # MuJoCo reset the simulation (bad acceleration, position or velocity): the state is
-            # the model's initial one again, so the run cannot go on
+            # MuJoCo reset the simulation (a bad acceleration, velocity or position): the state
+            # is the model's initial one again, so the run cannot go on
             stopped = ((k + 1) * dt, "MuJoCo reset the simulation (unstable: bad acceleration, velocity or position)")
             break
     wall = time.perf_counter() - t0
-    return _finish(plant, s, law, ctrl, n, dt, rec_q, rec_v, rec_a, rec_tau, rec_diag, rec_theta, odd, stopped, wall)
+    rows = len(rec_theta)
+    rec = {
+        "q": np.array(rec_q, dtype=np.float64).reshape(rows, nq),
+        "v": np.array(rec_v, dtype=np.float64).reshape(rows, nv),
+        "theta": np.array(rec_theta, dtype=np.float64),
+        "tau": np.array(rec_tau, dtype=np.float64).reshape(rows, 2),
+        "diag": (
+            np.array(rec_diag, dtype=np.float64).reshape(rows, len(_DIAG))
+            if has_diag
+            else np.zeros((rows, len(_DIAG)))
+        ),
+    }
+    return _finish(plant, s, law, dt, rec, odd, stopped, wall)
 
 
-def _finish(plant, s, law, ctrl, n, dt, rec_q, rec_v, rec_a, rec_tau, rec_diag, rec_theta, odd, stopped, wall):
+def _finish(plant, s, law, dt, rec, odd, stopped, wall):
     from .. import _wmr  # noqa: PLC0415
 
-    rows = len(rec_tau)
-    q = np.asarray(rec_q[:rows], dtype=np.float64)
-    qv = np.asarray(rec_v[:rows], dtype=np.float64)
-    th = np.asarray(rec_theta[:rows], dtype=np.float64)
-    tau = np.asarray(rec_tau, dtype=np.float64).reshape(rows, 2)
+    q, qv, th, tau, diag = rec["q"], rec["v"], rec["theta"], rec["tau"], rec["diag"]
+    rows = len(th)
     w = plant.world
     b, r = w.half_track, w.wheel_radius
     c, sn = np.cos(th), np.sin(th)
@@ -298,17 +309,16 @@ def _finish(plant, s, law, ctrl, n, dt, rec_q, rec_v, rec_a, rec_tau, rec_diag, 
     qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
     rz = np.stack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)], axis=1)
     om = np.einsum("ij,ij->i", rz, qv[:, 3:6])
-    # true accelerations at t_k under the held input (MuJoCo's qacc of the step from t_k)
-    steps = len(rec_a)
-    acc = np.zeros((rows, qv.shape[1]))
-    if steps:
-        acc[:steps] = np.asarray(rec_a, dtype=np.float64)
-    acc_v = acc[:, 0] * c + acc[:, 1] * sn + om * v_lat
-    acc_w = np.einsum("ij,ij->i", rz, acc[:, 3:6])
-    if steps < rows:  # the last tick has no step after it: repeat the previous acceleration
-        acc_v[steps:] = acc_v[steps - 1] if steps else 0.0
-        acc_w[steps:] = acc_w[steps - 1] if steps else 0.0
-    diag = np.asarray(rec_diag, dtype=np.float64).reshape(rows, len(_DIAG)) if rec_diag else np.zeros((rows, len(_DIAG)))
+    # the true accelerations under the held input: MuJoCo's integrators (Euler, implicit with
+    # no velocity-dependent forces) advance qvel by timestep * qacc, so the change of the
+    # velocities over a period is its mean acceleration (exactly qacc at t_k with 1 substep);
+    # the last tick has no step after it and repeats the one before
+    acc_v = np.zeros(rows)
+    acc_w = np.zeros(rows)
+    if rows > 1:
+        acc_v[:-1] = np.diff(v) / dt
+        acc_w[:-1] = np.diff(om) / dt
+        acc_v[-1], acc_w[-1] = acc_v[-2], acc_w[-2]
     names = [nm for nm, _ in _DIAG]
     col = {nm: diag[:, i].copy() for i, nm in enumerate(names)}
     t = np.arange(rows, dtype=np.float64) * dt
@@ -326,17 +336,18 @@ def _finish(plant, s, law, ctrl, n, dt, rec_q, rec_v, rec_a, rec_tau, rec_diag, 
     }
     for nm in names[:8]:
         cols[nm] = col[nm]
-    # wheel slip: the contact point's velocity over the ground (rim speed against ground speed
-    # along the wheel, and the sideways speed)
+    # wheel slip: the contact point's velocity over the ground (the rim's speed against the
+    # ground's along the wheel, and the sideways speed; the wheels sit on the axle through P0)
     slip_r = np.hypot(r * qv[:, 6] - (v + b * om), v_lat)
     slip_l = np.hypot(r * qv[:, 7] - (v - b * om), v_lat)
     collided = np.zeros(rows, dtype=bool)
     lost = np.zeros((rows, 3), dtype=bool)
     obstacles_hit = set()
-    geoms = plant.wheels
     for k, g1, g2 in odd:
+        if k >= rows:
+            continue
         pairs = list(zip(g1, g2))
-        for gi, g in enumerate(geoms):
+        for gi, g in enumerate(plant.wheels):
             if not any(g in p and plant.ground in p for p in pairs):
                 lost[k, gi] = True
         for p in pairs:
