@@ -10,6 +10,8 @@ import numpy as np
 
 from . import _model
 
+#: MuJoCo's bound on a control value (``mjMAXVAL``): a torque beyond it, or NaN, is zeroed.
+_MAX_TORQUE = 1e10
 #: Bounds beyond which a state is unphysical (the run stops as ``diverged``), as wmr's plant.
 _STATE_BOUNDS = (1e6, 1e3, 1e3)  # position m, speed m/s, turning rate rad/s
 
@@ -142,6 +144,12 @@ def _yaw(w: float, x: float, y: float, z: float) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
+#: The per-tick columns ``wmr._wmr._external_result`` takes (the rest it computes itself).
+_EXTERNAL_COLUMNS = (
+    "t", "x", "y", "theta", "v", "omega", "v_r", "omega_r", "tau_r", "tau_l", "eso_v", "eso_omega",
+    "eso_f_v", "eso_f_omega", "f_v", "f_omega", "e_heading", "potential",
+)
+
 #: The controller diagnostics logged per tick, as trajectory columns (name in the trajectory,
 #: key in ``Controller.diagnostics``).
 _DIAG = (
@@ -262,6 +270,10 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
             rec_diag.extend([dg.get(key, 0.0) for key in diag_keys])
         if k == n:
             break
+        if not (abs(tau_r) < _MAX_TORQUE and abs(tau_l) < _MAX_TORQUE):
+            # MuJoCo would zero them with only a warning (mjWARN_BADCTRL) and go on
+            stopped = (t, f"the controller's torques are not finite or beyond MuJoCo's range ({tau_r!r}, {tau_l!r})")
+            break
         ctrl_in[0] = tau_r
         ctrl_in[1] = tau_l
         f = -(cv * v + fc * tanh(v / sv) + hold_v[k])
@@ -359,7 +371,7 @@ def _finish(plant, s, law, dt, rec, odd, stopped, wall):
     mj = _mujoco()
     warn = {
         nm: int(plant.data.warning[getattr(mj.mjtWarning, nm)].number)
-        for nm in ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_CONTACTFULL", "mjWARN_CNSTRFULL")
+        for nm in ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL", "mjWARN_CONTACTFULL", "mjWARN_CNSTRFULL")
     }
     resets = warn["mjWARN_BADQACC"] + warn["mjWARN_BADQVEL"] + warn["mjWARN_BADQPOS"]
     if resets and stopped is None:

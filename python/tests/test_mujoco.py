@@ -1,0 +1,253 @@
+"""wmr.mujoco: MuJoCo as an independent plant for wmr's controller (issue 13, docs/mujoco.md).
+
+Every comparison is against wmr's own simulator of the same build (``wmr.run``), never against
+recorded numbers: the laws may change, the agreement between the two plants must not.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import wmr
+
+if os.environ.get("WMR_REQUIRE_MUJOCO"):
+    import mujoco  # CI: a missing MuJoCo is a failure, not a skip
+else:
+    mujoco = pytest.importorskip("mujoco")
+
+import wmr.mujoco as wm  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+CLUTTER = REPO / "sweeps" / "clutter-density.toml"
+
+
+def test_the_pinned_mujoco_is_installed():
+    assert mujoco.__version__ == wm.MUJOCO_VERSION
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [{}, {"robot.mass": 12.0, "robot.com_offset": 0.1, "robot.inertia": 0.9, "robot.half_track": 0.25}],
+)
+def test_mass_com_and_yaw_inertia_match_the_scenario_by_mujocos_functions(overrides):
+    s = wmr.load("paper-traction", overrides)
+    r = s.to_dict()["robot"]
+    m, d, J, b, rad = r["mass"], r["com_offset"], r["inertia"], r["half_track"], r["wheel_radius"]
+    body = wm.Plant(s).check()
+    assert body["mass"] == pytest.approx(m, rel=1e-12)
+    assert body["com_offset"] == pytest.approx(d, rel=1e-9)
+    assert abs(body["com_lateral"]) < 1e-12
+    assert body["yaw_inertia"] == pytest.approx(J, rel=1e-9)
+    assert body["coriolis"] == pytest.approx(m * d, rel=1e-9)
+    # the spinning wheels add 2 I_s / r^2 and 2 I_s b^2 / r^2 to the inertia seen by (v, omega)
+    i_s = body["wheel_spin"]
+    assert i_s == pytest.approx(0.5 * wm.Params().wheel_mass * rad**2, rel=1e-9)
+    eff = body["effective"]
+    assert eff[0, 0] == pytest.approx(m + 2 * i_s / rad**2, rel=1e-9)
+    assert eff[1, 1] == pytest.approx(J + 2 * i_s * b**2 / rad**2, rel=1e-9)
+    assert abs(eff[0, 1]) < 1e-9 and abs(eff[1, 0]) < 1e-9
+    # matching the effective values: a lighter chassis, (v, omega) see exactly (m, J), same m d
+    matched = wm.Plant(s, inertia="effective").check()
+    assert matched["effective"][0, 0] == pytest.approx(m, rel=1e-9)
+    assert matched["effective"][1, 1] == pytest.approx(J, rel=1e-9)
+    assert matched["coriolis"] == pytest.approx(m * d, rel=1e-9)
+    assert matched["mass"] < m and matched["yaw_inertia"] < J
+
+
+def test_obstacle_geoms_have_wmrs_surface_distances():
+    """Every obstacle kind (circle, rectangle, convex polygon, wall) as a MuJoCo geom: the
+    distance MuJoCo finds from the footprint to the nearest obstacle is wmr's clearance."""
+    s = wmr.load("complex")
+    p = wm.Plant(s)
+    m, d = p.model, p.data
+    rng = np.random.default_rng(7)
+    pts = []
+    for o in s.to_dict()["obstacles"]:
+        if o["kind"] == "polygon":
+            c = np.mean(o["vertices"], axis=0)
+        elif o["kind"] == "segment":
+            c = (np.array(o["start"]) + np.array(o["end"])) / 2
+        else:
+            c = np.array(o["center"])
+        for _ in range(30):
+            a, rr = rng.uniform(0, 2 * np.pi), rng.uniform(0.3, 1.5)
+            pts.append(c + rr * np.array([math.cos(a), math.sin(a)]))
+    pts = np.array(pts)
+    n = len(pts)
+    cols = {k: np.zeros(n) for k in wm._run._EXTERNAL_COLUMNS}
+    cols["x"], cols["y"] = pts[:, 0].copy(), pts[:, 1].copy()
+    clearance = wmr._wmr._external_result(s, None, cols, np.zeros(n, dtype=bool), 0.0, None).trajectory["clearance"]
+    geoms = list(p.obstacle_geoms)
+    outside = overlap = 0
+    for (x, y), want in zip(pts, clearance):
+        d.qpos[0], d.qpos[1] = x, y
+        mujoco.mj_kinematics(m, d)
+        got = min(mujoco.mj_geomDistance(m, d, p.footprint, g, 10.0, None) for g in geoms)
+        if want > 0:
+            assert got == pytest.approx(want, abs=1e-5), (x, y)
+            outside += 1
+        else:  # overlapping: MuJoCo's penetration depth is another measure, but it overlaps too
+            assert got < 0, (x, y, want, got)
+            overlap += 1
+    assert outside > 50 and overlap > 5
+
+
+def test_model_xml_needs_no_mujoco_and_the_package_imports_without_it():
+    code = (
+        "import sys; sys.modules['mujoco'] = None\n"
+        "import wmr, wmr.mujoco\n"
+        "x = wmr.mujoco.model_xml('paper-traction')\n"
+        "assert x.startswith('<mujoco') and 'motor' in x, x[:80]\n"
+        "assert wmr.run('paper', trajectory=False).status == 'completed'\n"
+        "try:\n"
+        "    wmr.mujoco.run('paper-traction')\n"
+        "except ImportError as e:\n"
+        "    assert 'pip install' in str(e) and 'mujoco' in str(e), e\n"
+        "else:\n"
+        "    raise SystemExit('run without MuJoCo did not raise')\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+
+
+def test_bad_model_parameters_name_the_parameter():
+    with pytest.raises(ValueError, match="inertia"):
+        wm.model_xml("paper", inertia="heavy")
+    with pytest.raises(ValueError, match="caster_offset"):
+        wm.model_xml("paper", caster_offset=0.1)  # behind the centre of mass: it would tip
+    with pytest.raises(ValueError, match="wheel_mass"):
+        wm.model_xml("paper", wheel_mass=5.0)  # nothing left for the chassis
+    with pytest.raises(TypeError):
+        wm.model_xml("paper", no_such_parameter=1)
+
+
+@pytest.fixture(scope="module")
+def traction():
+    """paper-traction under the paper's law and enhanced, on both plants."""
+    return {law: (wmr.run("paper-traction", law=law), wm.run("paper-traction", law)) for law in ("paper", "enhanced")}
+
+
+def test_paper_traction_paper_law_mujoco_ends_where_wmr_does(traction):
+    own, mj = traction["paper"]
+    assert own.status == "completed" and mj.status == "completed", mj.summary.get("reason")
+    s, o = mj.summary, own.summary
+    assert abs(s["final_e_x"] - o["final_e_x"]) < 1e-3
+    assert abs(s["final_e_y"] - o["final_e_y"]) < 1e-3
+    assert abs(o["final_e_x"] + 0.4) < 1e-3 and abs(o["final_e_y"] + 0.4) < 1e-3  # S6's steady lag
+    assert abs(s["final_abs_e_theta"] - math.pi) < 0.01
+    assert not s["collided"] and not s["avoidance_violated"]
+    assert mj.mujoco["resets"] == 0 and mj.mujoco["obstacle_contact_ticks"] == 0
+    assert mj.ok
+
+
+def test_paper_traction_enhanced_on_mujoco(traction):
+    own, mj = traction["enhanced"]
+    assert mj.status == "completed", mj.summary.get("reason")
+    s, o = mj.summary, own.summary
+    assert abs(s["final_e_x"]) < 1e-3 and abs(s["final_e_y"]) < 1e-3
+    assert not s["collided"] and not s["avoidance_violated"]
+    assert mj.mujoco["resets"] == 0 and mj.mujoco["obstacle_contact_ticks"] == 0
+    assert mj.mujoco["max_slip"] < 0.01
+    assert abs(s["min_clearance"] - o["min_clearance"]) < 5e-3
+    assert abs(s["time_in_detection"] - o["time_in_detection"]) < 0.1
+
+
+def test_a_sixty_second_mujoco_run_takes_under_three_seconds(traction):
+    for law, (_, mj) in traction.items():
+        assert mj.scenario.to_dict()["simulation"]["duration"] == 60.0
+        assert mj.summary["steps"] == 60000
+        assert mj.mujoco["wall_seconds"] < 3.0, (law, mj.mujoco["wall_seconds"])
+
+
+def test_the_result_has_wmr_runs_shape(traction):
+    own, mj = traction["paper"]
+    assert list(mj.trajectory) == list(own.trajectory) == list(wmr.COLUMNS)
+    assert set(mj.summary) == set(own.summary)
+    assert len(mj.trajectory["t"]) == len(own.trajectory["t"])
+    assert mj.scenario == own.scenario and mj.law == own.law == "paper"
+    # the reference is wmr's, evaluated at the same ticks
+    assert np.array_equal(mj.trajectory["x_ref"], own.trajectory["x_ref"])
+    # the slip of a rolling wheel is small but not zero: the contact is soft
+    assert 0 < mj.mujoco["max_slip"] < 0.01
+
+
+def test_a_skidding_robot_is_never_a_completed_run():
+    """The literal paper scenario asks for up to 14.7 N m per wheel; at mu = 1 the wheels skid,
+    the observer winds up and MuJoCo's state runs away: the run ends diverged, not completed."""
+    mj = wm.run("paper", None, friction=1.0)
+    assert mj.status == "diverged" and not mj.ok
+    assert mj.mujoco["max_slip"] > 1.0
+
+
+def test_a_mujoco_reset_is_detected_and_stops_the_run():
+    class Blowup:
+        """Absurd torques from t = 0.5 s: MuJoCo resets its state (bad acceleration)."""
+
+        diagnostics = {}
+
+        def step(self, t, x, y, theta, v, omega):
+            return (1e9, -1e9) if t >= 0.5 else (0.0, 0.0)
+
+    mj = wm.run("paper-traction", controller=Blowup())
+    assert mj.status == "diverged" and "reset" in mj.summary["reason"]
+    assert mj.mujoco["resets"] >= 1
+    assert mj.summary["stopped_at"] == pytest.approx(0.501, abs=1.5e-3)
+
+
+def test_torques_mujoco_would_zero_stop_the_run():
+    """NaN or beyond mjMAXVAL: MuJoCo would apply zero with a warning; the run stops instead."""
+
+    class Nan:
+        diagnostics = {}
+
+        def step(self, t, x, y, theta, v, omega):
+            return (float("nan"), 0.0) if t >= 0.25 else (0.0, 0.0)
+
+    mj = wm.run("paper-traction", controller=Nan())
+    assert mj.status == "diverged" and "torques" in mj.summary["reason"]
+    assert mj.summary["stopped_at"] == pytest.approx(0.25, abs=1e-9)
+    assert mj.mujoco["warnings"]["mjWARN_BADCTRL"] == 0
+
+
+def test_random_worlds_with_enhanced_on_mujoco():
+    """100 random worlds of the clutter study (1.5 N m torque limit, circles, polygons and walls,
+    the last 10 s clear): no contact with an obstacle, success >= 95 % by the sweep's criteria."""
+    scenarios = wmr._wmr._sweep_scenarios(str(CLUTTER), "enhanced")
+    assert len(scenarios) == 100 and all(isinstance(s, wmr.Scenario) for s in scenarios)
+    kinds = {o["kind"] for s in scenarios for o in s.to_dict()["obstacles"]}
+    assert kinds == {"circle", "polygon", "segment"}
+    out = wm.run_many(scenarios, "enhanced", processes=2)
+    assert [o["error"] for o in out] == [None] * 100
+    contacts = [o["mujoco"]["obstacle_contact_ticks"] for o in out]
+    failures = wmr._wmr._sweep_failures(str(CLUTTER), [json.dumps(o["summary"]) for o in out])
+    resets = [o["mujoco"]["resets"] for o in out]
+    assert sum(contacts) == 0, [i for i, c in enumerate(contacts) if c]
+    assert sum(resets) == 0
+    ok = sum(f is None for f in failures)
+    assert ok >= 95, {i: f for i, f in enumerate(failures) if f}
+
+
+def test_compare_writes_the_table_and_the_figure(tmp_path):
+    out = tmp_path / "cmp"
+    p = subprocess.run(
+        [sys.executable, "-m", "wmr.mujoco", "compare", "paper-traction", "--law", "paper", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
+    assert p.returncode == 0, p.stderr
+    for f in ("comparison.md", "comparison.csv", "comparison.json", "comparison.png", "comparison.svg", "model.xml"):
+        assert (out / f).stat().st_size > 0, f
+    rows = json.loads((out / "comparison.json").read_text())["rows"]
+    assert [r["law"] for r in rows] == ["paper"]
+    own = wmr.run("paper-traction", law="paper").summary
+    assert rows[0]["wmr"]["final_e_x"] == own["final_e_x"]
+    assert abs(rows[0]["mujoco"]["final_e_x"] - own["final_e_x"]) < 1e-3
+    assert "| `final_e_x` |" in (out / "comparison.md").read_text()
+    mujoco.MjModel.from_xml_path(str(out / "model.xml"))  # the written MJCF loads
