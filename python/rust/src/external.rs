@@ -170,30 +170,20 @@ fn _external_result(
     make_result(py, Outcome { scenario: s, summary, columns: Some(cols) }, law.map(String::from))
 }
 
-/// A sweep file's spec, base scenario text and origin, and laws, as `wmr sweep` reads them.
-fn sweep_parts(path_or_text: &Bound<'_, PyAny>) -> PyResult<(wmr_sweep::SweepSpec, String, String, Vec<String>)> {
-    let (text, dir, origin) = super::sweep_source(path_or_text)?;
-    let spec = wmr_sweep::SweepSpec::parse(&text).map_err(|m| PyValueError::new_err(format!("{origin}: {m}")))?;
-    let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
-        Some(s) => (s.text.to_string(), s.name.to_string()),
-        None => {
-            let p = dir.join(&spec.base);
-            let t = std::fs::read_to_string(&p).map_err(|e| {
-                PyValueError::new_err(format!(
-                    "{origin}: base `{}`: not a shipped scenario, and {}: {e}",
-                    spec.base,
-                    p.display()
-                ))
-            })?;
-            (t, p.display().to_string())
-        }
-    };
-    let laws = if spec.laws.is_empty() { vec![wmr_sweep::run::OWN_LAW.to_string()] } else { spec.laws.clone() };
-    Ok((spec, base_text, base_origin, laws))
-}
-
 fn apply_law(s: &mut wmr_sim::Scenario, l: &str) -> Result<(), String> {
     wmr_sim::laws::apply_law(s, l)
+}
+
+/// A sweep's plan, read with the CLI's own checks and messages (`wmr_sweep::Plan::from_text`).
+fn sweep_plan<'a>(py: Python<'_>, path_or_text: &Bound<'_, PyAny>) -> PyResult<wmr_sweep::Plan<'a>> {
+    let (text, dir, origin) = super::sweep_source(path_or_text)?;
+    let (plan, _warning) =
+        wmr_sweep::Plan::from_text(&text, &origin, &dir, &[], &apply_law, None).map_err(|e| match e {
+            wmr_sweep::run::PlanError::Usage(m) => PyValueError::new_err(m),
+            wmr_sweep::run::PlanError::Law(m) => super::law_error(m),
+            wmr_sweep::run::PlanError::Scenario(e) => super::scenario_error(py, &e),
+        })?;
+    Ok(plan)
 }
 
 /// The scenarios of a sweep's episodes under one law, exactly as `wmr sweep` builds them
@@ -203,9 +193,12 @@ fn apply_law(s: &mut wmr_sim::Scenario, l: &str) -> Result<(), String> {
 #[pyfunction]
 #[pyo3(signature = (path_or_text, law=None))]
 fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Vec<Py<PyAny>>> {
-    let (spec, base_text, base_origin, laws) = sweep_parts(path_or_text)?;
-    let law = law.map_or_else(|| laws[0].clone(), String::from);
-    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &apply_law, shard: None };
+    let plan = sweep_plan(py, path_or_text)?;
+    let law = law.map_or_else(|| plan.laws[0].clone(), String::from);
+    if !plan.laws.contains(&law) {
+        let mut probe = wmr_sim::Scenario::default();
+        apply_law(&mut probe, &law).map_err(super::law_error)?;
+    }
     plan.episodes()
         .into_iter()
         .map(|e| match plan.scenario(e, &law) {
@@ -219,9 +212,12 @@ fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option
 /// for each summary (the JSON text of a `Result.summary`), None for a success, else the
 /// failure (`diverged`, `collided`, `violated`, `stuck`, `final_error`).
 #[pyfunction]
-fn _sweep_failures(path_or_text: &Bound<'_, PyAny>, summaries: Vec<String>) -> PyResult<Vec<Option<&'static str>>> {
-    let (spec, base_text, base_origin, laws) = sweep_parts(path_or_text)?;
-    let plan = wmr_sweep::Plan { spec, base_text, base_origin, laws, law_fn: &apply_law, shard: None };
+fn _sweep_failures(
+    py: Python<'_>,
+    path_or_text: &Bound<'_, PyAny>,
+    summaries: Vec<String>,
+) -> PyResult<Vec<Option<&'static str>>> {
+    let plan = sweep_plan(py, path_or_text)?;
     summaries
         .iter()
         .enumerate()
@@ -238,11 +234,47 @@ fn _sweep_failures(path_or_text: &Bound<'_, PyAny>, summaries: Vec<String>) -> P
         .collect()
 }
 
+/// `Controller.step` and, from the same step, what `wmr.mujoco` logs per tick, in one call (no
+/// dict per tick): `[tau_r, tau_l, ok, v_r, omega_r, eso_v, eso_omega, eso_f_v, eso_f_omega,
+/// e_heading, potential, u_v, u_omega]`, where `ok` is 1.0 when the step was accepted (else
+/// `Controller.status` says why the torques are zero) and `u` is the applied
+/// `C0^-1 tau_bar` (m/s^2, rad/s^2) the observer assumes.
+#[pyfunction]
+fn _step_logged(
+    mut c: PyRefMut<'_, super::PyController>,
+    t: f64,
+    x: f64,
+    y: f64,
+    theta: f64,
+    v: f64,
+    omega: f64,
+) -> [f64; 13] {
+    let r = c.session.step(t, &wmr_core::Measurement { x, y, theta, v, omega });
+    let ok = r.status == wmr_sim::session::StepStatus::Ok;
+    let d = c.session.diagnostics().command;
+    [
+        r.wheels[0],
+        r.wheels[1],
+        if ok { 1.0 } else { 0.0 },
+        d.kin.v_r,
+        d.kin.omega_r,
+        d.eso.x1[0],
+        d.eso.x1[1],
+        d.eso.x2[0],
+        d.eso.x2[1],
+        d.kin.e_th,
+        d.potential.value,
+        d.u[0],
+        d.u[1],
+    ]
+}
+
 /// Add this module's functions to `wmr._wmr`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_disturbance, m)?)?;
     m.add_function(wrap_pyfunction!(_external_result, m)?)?;
     m.add_function(wrap_pyfunction!(_sweep_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(_sweep_failures, m)?)?;
+    m.add_function(wrap_pyfunction!(_step_logged, m)?)?;
     Ok(())
 }

@@ -1000,7 +1000,6 @@ fn text_column<'py>(py: Python<'py>, texts: &[&str], metric: bool) -> PyResult<B
     Ok(PyList::new(py, texts)?.into_any())
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // Controller and Plant: the control session and the scenario's plant, stepped from Python
 

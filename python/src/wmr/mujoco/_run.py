@@ -150,8 +150,10 @@ _EXTERNAL_COLUMNS = (
     "eso_f_v", "eso_f_omega", "f_v", "f_omega", "e_heading", "potential",
 )
 
-#: The controller diagnostics logged per tick, as trajectory columns (name in the trajectory,
-#: key in ``Controller.diagnostics``).
+#: What is logged per tick from the controller (name in the trajectory, key in the
+#: ``diagnostics`` dict of a controller other than ``wmr.Controller``; a missing key logs 0), in
+#: the order of ``wmr._wmr._step_logged``'s values after the torques. ``u_v``, ``u_omega``: the
+#: applied ``C0^-1 tau_bar`` (the true lumped terms ``f`` are MuJoCo's accelerations minus it).
 _DIAG = (
     ("v_r", "v_r"),
     ("omega_r", "omega_r"),
@@ -201,6 +203,9 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
     s = plant.scenario
     sd = s.to_dict()
     ctrl = controller if controller is not None else wmr.Controller(s, law)
+    # wmr's controller: one call per tick gives the torques and what the trajectory logs
+    fast = isinstance(ctrl, getattr(wmr, "Controller", ()))
+    step_logged = _wmr._step_logged
     m, d, w = plant.model, plant.data, plant.world
     dt = w.step
     nsub = plant.params.substeps
@@ -231,7 +236,6 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
     rec_diag: List[float] = []
     odd: List[tuple] = []  # (tick, geom1s, geom2s) where the contacts are not the three ground ones
     diag_keys = [k for _, k in _DIAG]
-    has_diag = hasattr(ctrl, "diagnostics")
     ground_contacts = 3
     theta = None
     stopped = None
@@ -259,15 +263,22 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
         if not (abs(q[0]) < pos_bound and abs(q[1]) < pos_bound and abs(v) < v_bound and abs(om) < w_bound):
             stopped = (t, f"the MuJoCo state left physical bounds (x={q[0]:.4g}, y={q[1]:.4g}, v={v:.4g}, omega={om:.4g})")
             break
+        if fast:
+            row = step_logged(ctrl, t, q[0], q[1], theta, v, om)
+            if row[2] != 1.0:
+                stopped = (t, f"the controller refused the step ({ctrl.status}) and gave zero torque")
+                break
+            tau_r, tau_l = row[0], row[1]
+            rec_diag.extend(row[3:])
+        else:
+            tau_r, tau_l = step(t, q[0], q[1], theta, v, om)
+            dg = getattr(ctrl, "diagnostics", None) or {}
+            rec_diag.extend([float(dg.get(key, 0.0)) for key in diag_keys])
         rec_q.extend(q)
         rec_v.extend(qv)
         rec_theta.append(theta)
-        tau_r, tau_l = step(t, q[0], q[1], theta, v, om)
         rec_tau.append(tau_r)
         rec_tau.append(tau_l)
-        if has_diag:
-            dg = ctrl.diagnostics
-            rec_diag.extend([dg.get(key, 0.0) for key in diag_keys])
         if k == n:
             break
         if not (abs(tau_r) < _MAX_TORQUE and abs(tau_l) < _MAX_TORQUE):
@@ -299,11 +310,7 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
         "v": np.array(rec_v, dtype=np.float64).reshape(rows, nv),
         "theta": np.array(rec_theta, dtype=np.float64),
         "tau": np.array(rec_tau, dtype=np.float64).reshape(rows, 2),
-        "diag": (
-            np.array(rec_diag, dtype=np.float64).reshape(rows, len(_DIAG))
-            if has_diag
-            else np.zeros((rows, len(_DIAG)))
-        ),
+        "diag": np.array(rec_diag, dtype=np.float64).reshape(rows, len(_DIAG)),
     }
     return _finish(plant, s, law, dt, rec, odd, stopped, wall)
 
