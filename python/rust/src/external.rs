@@ -18,6 +18,9 @@ use wmr_sim::{Row, Sink, Status};
 
 use super::{make_result, scenario_arg, with_law, Columns, Outcome, PyRunResult};
 
+/// Two float64 arrays.
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// The scenario's disturbance `tau_d` (SPEC S1) at the times `t` (s): two float64 arrays, the
 /// forward force (N) and the turning torque (N m), exactly as wmr's own plant evaluates them.
 #[pyfunction]
@@ -25,7 +28,7 @@ fn _disturbance<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     t: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<ArrayPair<'py>> {
     let s = scenario_arg(py, scenario)?.scenario.resolve();
     let d = Disturbance::from_cfg(&s.disturbance, s.simulation.seed);
     let t = t.as_slice()?;
