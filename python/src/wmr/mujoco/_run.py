@@ -193,7 +193,32 @@ class MujocoResult:
 
 
 def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) -> MujocoResult:
-    """Close the loop of ``scenario`` with wmr's controller on the MuJoCo plant (see the package)."""
+    """Close the loop of ``scenario`` with wmr's controller on the MuJoCo plant.
+
+    ``scenario``: a Scenario, shipped name or path; ``law``: a law preset (``wmr.laws()``; None
+    keeps the scenario's own). ``controller``: another controller to test instead of
+    ``wmr.Controller(scenario, law)``: any object with ``step(t, x, y, theta, v, omega) ->
+    (tau_r, tau_l)`` (its ``diagnostics`` dict, if it has one, is logged under the names of
+    ``wmr.COLUMNS``). Other keywords are the model's parameters (:class:`wmr.mujoco.Params`).
+
+    Every ``simulation.step`` (SPEC S2's tick order): measure MuJoCo's state at ``t_k`` (P0,
+    heading, ``v``, ``omega``), step the controller, hold its wheel torques on the motors and the
+    scenario's friction and disturbance as an external force and torque on the chassis, advance
+    MuJoCo by ``substeps`` steps in C. The run stops early (status ``diverged``, ``reason`` says
+    why) when MuJoCo resets itself, the controller refuses a step, its torques are not finite,
+    or the state leaves physical bounds.
+
+    Returns a :class:`MujocoResult`: ``summary`` (S9, the keys of ``wmr.run``'s; ``collided``
+    from MuJoCo's contacts between the footprint and the obstacle geoms), ``trajectory`` (S11,
+    ``wmr.COLUMNS``), ``scenario``, ``law``, ``failure``, ``status``, ``ok``, and ``mujoco``:
+    ``max_slip``/``rms_slip`` (wheel contact point's speed over the ground, m/s; ``slip`` per
+    tick), ``max_lateral_speed``, ``max_rim_speed`` (m/s), ``contact_losses`` (ticks with a
+    wheel or the caster off the ground), ``obstacle_contact_ticks``, ``obstacles_touched``,
+    ``geometric_collision_ticks``, ``resets``, ``warnings`` (MuJoCo's counters), ``timestep``,
+    ``substeps`` and ``wall_seconds`` (the loop's). Raises ImportError without MuJoCo,
+    ScenarioError/ValueError for a scenario or law that cannot be used, ValueError for a
+    model parameter that cannot make a model.
+    """
     import wmr  # noqa: PLC0415
 
     from .. import _wmr  # noqa: PLC0415
