@@ -221,15 +221,16 @@ def worlds():
     walls, the last 10 s clear) under enhanced, on both plants, judged by the sweep's criteria."""
     scenarios = wmr._wmr._sweep_scenarios(str(CLUTTER), "enhanced")
     assert len(scenarios) == 100 and all(isinstance(s, wmr.Scenario) for s in scenarios)
-    mj = wm.run_many(scenarios, "enhanced", processes=2)
+    mj = wm.sweep(CLUTTER, "enhanced", processes=2)
     own = [wmr.run(s, trajectory=False).summary for s in scenarios]
-    judge = lambda sums: wmr._wmr._sweep_failures(str(CLUTTER), [json.dumps(x) for x in sums])  # noqa: E731
+    judge = wmr._wmr._sweep_failures(str(CLUTTER), [json.dumps(x) for x in own])
     return {
         "scenarios": scenarios,
-        "mujoco": mj,
+        "mujoco": mj["episodes"],
         "own": own,
-        "mujoco_failures": judge([o["summary"] for o in mj]),
-        "own_failures": judge(own),
+        "mujoco_failures": [e["failure"] for e in mj["episodes"]],
+        "own_failures": judge,
+        "sweep": mj,
     }
 
 
@@ -237,7 +238,8 @@ def test_random_worlds_run_to_the_end_on_mujoco(worlds):
     kinds = {o["kind"] for s in worlds["scenarios"] for o in s.to_dict()["obstacles"]}
     assert kinds == {"circle", "polygon", "segment"}
     assert [o["error"] for o in worlds["mujoco"]] == [None] * 100
-    assert sum(o["mujoco"]["resets"] for o in worlds["mujoco"]) == 0
+    assert sum(o["mujoco"]["resets"] for o in worlds["mujoco"]) == worlds["sweep"]["resets"] == 0
+    assert worlds["sweep"]["successes"] == sum(f is None for f in worlds["mujoco_failures"])
     # MuJoCo judges collisions by contacts, wmr by geometry: a contact is always a negative
     # clearance by wmr's geometry at the same tick
     for o in worlds["mujoco"]:

@@ -3,6 +3,7 @@
     python -m wmr.mujoco compare [SCENARIO] [--law NAME ...] [--out DIR] [--set KEY=VALUE ...]
     python -m wmr.mujoco model SCENARIO [--out FILE]
     python -m wmr.mujoco run SCENARIO [--law NAME]
+    python -m wmr.mujoco sweep FILE [--law NAME] [--processes N] [--out FILE.json]
 """
 
 from __future__ import annotations
@@ -41,6 +42,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     r = sub.add_parser("run", help="run one scenario on MuJoCo and print its summary and MuJoCo's facts as JSON")
     r.add_argument("scenario")
     r.add_argument("--law")
+    w = sub.add_parser("sweep", help="a sweep's episodes under one law on MuJoCo, judged by its [success]")
+    w.add_argument("file", help="sweep file (as wmr sweep)")
+    w.add_argument("--law", help="one of the sweep's laws (default its first)")
+    w.add_argument("--processes", type=int, help="worker processes (default: one per core)")
+    w.add_argument("--out", help="write every episode's summary and MuJoCo facts to this JSON file")
+    w.add_argument(
+        "--param", action="append", default=[], type=_param, metavar="NAME=VALUE", help="MuJoCo model parameter"
+    )
     for q in (c, m, r):
         q.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scenario override (as wmr run --set)")
         q.add_argument(
@@ -53,6 +62,24 @@ def main(argv: Optional[List[str]] = None) -> int:
     from . import compare, model_xml, run  # noqa: PLC0415
 
     try:
+        if a.cmd == "sweep":
+            from collections import Counter  # noqa: PLC0415
+
+            from . import sweep  # noqa: PLC0415
+
+            res = sweep(a.file, a.law, processes=a.processes, **dict(a.param))
+            eps = res["episodes"]
+            fails = Counter(e["failure"] for e in eps if e["failure"] is not None)
+            print(f"{len(eps)} episodes on MuJoCo: {res['successes']} succeeded, "
+                  f"{res['contact_episodes']} with an obstacle contact, {res['resets']} resets")
+            for f, k in sorted(fails.items()):
+                print(f"  {f}: {k}")
+            if a.out:
+                from ._compare import _atomic  # noqa: PLC0415
+
+                _atomic(Path(a.out), json.dumps(res, indent=1, default=str) + "\n")
+                print(f"wrote {a.out}")
+            return 0
         s = wmr.load(a.scenario, list(a.set))
         params = dict(a.param)
         if a.cmd == "model":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import time
 from typing import Any, Dict, List, Optional
 
@@ -447,8 +448,6 @@ def run_many(scenarios, law: Optional[str] = None, *, processes: Optional[int] =
     one per core; 1: in this process). Returns one dict per scenario, in order: ``summary``,
     ``mujoco`` (the facts without the per-tick slip arrays), ``failure`` and ``error`` (the
     exception's text when the run could not be made, else None)."""
-    import os  # noqa: PLC0415
-
     jobs = [(s, law, params) for s in scenarios]
     n = processes or os.cpu_count() or 1
     if n <= 1 or len(jobs) <= 1:
@@ -457,3 +456,45 @@ def run_many(scenarios, law: Optional[str] = None, *, processes: Optional[int] =
 
     with ProcessPoolExecutor(max_workers=n) as ex:
         return list(ex.map(_one, jobs, chunksize=1))
+
+
+def sweep(path_or_text, law: Optional[str] = None, *, processes: Optional[int] = None, **params: Any) -> Dict[str, Any]:
+    """A sweep's episodes (``wmr sweep FILE``) under one law, on MuJoCo.
+
+    Each episode's scenario is built as ``wmr sweep`` builds it (law preset, ``[set]``, sampled
+    values, random obstacles) and run by :func:`run_many`; each is judged by the sweep's
+    ``[success]`` criteria as ``wmr sweep`` judges its episodes. ``law``: one of the sweep's
+    laws (default its first). Returns ``episodes`` (one dict per episode: ``episode``,
+    ``summary``, ``mujoco``, ``failure`` (None for a success, else ``diverged``, ``collided``,
+    ``violated``, ``stuck``, ``final_error``, ``invalid``), ``error``), ``successes``,
+    ``contact_episodes`` (episodes with a footprint-obstacle contact) and ``resets``.
+    """
+    import json  # noqa: PLC0415
+
+    import wmr  # noqa: PLC0415
+
+    from .. import _wmr  # noqa: PLC0415
+
+    source = str(path_or_text) if isinstance(path_or_text, os.PathLike) else path_or_text
+    built = _wmr._sweep_scenarios(source, law)
+    runnable = [i for i, s in enumerate(built) if isinstance(s, wmr.Scenario)]
+    # the episode scenarios have the law applied already (preset, then the sweep's overrides)
+    results = run_many([built[i] for i in runnable], None, processes=processes, **params)
+    episodes: List[Dict[str, Any]] = [
+        {"episode": i, "summary": None, "mujoco": None, "failure": "invalid", "error": s}
+        for i, s in enumerate(built)
+    ]
+    done = [(i, r) for i, r in zip(runnable, results) if r["error"] is None]
+    failures = _wmr._sweep_failures(source, [json.dumps(r["summary"]) for _, r in done])
+    for (i, r), f in zip(done, failures):
+        episodes[i] = {"episode": i, "summary": r["summary"], "mujoco": r["mujoco"], "failure": f, "error": None}
+    for i, r in zip(runnable, results):
+        if r["error"] is not None:
+            episodes[i] = {"episode": i, "summary": None, "mujoco": None, "failure": "error", "error": r["error"]}
+    ran = [e for e in episodes if e["mujoco"] is not None]
+    return {
+        "episodes": episodes,
+        "successes": sum(e["failure"] is None for e in episodes),
+        "contact_episodes": sum(e["mujoco"]["obstacle_contact_ticks"] > 0 for e in ran),
+        "resets": sum(e["mujoco"]["resets"] for e in ran),
+    }
