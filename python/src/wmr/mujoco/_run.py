@@ -216,7 +216,7 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
     tick), ``max_lateral_speed``, ``max_rim_speed`` (m/s), ``contact_losses`` (ticks with a
     wheel or the caster off the ground), ``obstacle_contact_ticks``, ``obstacles_touched``,
     ``geometric_collision_ticks``, ``resets``, ``warnings`` (MuJoCo's counters), ``timestep``,
-    ``substeps`` and ``wall_seconds`` (the loop's). Raises ImportError without MuJoCo,
+    ``substeps``, ``wall_seconds`` and ``cpu_seconds`` (the loop's). Raises ImportError without MuJoCo,
     ScenarioError/ValueError for a scenario or law that cannot be used, ValueError for a
     model parameter that cannot make a model.
     """
@@ -265,7 +265,7 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
     ground_contacts = 3
     theta = None
     stopped = None
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for k in range(n + 1):
         t = k * dt
         q = qpos.tolist()
@@ -329,7 +329,7 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
             # is the model's initial one again, so the run cannot go on
             stopped = ((k + 1) * dt, "MuJoCo reset the simulation (unstable: bad acceleration, velocity or position)")
             break
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     rows = len(rec_theta)
     rec = {
         "q": np.array(rec_q, dtype=np.float64).reshape(rows, nq),
@@ -338,10 +338,10 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
         "tau": np.array(rec_tau, dtype=np.float64).reshape(rows, 2),
         "diag": np.array(rec_diag, dtype=np.float64).reshape(rows, len(_DIAG)),
     }
-    return _finish(plant, s, law, dt, rec, odd, stopped, wall)
+    return _finish(plant, s, law, dt, rec, odd, stopped, wall, cpu)
 
 
-def _finish(plant, s, law, dt, rec, odd, stopped, wall):
+def _finish(plant, s, law, dt, rec, odd, stopped, wall, cpu):
     from .. import _wmr  # noqa: PLC0415
 
     q, qv, th, tau, diag = rec["q"], rec["v"], rec["theta"], rec["tau"], rec["diag"]
@@ -428,6 +428,7 @@ def _finish(plant, s, law, dt, rec, odd, stopped, wall):
         "timestep": float(plant.model.opt.timestep),
         "substeps": plant.params.substeps,
         "wall_seconds": wall,
+        "cpu_seconds": cpu,
         "slip": {"t": t, "right": slip_r, "left": slip_l, "lateral": v_lat},
     }
     return MujocoResult(result, facts, plant)
