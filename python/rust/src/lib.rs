@@ -21,6 +21,8 @@ use rayon::prelude::*;
 use wmr_sim::metrics::Metrics;
 use wmr_sim::{Row, Scenario, Simulation, Sink, Status, Summary, COLUMNS};
 
+mod external;
+
 pyo3::create_exception!(
     wmr,
     ScenarioError,
@@ -998,7 +1000,6 @@ fn text_column<'py>(py: Python<'py>, texts: &[&str], metric: bool) -> PyResult<B
     Ok(PyList::new(py, texts)?.into_any())
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // Controller and Plant: the control session and the scenario's plant, stepped from Python
 
@@ -1224,5 +1225,6 @@ fn _wmr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario_from_parts, m)?)?;
+    external::register(m)?;
     Ok(())
 }
