@@ -1,0 +1,514 @@
+//! The ROS 2 messages wmr speaks, as serde structs whose fields are in the IDL order (CDR, the
+//! encoding of ROS 2 over DDS, has no field names: the order *is* the format).
+//!
+//! Sources: `common_interfaces` (Jazzy) for `std_msgs`, `geometry_msgs`, `nav_msgs`,
+//! `sensor_msgs`, `visualization_msgs`, `diagnostic_msgs`; `rcl_interfaces` for
+//! `builtin_interfaces`. The DDS type name of `<package>/msg/<Name>` is
+//! `<package>::msg::dds_::<Name>_` (e.g. `nav_msgs::msg::dds_::Odometry_`).
+
+use serde::de::{self, SeqAccess, Visitor};
+use serde::ser::SerializeTuple;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// `builtin_interfaces/msg/Time`: seconds and nanoseconds since the clock's epoch.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Time {
+    /// Whole seconds, s.
+    pub sec: i32,
+    /// Nanoseconds past `sec`, in `[0, 10^9)`, ns.
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// The time `nanos` nanoseconds after the epoch (`None` past `i32` seconds).
+    pub fn from_nanos(nanos: i64) -> Option<Self> {
+        let sec = nanos.div_euclid(1_000_000_000);
+        let nanosec = nanos.rem_euclid(1_000_000_000) as u32;
+        Some(Time { sec: i32::try_from(sec).ok()?, nanosec })
+    }
+
+    /// Nanoseconds since the epoch. A `nanosec` of 10^9 or more is folded into the seconds.
+    pub fn to_nanos(&self) -> i64 {
+        self.sec as i64 * 1_000_000_000 + self.nanosec as i64
+    }
+}
+
+/// `builtin_interfaces/msg/Duration`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Duration {
+    /// Whole seconds, s.
+    pub sec: i32,
+    /// Nanoseconds past `sec`, ns.
+    pub nanosec: u32,
+}
+
+/// `std_msgs/msg/Header`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// When the data was measured.
+    pub stamp: Time,
+    /// The coordinate frame of the data.
+    pub frame_id: String,
+}
+
+/// `geometry_msgs/msg/Point`, m.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// z, m.
+    pub z: f64,
+}
+
+/// `geometry_msgs/msg/Vector3`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    /// x component (m/s for a linear velocity, rad/s for an angular one).
+    pub x: f64,
+    /// y component.
+    pub y: f64,
+    /// z component.
+    pub z: f64,
+}
+
+/// `geometry_msgs/msg/Quaternion` (unit; `w` is the scalar part).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+    /// w (scalar part).
+    pub w: f64,
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+    }
+}
+
+/// `geometry_msgs/msg/Pose`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Position, m.
+    pub position: Point,
+    /// Orientation.
+    pub orientation: Quaternion,
+}
+
+/// `geometry_msgs/msg/PoseStamped`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    /// Stamp and frame.
+    pub header: Header,
+    /// The pose.
+    pub pose: Pose,
+}
+
+/// `geometry_msgs/msg/Twist`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Twist {
+    /// Linear velocity, m/s.
+    pub linear: Vector3,
+    /// Angular velocity, rad/s.
+    pub angular: Vector3,
+}
+
+/// A `double[36]`: a 6x6 row-major covariance. serde's derive stops at 32 elements, so this
+/// is (de)serialized by hand as a fixed-length tuple (CDR: 36 doubles, no length).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Covariance(pub [f64; 36]);
+
+impl Default for Covariance {
+    fn default() -> Self {
+        Covariance([0.0; 36])
+    }
+}
+
+impl Serialize for Covariance {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut t = s.serialize_tuple(36)?;
+        for x in &self.0 {
+            t.serialize_element(x)?;
+        }
+        t.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Covariance {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Covariance;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("36 doubles")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Covariance, A::Error> {
+                let mut c = [0.0; 36];
+                for (i, x) in c.iter_mut().enumerate() {
+                    *x = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                }
+                Ok(Covariance(c))
+            }
+        }
+        d.deserialize_tuple(36, V)
+    }
+}
+
+/// `geometry_msgs/msg/PoseWithCovariance`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseWithCovariance {
+    /// The pose.
+    pub pose: Pose,
+    /// Its covariance (x, y, z, roll, pitch, yaw).
+    pub covariance: Covariance,
+}
+
+/// `geometry_msgs/msg/TwistWithCovariance`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TwistWithCovariance {
+    /// The twist.
+    pub twist: Twist,
+    /// Its covariance.
+    pub covariance: Covariance,
+}
+
+/// `nav_msgs/msg/Odometry`: the robot's state. wmr reads `pose.pose.position.{x,y}`, the yaw
+/// of `pose.pose.orientation` (see [`yaw`]), `twist.twist.linear.x` (v) and
+/// `twist.twist.angular.z` (omega).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Odometry {
+    /// Stamp (the time of the state) and the pose's frame (`odom`).
+    pub header: Header,
+    /// The twist's frame (`base_link`).
+    pub child_frame_id: String,
+    /// Pose in `header.frame_id`.
+    pub pose: PoseWithCovariance,
+    /// Velocity in `child_frame_id`.
+    pub twist: TwistWithCovariance,
+}
+
+/// `sensor_msgs/msg/JointState`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointState {
+    /// Stamp.
+    pub header: Header,
+    /// Joint names.
+    pub name: Vec<String>,
+    /// Positions, rad.
+    pub position: Vec<f64>,
+    /// Velocities, rad/s.
+    pub velocity: Vec<f64>,
+    /// Efforts, N m.
+    pub effort: Vec<f64>,
+}
+
+/// `std_msgs/msg/MultiArrayDimension`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayDimension {
+    /// Label of the dimension.
+    pub label: String,
+    /// Its size.
+    pub size: u32,
+    /// Its stride.
+    pub stride: u32,
+}
+
+/// `std_msgs/msg/MultiArrayLayout`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayLayout {
+    /// The dimensions.
+    pub dim: Vec<MultiArrayDimension>,
+    /// Padding elements at the front of `data`.
+    pub data_offset: u32,
+}
+
+/// `std_msgs/msg/Float64MultiArray`: the wheel efforts, N m, in the configured joint order
+/// (what ros2_control's `JointGroupEffortController` takes).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Float64MultiArray {
+    /// Layout (wmr: one dimension; its label says which state the command answers, see
+    /// [`command_label`]).
+    pub layout: MultiArrayLayout,
+    /// The values.
+    pub data: Vec<f64>,
+}
+
+/// `nav_msgs/msg/Path`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Path {
+    /// Stamp and frame.
+    pub header: Header,
+    /// The poses.
+    pub poses: Vec<PoseStamped>,
+}
+
+/// `std_msgs/msg/ColorRGBA`, each in `[0, 1]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ColorRGBA {
+    /// Red.
+    pub r: f32,
+    /// Green.
+    pub g: f32,
+    /// Blue.
+    pub b: f32,
+    /// Opacity.
+    pub a: f32,
+}
+
+/// `sensor_msgs/msg/CompressedImage` (a field of [`Marker`]; wmr leaves it empty).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CompressedImage {
+    /// Stamp.
+    pub header: Header,
+    /// Format.
+    pub format: String,
+    /// Bytes.
+    pub data: Vec<u8>,
+}
+
+/// `visualization_msgs/msg/UVCoordinate`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct UvCoordinate {
+    /// u.
+    pub u: f32,
+    /// v.
+    pub v: f32,
+}
+
+/// `visualization_msgs/msg/MeshFile`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MeshFile {
+    /// File name.
+    pub filename: String,
+    /// Bytes.
+    pub data: Vec<u8>,
+}
+
+/// `visualization_msgs/msg/Marker` (Iron and later: with the texture and mesh-file fields).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Marker {
+    /// Stamp and frame.
+    pub header: Header,
+    /// Namespace.
+    pub ns: String,
+    /// Id within the namespace.
+    pub id: i32,
+    /// Type (`CYLINDER = 3`, `LINE_STRIP = 4`, ...).
+    pub r#type: i32,
+    /// Action (`ADD = 0`, `DELETEALL = 3`).
+    pub action: i32,
+    /// Pose.
+    pub pose: Pose,
+    /// Scale, m.
+    pub scale: Vector3,
+    /// Colour.
+    pub color: ColorRGBA,
+    /// Lifetime (0: forever).
+    pub lifetime: Duration,
+    /// Frame-locked.
+    pub frame_locked: bool,
+    /// Points, m.
+    pub points: Vec<Point>,
+    /// Per-point colours.
+    pub colors: Vec<ColorRGBA>,
+    /// Texture URI.
+    pub texture_resource: String,
+    /// Embedded texture.
+    pub texture: CompressedImage,
+    /// Texture coordinates.
+    pub uv_coordinates: Vec<UvCoordinate>,
+    /// Text.
+    pub text: String,
+    /// Mesh URI.
+    pub mesh_resource: String,
+    /// Embedded mesh.
+    pub mesh_file: MeshFile,
+    /// Use the mesh's materials.
+    pub mesh_use_embedded_materials: bool,
+}
+
+/// Marker types used here.
+pub mod marker {
+    /// A cylinder (a circular obstacle; its regions).
+    pub const CYLINDER: i32 = 3;
+    /// A polyline.
+    pub const LINE_STRIP: i32 = 4;
+    /// Add or modify.
+    pub const ADD: i32 = 0;
+    /// Delete every marker.
+    pub const DELETEALL: i32 = 3;
+}
+
+/// `visualization_msgs/msg/MarkerArray`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MarkerArray {
+    /// The markers.
+    pub markers: Vec<Marker>,
+}
+
+/// `diagnostic_msgs/msg/KeyValue`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct KeyValue {
+    /// Key.
+    pub key: String,
+    /// Value.
+    pub value: String,
+}
+
+/// `diagnostic_msgs/msg/DiagnosticStatus`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    /// `OK = 0`, `WARN = 1`, `ERROR = 2`, `STALE = 3`.
+    pub level: u8,
+    /// What is reported on.
+    pub name: String,
+    /// One line: the state and why.
+    pub message: String,
+    /// Hardware id.
+    pub hardware_id: String,
+    /// Values.
+    pub values: Vec<KeyValue>,
+}
+
+/// `diagnostic_msgs/msg/DiagnosticArray`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    /// Stamp.
+    pub header: Header,
+    /// Statuses.
+    pub status: Vec<DiagnosticStatus>,
+}
+
+/// The yaw of a quaternion about +z, rad: `2 atan2(z, w)`, in `(-2 pi, 2 pi]`. For the planar
+/// quaternions of [`planar_quaternion`] this is the heading exactly; for a general one it is
+/// the yaw of its z-axis rotation part (x, y ignored, as for a planar robot).
+pub fn yaw(q: &Quaternion) -> f64 {
+    2.0 * libm::atan2(q.z, q.w)
+}
+
+/// A quaternion for the heading `theta` (rad) about +z that [`yaw`] turns back into `theta`
+/// *exactly* whenever `|theta| <= 2 pi` (a unit quaternion up to a few ulps; both signs of
+/// the double cover are used, so the heading need not be wrapped to `(-pi, pi]`).
+///
+/// `(sin(theta/2), cos(theta/2))` alone round-trips only most headings; the rest are found by
+/// moving `z` and `w` by a few ulps each, which changes the norm by about `1e-16`.
+/// A lockstep run over DDS therefore sees the simulator's heading bit for bit.
+pub fn planar_quaternion(theta: f64) -> Quaternion {
+    let h = 0.5 * theta;
+    let (s, c) = libm::sincos(h);
+    let q = |z: f64, w: f64| Quaternion { x: 0.0, y: 0.0, z, w };
+    if !theta.is_finite() || yaw(&q(s, c)) == theta || theta.abs() > 2.0 * std::f64::consts::PI {
+        return q(s, c);
+    }
+    const REACH: i64 = 8;
+    for r in 1..=REACH {
+        for dz in -r..=r {
+            for dw in -r..=r {
+                if dz.abs() != r && dw.abs() != r {
+                    continue; // only the ring at distance r: the inner ones were tried
+                }
+                let (z, w) = (ulps(s, dz), ulps(c, dw));
+                if yaw(&q(z, w)) == theta {
+                    return q(z, w);
+                }
+            }
+        }
+    }
+    q(s, c)
+}
+
+/// `x` moved by `n` units in the last place (through zero, across signs).
+fn ulps(x: f64, n: i64) -> f64 {
+    let mut y = x;
+    for _ in 0..n.unsigned_abs() {
+        y = if n > 0 { y.next_up() } else { y.next_down() };
+    }
+    y
+}
+
+/// The label of a command's single dimension: `efforts@SEC.NANOSEC`, the stamp of the state
+/// the command was computed from, or `zero@SEC.NANOSEC` for the zero efforts of the safety
+/// layer (the stamp of the last good state). ros2_control ignores the label; a lockstep robot
+/// uses it to take the command of *its* state and nothing else, and a test peer to measure
+/// round trips.
+pub fn command_label(zero: bool, stamp: Time) -> String {
+    format!("{}@{}.{:09}", if zero { "zero" } else { "efforts" }, stamp.sec, stamp.nanosec)
+}
+
+/// Parse a [`command_label`]: `(zero, stamp)`.
+pub fn parse_command_label(label: &str) -> Option<(bool, Time)> {
+    let (kind, stamp) = label.split_once('@')?;
+    let zero = match kind {
+        "efforts" => false,
+        "zero" => true,
+        _ => return None,
+    };
+    let (sec, nanosec) = stamp.split_once('.')?;
+    Some((zero, Time { sec: sec.parse().ok()?, nanosec: nanosec.parse().ok()? }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn covariance_is_36_doubles_without_length() {
+        let mut c = Covariance::default();
+        c.0[35] = 2.5;
+        let v = serde_json::to_value(c).unwrap();
+        assert_eq!(v.as_array().unwrap().len(), 36);
+        assert_eq!(v[35], 2.5);
+        let back: Covariance = serde_json::from_value(v).unwrap();
+        assert_eq!(back, c);
+        let short = serde_json::json!([1.0, 2.0]);
+        assert!(serde_json::from_value::<Covariance>(short).is_err());
+    }
+
+    #[test]
+    fn planar_quaternion_round_trips_every_heading_exactly() {
+        // a deterministic sweep of headings over (-2 pi, 2 pi], plus the paper's start
+        let mut bad = 0;
+        let n = 200_000;
+        for i in 0..=n {
+            let theta = -6.283 + 12.566 * (i as f64 / n as f64) + 1e-7 * (i as f64).sin();
+            let q = planar_quaternion(theta);
+            if yaw(&q) != theta {
+                bad += 1;
+            }
+            let norm = (q.z * q.z + q.w * q.w).sqrt();
+            assert!((norm - 1.0).abs() < 1e-14, "{theta}: norm {norm}");
+        }
+        assert_eq!(bad, 0, "{bad} of {n} headings did not round-trip");
+        let start = 60f64.to_radians();
+        assert_eq!(yaw(&planar_quaternion(start)), start);
+        // the plain half-angle form does not round-trip every heading: the search is needed
+        let plain = (0..=n)
+            .filter(|&i| {
+                let theta = -6.283 + 12.566 * (i as f64 / n as f64);
+                let (s, c) = libm::sincos(0.5 * theta);
+                yaw(&Quaternion { x: 0.0, y: 0.0, z: s, w: c }) != theta
+            })
+            .count();
+        assert!(plain > 0);
+    }
+
+    #[test]
+    fn time_and_label_round_trip() {
+        for ns in [0i64, 1, 999_999_999, 1_000_000_000, 60_000_000_000, -1] {
+            assert_eq!(Time::from_nanos(ns).unwrap().to_nanos(), ns);
+        }
+        assert_eq!(Time::from_nanos(-1).unwrap(), Time { sec: -1, nanosec: 999_999_999 });
+        let t = Time { sec: 12, nanosec: 3_000_000 };
+        assert_eq!(command_label(false, t), "efforts@12.003000000");
+        assert_eq!(parse_command_label(&command_label(false, t)), Some((false, t)));
+        assert_eq!(parse_command_label(&command_label(true, t)), Some((true, t)));
+        assert_eq!(parse_command_label("wheels"), None);
+        assert_eq!(parse_command_label("efforts@1.x"), None);
+    }
+}

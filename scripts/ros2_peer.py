@@ -1,0 +1,278 @@
+#!/usr/bin/env python3
+"""An independent DDS peer for `wmr-ros2 controller`: Eclipse Cyclone DDS (PyPI `cyclonedds`)
+playing a simple robot, the way a ROS 2 robot speaks (topic `rt/odom`, type
+`nav_msgs::msg::dds_::Odometry_`; commands on `rt/wheel_effort_controller/commands`).
+
+Run by scripts/ros2-check.sh, inside a loopback-only network namespace. Phases:
+  1. discovery: publish odometry every period until the first command comes back;
+  2. the measured run: `--duration` s at `--rate` Hz, each command paired with its state by
+     the stamp in its label (`efforts@SEC.NANOSEC`) for the round trip;
+  3. the timeout case: stop publishing for `--pause` s (the controller must send zero
+     efforts, `zero@...`), then publish again for `--resume` s (it must recover).
+Prints one JSON object of measurements.
+
+The robot is a unicycle with the paper's mass, inertia and wheel geometry and viscous friction
+(semi-implicit Euler): it only has to move plausibly under the efforts; the bit-exact check is
+the lockstep run against wmr's own plant.
+"""
+import argparse
+import json
+import math
+import statistics
+import time
+from dataclasses import dataclass, field
+
+from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.types import array, float32, float64, int32, sequence, uint32
+from cyclonedds.pub import DataWriter
+from cyclonedds.qos import Policy, Qos
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+
+
+# ---- messages, fields in IDL order, DDS type names as ROS 2 uses them -----------------------
+@dataclass
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: int32 = 0
+    nanosec: uint32 = 0
+
+
+@dataclass
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time = field(default_factory=Time)
+    frame_id: str = ""
+
+
+@dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@dataclass
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+    w: float64 = 1.0
+
+
+@dataclass
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point = field(default_factory=Point)
+    orientation: Quaternion = field(default_factory=Quaternion)
+
+
+@dataclass
+class PoseWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"):
+    pose: Pose = field(default_factory=Pose)
+    covariance: array[float64, 36] = field(default_factory=lambda: [0.0] * 36)
+
+
+@dataclass
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@dataclass
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3 = field(default_factory=Vector3)
+    angular: Vector3 = field(default_factory=Vector3)
+
+
+@dataclass
+class TwistWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::TwistWithCovariance_"):
+    twist: Twist = field(default_factory=Twist)
+    covariance: array[float64, 36] = field(default_factory=lambda: [0.0] * 36)
+
+
+@dataclass
+class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
+    header: Header = field(default_factory=Header)
+    child_frame_id: str = ""
+    pose: PoseWithCovariance = field(default_factory=PoseWithCovariance)
+    twist: TwistWithCovariance = field(default_factory=TwistWithCovariance)
+
+
+@dataclass
+class MultiArrayDimension(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayDimension_"):
+    label: str = ""
+    size: uint32 = 0
+    stride: uint32 = 0
+
+
+@dataclass
+class MultiArrayLayout(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayLayout_"):
+    dim: sequence[MultiArrayDimension] = field(default_factory=list)
+    data_offset: uint32 = 0
+
+
+@dataclass
+class Float64MultiArray(IdlStruct, typename="std_msgs::msg::dds_::Float64MultiArray_"):
+    layout: MultiArrayLayout = field(default_factory=MultiArrayLayout)
+    data: sequence[float64] = field(default_factory=list)
+
+
+# ---- the robot ------------------------------------------------------------------------------
+M, J, R, B = 10.0, 0.75, 0.05, 0.22  # kg, kg m^2, m, m (the paper's robot)
+C_V, C_W = 0.5, 0.05  # viscous friction, N s/m and N m s
+
+
+class Robot:
+    def __init__(self):
+        self.x, self.y, self.theta, self.v, self.omega = 1.0, 1.5, math.radians(60), 0.35, 0.2
+
+    def step(self, tau, dt):
+        tr, tl = tau
+        self.v += dt * ((tr + tl) / R - C_V * self.v) / M
+        self.omega += dt * (B * (tr - tl) / R - C_W * self.omega) / J
+        self.theta += dt * self.omega
+        self.x += dt * self.v * math.cos(self.theta)
+        self.y += dt * self.v * math.sin(self.theta)
+
+    def odometry(self, k, period_ns):
+        ns = k * period_ns
+        h = 0.5 * self.theta
+        return Odometry(
+            header=Header(stamp=Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000), frame_id="odom"),
+            child_frame_id="base_link",
+            pose=PoseWithCovariance(pose=Pose(
+                position=Point(x=self.x, y=self.y),
+                orientation=Quaternion(z=math.sin(h), w=math.cos(h)))),
+            twist=TwistWithCovariance(twist=Twist(linear=Vector3(x=self.v), angular=Vector3(z=self.omega))),
+        )
+
+
+def parse_label(label):
+    """`efforts@SEC.NANOSEC` or `zero@SEC.NANOSEC` -> (zero, stamp in ns)."""
+    kind, _, stamp = label.partition("@")
+    sec, _, nsec = stamp.partition(".")
+    return kind == "zero", int(sec) * 1_000_000_000 + int(nsec)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rate", type=float, default=1000.0, help="states per second")
+    ap.add_argument("--duration", type=float, default=10.0, help="measured run, s")
+    ap.add_argument("--pause", type=float, default=0.1, help="silence of the timeout case, s")
+    ap.add_argument("--resume", type=float, default=0.5, help="publishing again after it, s")
+    ap.add_argument("--depth", type=int, default=100, help="keep-last depth of both topics")
+    ap.add_argument("--discovery-timeout", type=float, default=20.0)
+    ap.add_argument("--odom-topic", default="rt/odom")
+    ap.add_argument("--command-topic", default="rt/wheel_effort_controller/commands")
+    a = ap.parse_args()
+
+    t_start = time.perf_counter_ns()
+    period_ns = round(1e9 / a.rate)
+    dp = DomainParticipant(0)
+    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=100_000_000),
+              Policy.History.KeepLast(a.depth), Policy.Durability.Volatile)
+    writer = DataWriter(dp, Topic(dp, a.odom_topic, Odometry), qos=qos)
+    reader = DataReader(dp, Topic(dp, a.command_topic, Float64MultiArray), qos=qos)
+    ws = WaitSet(dp)
+    ws.attach(ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any))
+
+    robot = Robot()
+    tau = [0.0, 0.0]
+    sent = {}  # stamp ns -> publish time ns
+    answers = {}  # stamp ns -> arrival time ns (efforts only)
+    zeros = []  # (arrival ns, stamp ns, data)
+    efforts_after = []  # arrival times of efforts commands
+    k = 0
+    t0 = time.perf_counter_ns()
+
+    def drain():
+        nonlocal tau
+        now = time.perf_counter_ns()
+        for c in reader.take(N=1000):
+            if not c.layout.dim or len(c.data) != 2:
+                continue
+            zero, stamp = parse_label(c.layout.dim[0].label)
+            tau = [c.data[0], c.data[1]]
+            if zero:
+                zeros.append((now, stamp, list(c.data)))
+            else:
+                answers.setdefault(stamp, now)
+                efforts_after.append(now)
+
+    def run_until(until_ns, publish):
+        """Tick every period until `until_ns` (publishing the state if `publish`), waiting on
+        the reader between ticks so arrivals are timestamped as they come."""
+        nonlocal k
+        while True:
+            due = t0 + k * period_ns
+            if due >= until_ns:
+                return
+            while True:
+                now = time.perf_counter_ns()
+                if now >= due:
+                    break
+                if ws.wait(due - now) > 0:
+                    drain()
+            if publish:
+                stamp = k * period_ns
+                sent[stamp] = time.perf_counter_ns()
+                writer.write(robot.odometry(k, period_ns))
+            drain()
+            robot.step(tau, period_ns * 1e-9)
+            k += 1
+
+    # 1. discovery: until the first command comes back
+    deadline = t_start + int(a.discovery_timeout * 1e9)
+    while not answers:
+        if time.perf_counter_ns() > deadline:
+            print(json.dumps({"error": f"no command within {a.discovery_timeout} s"}))
+            raise SystemExit(1)
+        run_until(t0 + (k + 1) * period_ns, True)
+    discovery_s = (min(answers.values()) - t_start) * 1e-9
+    # 2. the measured run
+    first_k = k
+    begin = t0 + k * period_ns
+    run_until(begin + int(a.duration * 1e9), True)
+    measured = [s for s in sent if s >= first_k * period_ns]
+    end_k = k
+    # let the last answers arrive before counting
+    settle = time.perf_counter_ns() + 20_000_000
+    while time.perf_counter_ns() < settle:
+        if ws.wait(settle - time.perf_counter_ns()) > 0:
+            drain()
+    answered = [s for s in measured if s in answers]
+    rtts = sorted((answers[s] - sent[s]) * 1e-6 for s in answered)
+    span_s = (max(answers[s] for s in answered) - min(answers[s] for s in answered)) * 1e-9 if answered else 0.0
+    # 3. the timeout case: silence, then publish again
+    last_sent = sent[max(sent)]
+    zeros.clear()
+    pause_end = time.perf_counter_ns() + int(a.pause * 1e9)
+    k = max(k, (pause_end - t0) // period_ns)
+    run_until(pause_end, False)
+    zeros_in_pause = [z for z in zeros if z[0] > last_sent]
+    resumed_at = time.perf_counter_ns()
+    n_efforts_before = len(efforts_after)
+    run_until(resumed_at + int(a.resume * 1e9), True)
+    recovered = [t for t in efforts_after[n_efforts_before:] if t > resumed_at]
+    p99 = rtts[min(len(rtts) - 1, int(math.ceil(0.99 * len(rtts))) - 1)] if rtts else None
+    out = {
+        "discovery_s": round(discovery_s, 4),
+        "states_published": len(measured),
+        "commands_answered": len(answered),
+        "received_fraction": round(len(answered) / len(measured), 6) if measured else 0.0,
+        "rate_hz": round((len(answered) - 1) / span_s, 1) if span_s > 0 else 0.0,
+        "rtt_median_ms": round(statistics.median(rtts), 4) if rtts else None,
+        "rtt_p99_ms": round(p99, 4) if p99 is not None else None,
+        "rtt_max_ms": round(rtts[-1], 4) if rtts else None,
+        "ticks": end_k - first_k,
+        "timeout_zero_after_ms": round((zeros_in_pause[0][0] - last_sent) * 1e-6, 3) if zeros_in_pause else None,
+        "timeout_zero_commands": len(zeros_in_pause),
+        "timeout_zero_all_zero": all(z[2] == [0.0, 0.0] for z in zeros_in_pause) and bool(zeros_in_pause),
+        "timeout_recovered_after_ms": round((recovered[0] - resumed_at) * 1e-6, 3) if recovered else None,
+    }
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
