@@ -18,6 +18,7 @@ the lockstep run against wmr's own plant.
 import argparse
 import json
 import math
+import os
 import statistics
 import time
 from dataclasses import dataclass, field
@@ -236,21 +237,13 @@ def main():
     run_until(begin + int(a.duration * 1e9), True)
     measured = [s for s in sent if s >= first_k * period_ns]
     end_k = k
-    # let the last answers arrive before counting
-    settle = time.perf_counter_ns() + 20_000_000
-    while time.perf_counter_ns() < settle:
-        if ws.wait(settle - time.perf_counter_ns()) > 0:
-            drain()
+    last_sent = sent[max(sent)]
+    # 3. the timeout case: silence (answers to the last states still count), then publish again
+    run_until(time.perf_counter_ns() + int(a.pause * 1e9), False)
+    zeros_in_pause = [z for z in zeros if z[0] > last_sent]
     answered = [s for s in measured if s in answers]
     rtts = sorted((answers[s] - sent[s]) * 1e-6 for s in answered)
     span_s = (max(answers[s] for s in answered) - min(answers[s] for s in answered)) * 1e-9 if answered else 0.0
-    # 3. the timeout case: silence, then publish again
-    last_sent = sent[max(sent)]
-    zeros.clear()
-    pause_end = time.perf_counter_ns() + int(a.pause * 1e9)
-    k = max(k, (pause_end - t0) // period_ns)
-    run_until(pause_end, False)
-    zeros_in_pause = [z for z in zeros if z[0] > last_sent]
     resumed_at = time.perf_counter_ns()
     n_efforts_before = len(efforts_after)
     run_until(resumed_at + int(a.resume * 1e9), True)
@@ -270,6 +263,7 @@ def main():
         "timeout_zero_commands": len(zeros_in_pause),
         "timeout_zero_all_zero": all(z[2] == [0.0, 0.0] for z in zeros_in_pause) and bool(zeros_in_pause),
         "timeout_recovered_after_ms": round((recovered[0] - resumed_at) * 1e-6, 3) if recovered else None,
+        "load_avg_1m": round(os.getloadavg()[0], 2),
     }
     print(json.dumps(out))
 

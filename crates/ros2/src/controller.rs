@@ -120,11 +120,15 @@ impl Node {
         self.guard.last_stamp().and_then(Time::from_nanos).unwrap_or_default()
     }
 
-    fn zero(&mut self, f: &Fault, now: Instant) {
+    /// Zero efforts because of `f`; `announce`: a new fault (the diagnostics say why), not the
+    /// repetition of a timeout's zeros every period.
+    fn zero(&mut self, f: &Fault, now: Instant, announce: bool) {
         self.send(true, self.last_stamp(), [0.0; 2]);
         self.session.applied_zero();
         self.next_zero = Some(now + Duration::from_secs_f64(self.ts));
-        self.set_status(2, f.to_string());
+        if announce {
+            self.set_status(2, f.to_string());
+        }
     }
 
     fn on_odom(&mut self, o: &Odometry, now: Instant) {
@@ -170,7 +174,7 @@ impl Node {
                     self.send(false, stamp, w);
                 }
             }
-            Verdict::Reject(f) => self.zero(&f, now),
+            Verdict::Reject(f) => self.zero(&f, now, true),
         }
     }
 
@@ -216,6 +220,15 @@ impl Node {
         }
         self.status_changed = false;
     }
+}
+
+/// Count, min, median, max and last of the times from the last good state to the first zero
+/// efforts of each timeout, ms.
+fn reaction_summary(ms: &[f64]) -> serde_json::Value {
+    let mut s = ms.to_vec();
+    s.sort_by(f64::total_cmp);
+    let at = |q: f64| s.get(((s.len() as f64 - 1.0) * q).round() as usize).copied();
+    json!({"count": s.len(), "min": at(0.0), "median": at(0.5), "max": at(1.0), "last": ms.last()})
 }
 
 /// The wall clock as a ROS time.
@@ -424,10 +437,10 @@ pub fn run(a: ControllerArgs) -> Result<()> {
         if let Some(f) = node.guard.on_timer(now) {
             if node.guard.counts.timeouts > before {
                 let since = node.guard.last_arrival().map_or(0.0, |a| now.duration_since(a).as_secs_f64() * 1e3);
-                node.zero(&f, now);
+                node.zero(&f, now, true);
                 node.reactions_ms.push(since);
             } else if node.next_zero.is_none_or(|z| now >= z) {
-                node.zero(&f, now);
+                node.zero(&f, now, false);
             }
         }
         if node.status_changed || now >= next_housekeeping {
@@ -463,7 +476,7 @@ pub fn run(a: ControllerArgs) -> Result<()> {
         "time_backwards": n.backwards,
         "timeouts": n.timeouts,
         "recoveries": n.recoveries,
-        "timeout_reaction_ms": node.reactions_ms,
+        "timeout_reaction_ms": reaction_summary(&node.reactions_ms),
         "commands_sent": node.sent,
         "zero_efforts_sent": node.zeros,
         "publish_errors": node.publish_errors,

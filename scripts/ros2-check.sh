@@ -1,0 +1,172 @@
+#!/usr/bin/env bash
+# scripts/ros2-check.sh [--json]: wmr-ros2 over DDS, inside a loopback-only network namespace.
+#
+#  (a) `controller` + `robot --lockstep` on `paper`: the end state must equal `wmr run paper`'s
+#      final row bit for bit;
+#  (b) `controller` against an independent DDS peer, Eclipse Cyclone DDS from PyPI playing a
+#      simple robot in Python (scripts/ros2_peer.py), at 1 kHz for 10 s;
+#  (c) the timeout case: the peer stops publishing; the controller must send zero efforts
+#      within its timeout (3 periods) and recover when the peer resumes.
+#
+# The namespace has only `lo`: nothing of this traffic can leave it (checked: its interfaces
+# and routes are listed, and the DDS participants are told to use 127.0.0.1 only).
+# Prints one JSON object (with --json, only that). Exits non-zero when (a), (c), delivery
+# (>= 99.9 %) or discovery (< 5 s) fail; the timing figures (rate >= 990 Hz, round trip median
+# < 1 ms, p99 < 5 ms) depend on the machine's load and fail the run only with
+# ROS2_CHECK_STRICT=1 (their verdicts are in the JSON either way).
+#
+# Needs root (ip netns). Installs what is missing: iproute2 (Debian), cyclonedds (PyPI, a
+# wheel) in a virtual environment ($ROS2_VENV, default a temporary one).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JSON_ONLY=0
+[[ "${1:-}" == "--json" ]] && JSON_ONLY=1
+say() { if [[ $JSON_ONLY == 0 ]]; then echo "ros2-check: $*" >&2; fi; }
+TARGET="${CARGO_TARGET_DIR:-$PWD/target}"
+WORK="$(mktemp -d)"
+NS="wmr-ros2-$$"
+
+# ---- what it needs ----------------------------------------------------------------------------
+if ! command -v ip >/dev/null; then
+  say "installing iproute2"
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends iproute2 >/dev/null
+fi
+VENV="${ROS2_VENV:-$WORK/venv}"
+if ! "$VENV/bin/python" -c "import cyclonedds" 2>/dev/null; then
+  say "installing cyclonedds (wheel) in $VENV"
+  if ! python3 -m venv "$VENV" >/dev/null 2>&1; then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null
+    python3 -m venv "$VENV"
+  fi
+  "$VENV/bin/python" -m pip install --quiet --only-binary=:all: cyclonedds
+fi
+PY="$VENV/bin/python"
+cargo build --release -q -p wmr-ros2 -p wmr-cli
+ROS2="$TARGET/release/wmr-ros2"
+WMR="$TARGET/release/wmr"
+
+# ---- the namespace ------------------------------------------------------------------------------
+PIDS=()
+cleanup() {
+  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
+  ip netns del "$NS" 2>/dev/null || true
+  rm -rf "$WORK"
+}
+trap cleanup EXIT
+ip netns add "$NS"
+ip netns exec "$NS" ip link set lo up
+in_ns() { ip netns exec "$NS" "$@"; }
+# real-time scheduling, as a robot's control loop has, when the machine allows it
+SCHED="other"
+RT=()
+if chrt -f 20 true 2>/dev/null; then SCHED="fifo:20"; RT=(chrt -f 20); fi
+NET=(--network 127.0.0.1)
+export CYCLONEDDS_URI='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address="127.0.0.1"/></Peers><ParticipantIndex>auto</ParticipantIndex></Discovery></Domain></CycloneDDS>'
+
+# ---- (a) lockstep over DDS against `wmr run paper` -------------------------------------------
+say "(a) lockstep: controller + robot --lockstep on paper"
+"$WMR" run paper --out "$WORK/paper" >/dev/null
+t0=$SECONDS
+# the lockstep robot waits for each command as long as it takes: the controller's watchdog must
+# not cut in on a slow tick (a zero it sends would not be applied, but its observer would be
+# told so), hence the long timeout here
+in_ns "${RT[@]}" "$ROS2" controller --scenario paper "${NET[@]}" --state-qos reliable:100 --timeout 10 \
+  --exit-after-idle 2 --max-wait 60 >"$WORK/a-controller.json" 2>"$WORK/a-controller.err" &
+PIDS+=($!)
+in_ns "${RT[@]}" "$ROS2" robot --scenario paper --lockstep "${NET[@]}" --state-qos reliable:100 \
+  >"$WORK/a-robot.json" 2>"$WORK/a-robot.err"
+wait "${PIDS[-1]}" || true
+say "(a) took $((SECONDS - t0)) s"
+
+# ---- (b) and (c): the controller against Cyclone DDS -----------------------------------------
+say "(b, c) controller against Cyclone DDS at 1 kHz for 10 s, then silence and resume"
+in_ns "${RT[@]}" "$ROS2" controller --scenario paper "${NET[@]}" --exit-after-idle 1 --max-wait 60 \
+  >"$WORK/b-controller.json" 2>"$WORK/b-controller.err" &
+PIDS+=($!)
+in_ns "${RT[@]}" "$PY" scripts/ros2_peer.py --rate 1000 --duration 10 --pause 0.1 --resume 0.5 \
+  >"$WORK/b-peer.json" 2>"$WORK/b-peer.err" || { cat "$WORK/b-peer.err" >&2; exit 1; }
+wait "${PIDS[-1]}" || true
+
+# ---- nothing left the namespace --------------------------------------------------------------
+in_ns ip -o link show >"$WORK/links"
+in_ns ip -o addr show >"$WORK/addrs"
+in_ns ip route show >"$WORK/routes"
+in_ns ip -s -o link show lo >"$WORK/lo-stats"
+
+"$PY" - "$WORK" "$SCHED" "$JSON_ONLY" <<'EOF'
+import csv, json, os, sys
+work, sched, json_only = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
+def load(name):
+    try:
+        with open(os.path.join(work, name)) as f:
+            return json.loads(f.read().strip().splitlines()[-1])
+    except Exception as e:
+        err = open(os.path.join(work, name.replace(".json", ".err"))).read()[-2000:]
+        sys.exit(f"ros2-check: {name} has no JSON ({e}); stderr:\n{err}")
+robot, ctrl_a, peer, ctrl_b = (load(n) for n in ("a-robot.json", "a-controller.json", "b-peer.json", "b-controller.json"))
+with open(os.path.join(work, "paper", "trajectory.csv")) as f:
+    last = list(csv.DictReader(f))[-1]
+keys = ["t", "x", "y", "theta", "v", "omega"]
+# both sides print shortest round-trip decimals: equal floats are equal bits
+lockstep = all(float(last[k]) == float(robot[k]) for k in keys) and robot["ticks"] == ctrl_a["stepped"]
+links = [l.split(":")[1].strip().split("@")[0] for l in open(os.path.join(work, "links"))]
+routes = [l.strip() for l in open(os.path.join(work, "routes")) if l.strip()]
+lo = open(os.path.join(work, "lo-stats")).read().split("\\")
+rx = [i for i, part in enumerate(lo) if "RX:" in part]
+rx_packets = int(lo[rx[0] + 1].split()[1]) if rx and len(lo) > rx[0] + 1 else None
+reaction = ctrl_b["timeout_reaction_ms"]["last"]
+period_ms = ctrl_b["period_s"] * 1e3
+timeout_ok = (
+    reaction is not None and reaction <= ctrl_b["timeout_s"] * 1e3 + period_ms
+    and peer["timeout_zero_all_zero"] and peer["timeout_recovered_after_ms"] is not None
+)
+out = {
+    "lockstep_identical": lockstep,
+    "received_fraction": peer["received_fraction"],
+    "rate_hz": peer["rate_hz"],
+    "rtt_median_ms": peer["rtt_median_ms"],
+    "rtt_p99_ms": peer["rtt_p99_ms"],
+    "discovery_s": peer["discovery_s"],
+    "timeout_zero_efforts": timeout_ok,
+    "details": {
+        "lockstep_final": {k: robot[k] for k in keys},
+        "wmr_run_final": {k: float(last[k]) for k in keys},
+        "lockstep_ticks": robot["ticks"], "lockstep_wall_s": round(robot["wall_s"], 2),
+        "lockstep_ignored_commands": robot["ignored_commands"],
+        "peer_states": peer["states_published"], "peer_answered": peer["commands_answered"],
+        "rtt_max_ms": peer["rtt_max_ms"],
+        "timeout_ms": ctrl_b["timeout_s"] * 1e3,
+        "timeout_reaction_ms": reaction,
+        "timeout_zero_seen_by_peer_after_ms": peer["timeout_zero_after_ms"],
+        "timeout_zero_commands": peer["timeout_zero_commands"],
+        "timeout_recovered_after_ms": peer["timeout_recovered_after_ms"],
+        "controller_timeouts_during_run": ctrl_b["timeouts"],
+        "qos_mismatches": ctrl_a["qos_mismatches"] + ctrl_b["qos_mismatches"] + robot["qos_mismatches"],
+        "type_mismatches": ctrl_a["type_mismatches"] + ctrl_b["type_mismatches"] + robot["type_mismatches"],
+        "namespace_links": links, "namespace_routes": routes, "namespace_lo_rx_packets": rx_packets,
+        "sched": sched, "load_avg_1m": peer["load_avg_1m"],
+    },
+}
+hard = {
+    "lockstep_identical": lockstep,
+    "received_fraction >= 0.999": peer["received_fraction"] >= 0.999,
+    "discovery_s < 5": peer["discovery_s"] < 5,
+    "timeout_zero_efforts": timeout_ok,
+    "only lo in the namespace": links == ["lo"] and all(r.startswith(("127.", "local", "::1")) for r in routes),
+}
+soft = {
+    "rate_hz >= 990": peer["rate_hz"] >= 990,
+    "rtt_median_ms < 1": peer["rtt_median_ms"] < 1,
+    "rtt_p99_ms < 5": peer["rtt_p99_ms"] < 5,
+}
+out["pass"] = {**hard, **soft}
+print(json.dumps(out, indent=None if json_only else 1))
+failed = [k for k, v in hard.items() if not v]
+if os.environ.get("ROS2_CHECK_STRICT") == "1":
+    failed += [k for k, v in soft.items() if not v]
+if failed:
+    sys.exit("ros2-check: FAILED: " + ", ".join(failed))
+if not json_only:
+    print("ros2-check: ok" + ("" if all(soft.values()) else " (timing figures outside their targets: " +
+          ", ".join(k for k, v in soft.items() if not v) + f"; load average {peer['load_avg_1m']})"), file=sys.stderr)
+EOF
