@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # scripts/ros2-check.sh [--json]: wmr-ros2 over DDS, inside a loopback-only network namespace.
 #
-#  (a) `controller` + `robot --lockstep` on `paper`: the end state must equal `wmr run paper`'s
-#      final row bit for bit;
+#  (a) `controller --exact-state` + `robot --lockstep` on `paper`: the end state must equal
+#      `wmr run paper`'s final row bit for bit (and once more over odometry, reported);
 #  (b) `controller` against an independent DDS peer, Eclipse Cyclone DDS from PyPI playing a
 #      simple robot in Python (scripts/ros2_peer.py), at 1 kHz for 10 s;
 #  (c) the timeout case: the peer stops publishing; the controller must send zero efforts
@@ -70,12 +70,18 @@ t0=$SECONDS
 # the lockstep robot waits for each command as long as it takes: the controller's watchdog must
 # not cut in on a slow tick (a zero it sends would not be applied, but its observer would be
 # told so), hence the long timeout here
-in_ns "${RT[@]}" "$ROS2" controller --scenario paper "${NET[@]}" --state-qos reliable:100 --timeout 10 \
-  --exit-after-idle 2 --max-wait 60 >"$WORK/a-controller.json" 2>"$WORK/a-controller.err" &
-PIDS+=($!)
-in_ns "${RT[@]}" "$ROS2" robot --scenario paper --lockstep "${NET[@]}" --state-qos reliable:100 \
-  >"$WORK/a-robot.json" 2>"$WORK/a-robot.err"
-wait "${PIDS[-1]}" || true
+# tell it so), hence the long timeout here. Twice: the state as the exact-state message (the
+# heading unchanged: bit for bit by construction), then as odometry (the heading as a
+# quaternion, exact for most headings only: reported, not required)
+for via in exact odom; do
+  flag=(); [[ $via == exact ]] && flag=(--exact-state)
+  in_ns "${RT[@]}" "$ROS2" controller --scenario paper "${NET[@]}" "${flag[@]}" --state-qos reliable:100 --timeout 10 \
+    --exit-after-idle 2 --max-wait 60 >"$WORK/a-$via-controller.json" 2>"$WORK/a-$via-controller.err" &
+  PIDS+=($!)
+  in_ns "${RT[@]}" "$ROS2" robot --scenario paper --lockstep "${NET[@]}" --state-qos reliable:100 \
+    >"$WORK/a-$via-robot.json" 2>"$WORK/a-$via-robot.err"
+  wait "${PIDS[-1]}" || true
+done
 say "(a) took $((SECONDS - t0)) s"
 
 # ---- (b) and (c): the controller against Cyclone DDS -----------------------------------------
@@ -103,12 +109,15 @@ def load(name):
     except Exception as e:
         err = open(os.path.join(work, name.replace(".json", ".err"))).read()[-2000:]
         sys.exit(f"ros2-check: {name} has no JSON ({e}); stderr:\n{err}")
-robot, ctrl_a, peer, ctrl_b = (load(n) for n in ("a-robot.json", "a-controller.json", "b-peer.json", "b-controller.json"))
+robot, ctrl_a, robot_o, ctrl_o, peer, ctrl_b = (load(n) for n in (
+    "a-exact-robot.json", "a-exact-controller.json", "a-odom-robot.json", "a-odom-controller.json",
+    "b-peer.json", "b-controller.json"))
 with open(os.path.join(work, "paper", "trajectory.csv")) as f:
     last = list(csv.DictReader(f))[-1]
 keys = ["t", "x", "y", "theta", "v", "omega"]
 # both sides print shortest round-trip decimals: equal floats are equal bits
 lockstep = all(float(last[k]) == float(robot[k]) for k in keys) and robot["ticks"] == ctrl_a["stepped"]
+lockstep_odom = all(float(last[k]) == float(robot_o[k]) for k in keys) and robot_o["ticks"] == ctrl_o["stepped"]
 links = [l.split(":")[1].strip().split("@")[0] for l in open(os.path.join(work, "links"))]
 routes = [l.strip() for l in open(os.path.join(work, "routes")) if l.strip()]
 lo = open(os.path.join(work, "lo-stats")).read().split("\\")
@@ -133,6 +142,9 @@ out = {
         "wmr_run_final": {k: float(last[k]) for k in keys},
         "lockstep_ticks": robot["ticks"], "lockstep_wall_s": round(robot["wall_s"], 2),
         "lockstep_ignored_commands": robot["ignored_commands"],
+        "lockstep_odometry_identical": lockstep_odom,
+        "lockstep_odometry_final": {k: robot_o[k] for k in keys},
+        "lockstep_odometry_inexact_headings": robot_o["inexact_headings"],
         "peer_states": peer["states_published"], "peer_answered": peer["commands_answered"],
         "rtt_max_ms": peer["rtt_max_ms"],
         "timeout_ms": ctrl_b["timeout_s"] * 1e3,
@@ -141,8 +153,8 @@ out = {
         "timeout_zero_commands": peer["timeout_zero_commands"],
         "timeout_recovered_after_ms": peer["timeout_recovered_after_ms"],
         "controller_timeouts_during_run": ctrl_b["timeouts"],
-        "qos_mismatches": ctrl_a["qos_mismatches"] + ctrl_b["qos_mismatches"] + robot["qos_mismatches"],
-        "type_mismatches": ctrl_a["type_mismatches"] + ctrl_b["type_mismatches"] + robot["type_mismatches"],
+        "qos_mismatches": sum(j["qos_mismatches"] for j in (ctrl_a, ctrl_o, ctrl_b, robot, robot_o)),
+        "type_mismatches": sum(j["type_mismatches"] for j in (ctrl_a, ctrl_o, ctrl_b, robot, robot_o)),
         "namespace_links": links, "namespace_routes": routes, "namespace_lo_rx_packets": rx_packets,
         "sched": sched, "load_avg_1m": peer["load_avg_1m"],
     },

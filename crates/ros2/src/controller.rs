@@ -35,6 +35,14 @@ pub struct ControllerArgs {
     /// odometry's twist; the pose still comes from the odometry.
     #[arg(long)]
     joint_states: bool,
+    /// Take the state from wmr's robot node's exact-state topic (`Float64MultiArray`
+    /// `[x, y, theta, v, omega]`, heading unchanged) instead of the odometry: for lockstep
+    /// runs that must end bit for bit where `wmr run` ends.
+    #[arg(long)]
+    exact_state: bool,
+    /// Exact-state topic (see `--exact-state`).
+    #[arg(long, default_value = "/wmr/state")]
+    exact_state_topic: String,
     /// No good state for longer than this (s) → zero efforts. Default: 3 control periods.
     #[arg(long, value_name = "SECONDS")]
     timeout: Option<f64>,
@@ -60,6 +68,7 @@ pub struct ControllerArgs {
 
 const ODOM: Token = Token(1);
 const JOINTS: Token = Token(2);
+const EXACT: Token = Token(3);
 
 struct Node {
     session: ControlSession,
@@ -131,6 +140,12 @@ impl Node {
         }
     }
 
+    fn on_exact(&mut self, stamp: Time, x: [f64; 5], now: Instant) {
+        let fields = [("x", x[0]), ("y", x[1]), ("theta", x[2]), ("v", x[3]), ("omega", x[4])];
+        let m = Measurement { x: x[0], y: x[1], theta: x[2], v: x[3], omega: x[4] };
+        self.on_state(stamp, m, &fields, now);
+    }
+
     fn on_odom(&mut self, o: &Odometry, now: Instant) {
         let q = &o.pose.pose.orientation;
         let p = &o.pose.pose.position;
@@ -150,15 +165,20 @@ impl Node {
             (if self.wheel_rates.is_some() { "joint_states.velocity" } else { "twist.twist.linear.x" }, v),
             (if self.wheel_rates.is_some() { "joint_states.velocity" } else { "twist.twist.angular.z" }, omega),
         ];
-        match self.guard.on_state(o.header.stamp.to_nanos(), &fields, now) {
+        let m = Measurement { x: p.x, y: p.y, theta: msg::yaw(q), v, omega };
+        self.on_state(o.header.stamp, m, &fields, now);
+    }
+
+    /// A state stamped `stamp`, measurement `m`, read from `fields` (for the NaN check).
+    fn on_state(&mut self, stamp: Time, m: Measurement, fields: &[(&'static str, f64)], now: Instant) {
+        match self.guard.on_state(stamp.to_nanos(), fields, now) {
             Verdict::Step { k, ticks, restart, recovered } => {
                 if restart {
                     self.session.reset();
                 }
-                let m = Measurement { x: p.x, y: p.y, theta: msg::yaw(q), v, omega };
                 let t = k as f64 * self.ts;
                 let cmd = self.session.step(t, &m, ticks as f64 * self.ts);
-                self.send(false, o.header.stamp, cmd.wheels);
+                self.send(false, stamp, cmd.wheels);
                 self.last_cmd = cmd;
                 self.last_t = t;
                 self.next_zero = None;
@@ -170,7 +190,7 @@ impl Node {
             }
             Verdict::Duplicate => {
                 if let Some((label, w)) = self.last.clone() {
-                    let (_, stamp) = msg::parse_command_label(&label).unwrap_or((false, o.header.stamp));
+                    let (_, stamp) = msg::parse_command_label(&label).unwrap_or((false, stamp));
                     self.send(false, stamp, w);
                 }
             }
@@ -328,6 +348,11 @@ pub fn run(a: ControllerArgs) -> Result<()> {
     let left_first = c.left_first()?;
     let mut net = Net::open("wmr_controller", c.domain()?, &parse_networks(&c.networks)?)?;
     let mut odom: Subscription<Odometry> = net.subscription(&c.odom_topic, ("nav_msgs", "Odometry"), c.state_qos)?;
+    let mut exact: Option<Subscription<Float64MultiArray>> = if a.exact_state {
+        Some(net.subscription(&a.exact_state_topic, ("std_msgs", "Float64MultiArray"), c.state_qos)?)
+    } else {
+        None
+    };
     let mut joints: Option<Subscription<JointState>> = if a.joint_states {
         Some(net.subscription(&c.joint_states_topic, ("sensor_msgs", "JointState"), c.state_qos)?)
     } else {
@@ -342,7 +367,7 @@ pub fn run(a: ControllerArgs) -> Result<()> {
         "wmr-ros2 controller: period {} ms, timeout {:.3} ms; state {} ({}, {} on {}){}; commands {} ({}, {} on {}), order {}",
         ts * 1e3,
         timeout.as_secs_f64() * 1e3,
-        c.odom_topic,
+        if a.exact_state { &a.exact_state_topic } else { &c.odom_topic },
         c.state_qos,
         dds_type("nav_msgs", "Odometry"),
         dds_topic(&c.odom_topic),
@@ -380,6 +405,9 @@ pub fn run(a: ControllerArgs) -> Result<()> {
     if let Some(j) = &mut joints {
         poll.registry().register(j, JOINTS, Interest::READABLE)?;
     }
+    if let Some(e) = &mut exact {
+        poll.registry().register(e, EXACT, Interest::READABLE)?;
+    }
     let mut events = Events::with_capacity(16);
     let start = Instant::now();
     let mut first_state: Option<f64> = None;
@@ -414,8 +442,27 @@ pub fn run(a: ControllerArgs) -> Result<()> {
                 }
             }
         }
+        while let Some(e) = &exact {
+            match e.take() {
+                Ok(Some((s, _))) => {
+                    received += 1;
+                    first_state.get_or_insert(start.elapsed().as_secs_f64());
+                    match msg::parse_exact_state(&s) {
+                        Some((stamp, x)) => node.on_exact(stamp, x, now),
+                        None => node.problems.push("an exact state without `state@` label or 5 values".into()),
+                    }
+                }
+                Ok(None) => break,
+                Err(e) => {
+                    node.problems.push(format!("a state could not be read: {e:?}"));
+                    break;
+                }
+            }
+        }
+        // with --exact-state the odometry is read and dropped
         loop {
             match odom.take() {
+                Ok(Some(_)) if exact.is_some() => {}
                 Ok(Some((o, _))) => {
                     received += 1;
                     first_state.get_or_insert(start.elapsed().as_secs_f64());

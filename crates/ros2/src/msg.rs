@@ -393,34 +393,42 @@ pub fn yaw(q: &Quaternion) -> f64 {
 }
 
 /// A quaternion for the heading `theta` (rad) about +z that [`yaw`] turns back into `theta`
-/// *exactly* whenever `|theta| <= 2 pi` (a unit quaternion up to a few ulps; both signs of
-/// the double cover are used, so the heading need not be wrapped to `(-pi, pi]`).
+/// *exactly* for more than 99 % of the headings with `|theta| <= 2 pi`, and to within an ulp
+/// for the rest (a unit quaternion up to a few ulps; both signs of the double cover are used,
+/// so the heading need not be wrapped to `(-pi, pi]`). The misses are where `atan2` reaches
+/// only every other double (about 0.6 % of headings, near `|theta|` = 1.6-2.0 rad): no
+/// quaternion brings those back exactly.
 ///
 /// `(sin(theta/2), cos(theta/2))` alone round-trips only most headings; the rest are found by
-/// moving `z` and `w` by a few ulps each, which changes the norm by about `1e-16`.
+/// moving the half angle, then `z` and `w`, by a few ulps, which changes the norm by about
+/// `1e-16`.
 /// A lockstep run over DDS therefore sees the simulator's heading bit for bit.
 pub fn planar_quaternion(theta: f64) -> Quaternion {
+    let q = |(z, w): (f64, f64)| Quaternion { x: 0.0, y: 0.0, z, w };
     let h = 0.5 * theta;
-    let (s, c) = libm::sincos(h);
-    let q = |z: f64, w: f64| Quaternion { x: 0.0, y: 0.0, z, w };
-    if !theta.is_finite() || yaw(&q(s, c)) == theta || theta.abs() > 2.0 * std::f64::consts::PI {
-        return q(s, c);
+    let plain = q(libm::sincos(h));
+    if !theta.is_finite() || yaw(&plain) == theta || theta.abs() > 2.0 * std::f64::consts::PI {
+        return plain;
     }
-    const REACH: i64 = 8;
-    for r in 1..=REACH {
-        for dz in -r..=r {
-            for dw in -r..=r {
-                if dz.abs() != r && dw.abs() != r {
-                    continue; // only the ring at distance r: the inner ones were tried
-                }
-                let (z, w) = (ulps(s, dz), ulps(c, dw));
-                if yaw(&q(z, w)) == theta {
-                    return q(z, w);
+    // the half angle moved by a few ulps moves the point along the circle, z and w together;
+    // then z and w by an ulp or two each for the last rounding of atan2
+    for dh in [0i64, 1, -1, 2, -2, 3, -3, 4, -4] {
+        let (s, c) = libm::sincos(ulps(h, dh));
+        for r in 0..=2i64 {
+            for dz in -r..=r {
+                for dw in -r..=r {
+                    if dz.abs() != r && dw.abs() != r {
+                        continue; // only the ring at distance r: the inner ones were tried
+                    }
+                    let cand = q((ulps(s, dz), ulps(c, dw)));
+                    if yaw(&cand) == theta {
+                        return cand;
+                    }
                 }
             }
         }
     }
-    q(s, c)
+    plain
 }
 
 /// `x` moved by `n` units in the last place (through zero, across signs).
@@ -453,9 +461,45 @@ pub fn parse_command_label(label: &str) -> Option<(bool, Time)> {
     Some((zero, Time { sec: sec.parse().ok()?, nanosec: nanosec.parse().ok()? }))
 }
 
+/// The exact state of wmr's robot node (`/wmr/state`): `data = [x, y, theta, v, omega]`
+/// (m, m, rad, m/s, rad/s) as the sensors measured them, the stamp in the label
+/// `state@SEC.NANOSEC`. An odometry message carries the heading as a quaternion, which gives
+/// it back exactly only for most headings ([`planar_quaternion`]); this carries it unchanged,
+/// for runs that must be deterministic to the bit (`controller --exact-state`).
+pub fn exact_state(stamp: Time, x: [f64; 5]) -> Float64MultiArray {
+    let label = format!("state@{}.{:09}", stamp.sec, stamp.nanosec);
+    Float64MultiArray {
+        layout: MultiArrayLayout { dim: vec![MultiArrayDimension { label, size: 5, stride: 5 }], data_offset: 0 },
+        data: x.to_vec(),
+    }
+}
+
+/// Read an [`exact_state`] message: the stamp and `[x, y, theta, v, omega]`.
+pub fn parse_exact_state(m: &Float64MultiArray) -> Option<(Time, [f64; 5])> {
+    let stamp = m.layout.dim.first()?.label.strip_prefix("state@")?;
+    let (sec, nanosec) = stamp.split_once('.')?;
+    let x: [f64; 5] = m.data.get(m.layout.data_offset as usize..)?.try_into().ok()?;
+    Some((Time { sec: sec.parse().ok()?, nanosec: nanosec.parse().ok()? }, x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exact_state_round_trips() {
+        let t = Time { sec: 3, nanosec: 7 };
+        let x = [1.0, -2.0, 3.9270827170685916, 0.5, f64::NAN];
+        let (t2, x2) = parse_exact_state(&exact_state(t, x)).unwrap();
+        assert_eq!(t2, t);
+        assert_eq!(x2[..4], x[..4]);
+        assert!(x2[4].is_nan());
+        let mut bad = exact_state(t, x);
+        bad.data.pop();
+        assert_eq!(parse_exact_state(&bad), None);
+        bad.layout.dim[0].label = "efforts@3.000000007".into();
+        assert_eq!(parse_exact_state(&bad), None);
+    }
 
     #[test]
     fn covariance_is_36_doubles_without_length() {
@@ -479,12 +523,17 @@ mod tests {
             let theta = -6.283 + 12.566 * (i as f64 / n as f64) + 1e-7 * (i as f64).sin();
             let q = planar_quaternion(theta);
             if yaw(&q) != theta {
+                // never more than an ulp off
+                assert!((yaw(&q) - theta).abs() <= 2.0 * f64::EPSILON * theta.abs().max(1.0), "{theta}");
                 bad += 1;
             }
             let norm = (q.z * q.z + q.w * q.w).sqrt();
             assert!((norm - 1.0).abs() < 1e-14, "{theta}: norm {norm}");
         }
-        assert_eq!(bad, 0, "{bad} of {n} headings did not round-trip");
+        // atan2 reaches every other double only, for some arguments (where it computes
+        // pi/2 - atan(w/z)): about 0.6 % of headings near |theta| = 1.6-2.0 rad cannot come back
+        // exactly from any quaternion; the robot counts them (`inexact_headings`)
+        assert!(bad < n / 100, "{bad} of {n} headings did not round-trip");
         let start = 60f64.to_radians();
         assert_eq!(yaw(&planar_quaternion(start)), start);
         // the plain half-angle form does not round-trip every heading: the search is needed

@@ -39,6 +39,10 @@ pub struct RobotArgs {
     /// Wait this long (s) for the controller to be discovered before the first tick.
     #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
     wait_peer: f64,
+    /// Topic of the exact state (`[x, y, theta, v, omega]`, see `controller --exact-state`),
+    /// published beside the odometry.
+    #[arg(long, default_value = "/wmr/state")]
+    exact_state_topic: String,
     /// Frame of the odometry's pose.
     #[arg(long, default_value = "odom")]
     frame: String,
@@ -74,6 +78,7 @@ fn odometry(m: &Measurement, stamp: Time, frame: &str, child: &str) -> Odometry 
 
 struct Io {
     odom: Publisher<Odometry>,
+    exact: Publisher<Float64MultiArray>,
     joints: Publisher<JointState>,
     names: [String; 2],
     geometry: (f64, f64),
@@ -85,6 +90,7 @@ struct Io {
 impl Io {
     fn publish(&self, m: &Measurement, stamp: Time, applied: [f64; 2]) -> Odometry {
         let o = odometry(m, stamp, &self.frame, &self.child);
+        let _ = self.exact.publish(msg::exact_state(stamp, [m.x, m.y, m.theta, m.v, m.omega]));
         let _ = self.odom.publish(o.clone());
         let (r, b) = self.geometry;
         let _ = self.joints.publish(JointState {
@@ -117,6 +123,7 @@ pub fn run(a: RobotArgs) -> Result<()> {
     let mut net = Net::open("wmr_robot", c.domain()?, &parse_networks(&c.networks)?)?;
     let io = Io {
         odom: net.publisher(&c.odom_topic, ("nav_msgs", "Odometry"), c.state_qos)?,
+        exact: net.publisher(&a.exact_state_topic, ("std_msgs", "Float64MultiArray"), c.state_qos)?,
         joints: net.publisher(&c.joint_states_topic, ("sensor_msgs", "JointState"), c.state_qos)?,
         names: c.joint_names()?,
         geometry: geometry(&scenario.clone().resolve()),
@@ -156,7 +163,7 @@ pub fn run(a: RobotArgs) -> Result<()> {
         ts * 1e3,
         if a.lockstep { ", lockstep" } else { ", real time" }
     );
-    let (mut ignored, mut bad, mut resent) = (0u64, 0u64, 0u64);
+    let (mut ignored, mut bad, mut resent, mut inexact) = (0u64, 0u64, 0u64, 0u64);
     let mut applied = [0.0; 2];
     let run_start = Instant::now();
     loop {
@@ -172,6 +179,9 @@ pub fn run(a: RobotArgs) -> Result<()> {
             }
         }
         let sent = io.publish(&m, stamp, applied);
+        if msg::yaw(&sent.pose.pose.orientation) != m.theta {
+            inexact += 1;
+        }
         if plant.tick() >= plant.last_tick() {
             break;
         }
@@ -194,6 +204,7 @@ pub fn run(a: RobotArgs) -> Result<()> {
                 // a state sent before the controller's command writer matched us is answered
                 // into the void: send it again (the controller answers a duplicate again)
                 if now.duration_since(last_send) > Duration::from_millis(500) {
+                    let _ = io.exact.publish(msg::exact_state(stamp, [m.x, m.y, m.theta, m.v, m.omega]));
                     let _ = io.odom.publish(sent.clone());
                     resent += 1;
                     last_send = now;
@@ -231,6 +242,7 @@ pub fn run(a: RobotArgs) -> Result<()> {
             "ignored_commands": ignored,
             "bad_commands": bad,
             "resent_states": resent,
+            "inexact_headings": inexact,
             "qos_mismatches": net.qos_mismatches,
             "type_mismatches": net.type_mismatches,
         })

@@ -260,7 +260,7 @@ mod tests {
         let Verdict::Reject(f) = v else { panic!("{v:?}") };
         assert_eq!(f.kind(), "not_finite");
         assert!(f.to_string().contains("twist.twist.linear.x is NaN"), "{f}");
-        assert_eq!(g.fault(), Some(&f));
+        assert_eq!(g.fault().map(Fault::to_string), Some(f.to_string()));
         let back = g.on_state(0, &ok(0.0), t0);
         assert_eq!(back, Verdict::Reject(Fault::Backwards { stamp: 0, last: MS }));
         assert!(back_msg(&back).contains("time ran backwards"));

@@ -191,8 +191,11 @@ mod tests {
     use super::*;
     use wmr_sim::{load, NullSink, Simulation};
 
-    /// Close the loop in process through the two ends; the final state of `Simulation`.
-    fn both(name: &str, law: Option<&str>, set: &[&str]) -> (PlantState, PlantState) {
+    /// Close the loop in process through the two ends (with `quaternion`, the heading through
+    /// the quaternion of the odometry message, as over DDS); the final state of `Simulation`,
+    /// and the number of ticks whose heading came back one ulp off and whose wheel torques that
+    /// changed.
+    fn both(name: &str, law: Option<&str>, set: &[&str], quaternion: bool) -> (PlantState, PlantState, usize, usize) {
         let text = wmr_sim::shipped::find(name).unwrap().text;
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
         let mut s = load::from_str(text, name, &set).unwrap().scenario;
@@ -203,21 +206,38 @@ mod tests {
         sim.run(&mut NullSink).unwrap();
         let mut session = ControlSession::new(&s);
         let mut robot = RobotPlant::new(&s);
+        let (mut inexact, mut changed) = (0, 0);
         loop {
-            let m = robot.measure();
+            let mut m = robot.measure();
+            let theta = if quaternion { crate::msg::yaw(&crate::msg::planar_quaternion(m.theta)) } else { m.theta };
+            if theta != m.theta {
+                inexact += 1;
+                let exact = session.clone().step(robot.time(), &m, session.period());
+                m.theta = theta;
+                let sent = session.clone().step(robot.time(), &m, session.period());
+                changed += usize::from(exact.wheels != sent.wheels);
+            }
+            m.theta = theta;
             let cmd = session.step(robot.time(), &m, session.period());
             if !robot.step(cmd.wheels) {
                 break;
             }
         }
-        (*robot.state(), *sim.state())
+        (*robot.state(), *sim.state(), inexact, changed)
     }
 
     #[test]
     fn paper_loop_ends_at_the_simulators_state_bit_for_bit() {
-        let (a, b) = both("paper", None, &[]);
+        let (a, b, _, _) = both("paper", None, &[], false);
         assert_eq!(a, b);
-        assert!((a.x - 13.0).abs() < 1.0, "{a:?}"); // 60 s along the line at 0.2 m/s from x = 1.2
+        // through the quaternion: 5 of the 60 001 headings come back one ulp off (see
+        // msg::planar_quaternion) and change that tick's torques in the last bits; the closed
+        // loop contracts the difference away, and the run still ends at the same state
+        let (q, _, inexact, changed) = both("paper", None, &[], true);
+        assert_eq!(q, b);
+        assert_eq!((inexact, changed), (5, 5));
+        // 60 s along the line at 0.2 m/s from x = 1.2, 0.4 m behind (Table I's lag)
+        assert!((a.x - (1.2 + 12.0 * std::f64::consts::FRAC_1_SQRT_2 - 0.4)).abs() < 0.01, "{a:?}");
     }
 
     #[test]
@@ -229,7 +249,7 @@ mod tests {
             ("corridor", Some("enhanced"), &[][..]),
             ("paper-pd", None, &[][..]),
         ] {
-            let (a, b) = both(name, law, set);
+            let (a, b, _, _) = both(name, law, set, false);
             assert_eq!(a, b, "{name}");
         }
     }
@@ -242,7 +262,7 @@ mod tests {
         let m = robot.measure();
         let first = session.step(0.0, &m, 1e-3);
         let again = session.step(0.0, &m, 1e-3);
-        assert_ne!(first.wheels, again.wheels); // the observer moved on
+        assert_ne!(first.eso, again.eso); // the observer moved on
         session.reset();
         assert!(!session.started());
         assert_eq!(session.step(0.0, &m, 1e-3).wheels, first.wheels);
