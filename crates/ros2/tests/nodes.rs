@@ -22,6 +22,15 @@ fn spawn(args: &[&str], domain: &str) -> Child {
         .unwrap()
 }
 
+/// A number of the summary, read exactly (serde_json's parser may be an ulp off without its
+/// `float_roundtrip` feature; Rust's `f64::from_str` is exact).
+fn number(o: &Output, key: &str) -> f64 {
+    let out = String::from_utf8_lossy(&o.stdout);
+    let at = out.rfind(&format!("\"{key}\":")).unwrap_or_else(|| panic!("no {key} in {out}")) + key.len() + 3;
+    let end = out[at..].find([',', '}']).unwrap() + at;
+    out[at..end].parse().unwrap()
+}
+
 fn summary(o: &Output) -> serde_json::Value {
     let out = String::from_utf8_lossy(&o.stdout);
     let line = out.lines().last().unwrap_or_else(|| panic!("no summary; stderr: {}", String::from_utf8_lossy(&o.stderr)));
@@ -45,7 +54,6 @@ fn lockstep_over_dds_ends_at_the_simulators_state() {
     let r = robot.wait_with_output().unwrap();
     let c = ctrl.wait_with_output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let (r, c) = (summary(&r), summary(&c));
     let s = load::from_str(wmr_sim::shipped::find("paper").unwrap().text, "paper", &["simulation.duration=0.5".into()])
         .unwrap()
         .scenario;
@@ -53,8 +61,9 @@ fn lockstep_over_dds_ends_at_the_simulators_state() {
     sim.run(&mut NullSink).unwrap();
     let st = sim.state();
     for (k, v) in [("x", st.x), ("y", st.y), ("theta", st.theta), ("v", st.v), ("omega", st.omega)] {
-        assert_eq!(r[k].as_f64(), Some(v), "{k}: {r}");
+        assert_eq!(number(&r, k), v, "{k}");
     }
+    let (r, c) = (summary(&r), summary(&c));
     assert_eq!(r["ticks"], 501);
     assert_eq!(c["stepped"], 501, "{c}");
     assert_eq!(c["zero_efforts_sent"], 0);
