@@ -101,7 +101,10 @@ impl Node {
         let label = msg::command_label(zero, stamp);
         let data = if self.left_first { vec![wheels[1], wheels[0]] } else { vec![wheels[0], wheels[1]] };
         let m = Float64MultiArray {
-            layout: MultiArrayLayout { dim: vec![MultiArrayDimension { label: label.clone(), size: 2, stride: 2 }], data_offset: 0 },
+            layout: MultiArrayLayout {
+                dim: vec![MultiArrayDimension { label: label.clone(), size: 2, stride: 2 }],
+                data_offset: 0,
+            },
             data,
         };
         if self.commands.publish(m).is_err() {
@@ -362,7 +365,8 @@ pub fn run(a: ControllerArgs) -> Result<()> {
     let path_pub: Publisher<Path> = net.publisher(&a.path_topic, ("nav_msgs", "Path"), QosSpec::reliable(1))?;
     let marker_pub: Publisher<MarkerArray> =
         net.publisher(&a.markers_topic, ("visualization_msgs", "MarkerArray"), QosSpec::reliable(1))?;
-    let diagnostics = net.publisher(&a.diagnostics_topic, ("diagnostic_msgs", "DiagnosticArray"), QosSpec::reliable(10))?;
+    let diagnostics =
+        net.publisher(&a.diagnostics_topic, ("diagnostic_msgs", "DiagnosticArray"), QosSpec::reliable(10))?;
     eprintln!(
         "wmr-ros2 controller: period {} ms, timeout {:.3} ms; state {} ({}, {} on {}){}; commands {} ({}, {} on {}), order {}",
         ts * 1e3,

@@ -10,7 +10,9 @@ use std::str::FromStr;
 use anyhow::{anyhow, Context as _, Result};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
-use rustdds::{DomainParticipantBuilder, DomainParticipantStatusEvent, DomainParticipantStatusListener, StatusEvented, GUID};
+use rustdds::{
+    DomainParticipantBuilder, DomainParticipantStatusEvent, DomainParticipantStatusListener, StatusEvented, GUID,
+};
 
 /// A topic's QoS as given on the command line: `reliable[:DEPTH]` or `best-effort[:DEPTH]`
 /// (keep-last `DEPTH`, volatile).
@@ -185,34 +187,30 @@ impl Net {
                     remote_reader,
                     requested_qos,
                     offered_qos,
-                } => {
-                    if self.reported.insert(remote_reader) {
-                        self.qos_mismatches += 1;
-                        let topic = self.ours.get(&local_writer).map_or("?", |(t, _)| t.as_str());
-                        out.push(format!(
-                            "QoS mismatch on {topic}: a remote reader requests what we do not offer ({:?} incompatible; we offer {}, it requests {})",
-                            offered_qos.compliance_failure_wrt(&requested_qos),
+                } if self.reported.insert(remote_reader) => {
+                    self.qos_mismatches += 1;
+                    let topic = self.ours.get(&local_writer).map_or("?", |(t, _)| t.as_str());
+                    out.push(format!(
+                            "QoS mismatch on {topic}: a remote reader requests what we do not offer ({} incompatible; we offer {}, it requests {})",
+                            offered_qos.compliance_failure_wrt(&requested_qos).map_or("?".into(), |p| format!("{p:?}")),
                             describe(&offered_qos),
                             describe(&requested_qos)
                         ));
-                    }
                 }
                 DomainParticipantStatusEvent::RemoteWriterQosIncompatible {
                     local_reader,
                     remote_writer,
                     requested_qos,
                     offered_qos,
-                } => {
-                    if self.reported.insert(remote_writer) {
-                        self.qos_mismatches += 1;
-                        let topic = self.ours.get(&local_reader).map_or("?", |(t, _)| t.as_str());
-                        out.push(format!(
-                            "QoS mismatch on {topic}: a remote writer offers less than we request ({:?} incompatible; it offers {}, we request {})",
-                            offered_qos.compliance_failure_wrt(&requested_qos),
+                } if self.reported.insert(remote_writer) => {
+                    self.qos_mismatches += 1;
+                    let topic = self.ours.get(&local_reader).map_or("?", |(t, _)| t.as_str());
+                    out.push(format!(
+                            "QoS mismatch on {topic}: a remote writer offers less than we request ({} incompatible; it offers {}, we request {})",
+                            offered_qos.compliance_failure_wrt(&requested_qos).map_or("?".into(), |p| format!("{p:?}")),
                             describe(&offered_qos),
                             describe(&requested_qos)
                         ));
-                    }
                 }
                 DomainParticipantStatusEvent::ReaderDetected { reader: d }
                 | DomainParticipantStatusEvent::WriterDetected { writer: d } => {

@@ -9,8 +9,6 @@ use clap::{Parser, Subcommand};
 
 use wmr_ros2::{controller, robot};
 
-
-
 /// wmr as a ROS 2 node over DDS (docs/ros2.md)
 #[derive(Parser, Debug)]
 #[command(name = "wmr-ros2", version)]

@@ -431,13 +431,24 @@ pub fn planar_quaternion(theta: f64) -> Quaternion {
     plain
 }
 
-/// `x` moved by `n` units in the last place (through zero, across signs).
+/// `x` moved by `n` units in the last place (through zero, across signs; `x` finite).
 fn ulps(x: f64, n: i64) -> f64 {
     let mut y = x;
     for _ in 0..n.unsigned_abs() {
-        y = if n > 0 { y.next_up() } else { y.next_down() };
+        y = next(y, n > 0);
     }
     y
+}
+
+/// The next double above (`up`) or below a finite `x` (`f64::next_up` needs Rust 1.86).
+fn next(x: f64, up: bool) -> f64 {
+    if x == 0.0 {
+        let tiny = f64::from_bits(1);
+        return if up { tiny } else { -tiny };
+    }
+    let b = x.to_bits();
+    // away from zero is +1 on the magnitude's bits, towards zero -1
+    f64::from_bits(if (x > 0.0) == up { b + 1 } else { b - 1 })
 }
 
 /// The label of a command's single dimension: `efforts@SEC.NANOSEC`, the stamp of the state
@@ -515,12 +526,25 @@ mod tests {
     }
 
     #[test]
+    fn next_steps_one_double() {
+        for x in [1.0, -1.0, 0.5, -3.9, 1e-300] {
+            assert!(next(x, true) > x && next(x, false) < x);
+            assert_eq!(next(next(x, true), false), x);
+            assert_eq!(next(x, true), x + (next(x, true) - x)); // one representable step
+        }
+        assert_eq!(next(0.0, true), f64::from_bits(1));
+        assert_eq!(ulps(1.0, 2), 1.0 + 2.0 * f64::EPSILON);
+        assert_eq!(ulps(1.0, -1), 1.0 - f64::EPSILON / 2.0);
+    }
+
+    #[test]
     fn planar_quaternion_round_trips_every_heading_exactly() {
+        use std::f64::consts::TAU;
         // a deterministic sweep of headings over (-2 pi, 2 pi], plus the paper's start
         let mut bad = 0;
         let n = 200_000;
         for i in 0..=n {
-            let theta = -6.283 + 12.566 * (i as f64 / n as f64) + 1e-7 * (i as f64).sin();
+            let theta = TAU * (2.0 * i as f64 / n as f64 - 1.0) * 0.99999 + 1e-7 * (i as f64).sin();
             let q = planar_quaternion(theta);
             if yaw(&q) != theta {
                 // never more than an ulp off
@@ -539,7 +563,7 @@ mod tests {
         // the plain half-angle form does not round-trip every heading: the search is needed
         let plain = (0..=n)
             .filter(|&i| {
-                let theta = -6.283 + 12.566 * (i as f64 / n as f64);
+                let theta = TAU * (2.0 * i as f64 / n as f64 - 1.0) * 0.99999;
                 let (s, c) = libm::sincos(0.5 * theta);
                 yaw(&Quaternion { x: 0.0, y: 0.0, z: s, w: c }) != theta
             })

@@ -243,9 +243,15 @@ mod tests {
         );
         assert_eq!(g.on_state(base + MS + 400_000, &ok(0.0), t0), Verdict::Duplicate);
         // a skipped state: two ticks
-        assert_eq!(g.on_state(base + 3 * MS, &ok(0.0), t0), Verdict::Step { k: 3, ticks: 2, restart: false, recovered: None });
+        assert_eq!(
+            g.on_state(base + 3 * MS, &ok(0.0), t0),
+            Verdict::Step { k: 3, ticks: 2, restart: false, recovered: None }
+        );
         // a gap longer than the timeout restarts the controller
-        assert_eq!(g.on_state(base + 10 * MS, &ok(0.0), t0), Verdict::Step { k: 10, ticks: 7, restart: true, recovered: None });
+        assert_eq!(
+            g.on_state(base + 10 * MS, &ok(0.0), t0),
+            Verdict::Step { k: 10, ticks: 7, restart: true, recovered: None }
+        );
         assert_eq!(g.counts.stepped, 4);
         assert_eq!(g.counts.duplicates, 1);
     }
@@ -298,7 +304,9 @@ mod tests {
         assert!(matches!(g.on_state(5 * MS, &ok(f64::NAN), t0 + ms(5)), Verdict::Reject(_)));
         assert_eq!(g.fault().map(Fault::kind), Some("timeout"));
         let v = g.on_state(6 * MS, &ok(0.0), t0 + ms(6));
-        let Verdict::Step { k: 6, restart: true, recovered: Some(Fault::Timeout { .. }), .. } = v else { panic!("{v:?}") };
+        let Verdict::Step { k: 6, restart: true, recovered: Some(Fault::Timeout { .. }), .. } = v else {
+            panic!("{v:?}")
+        };
         assert_eq!(g.on_timer(t0 + ms(7)), None);
     }
 }

@@ -33,7 +33,8 @@ fn number(o: &Output, key: &str) -> f64 {
 
 fn summary(o: &Output) -> serde_json::Value {
     let out = String::from_utf8_lossy(&o.stdout);
-    let line = out.lines().last().unwrap_or_else(|| panic!("no summary; stderr: {}", String::from_utf8_lossy(&o.stderr)));
+    let line =
+        out.lines().last().unwrap_or_else(|| panic!("no summary; stderr: {}", String::from_utf8_lossy(&o.stderr)));
     serde_json::from_str(line).unwrap()
 }
 
@@ -41,16 +42,29 @@ fn summary(o: &Output) -> serde_json::Value {
 fn lockstep_over_dds_ends_at_the_simulators_state() {
     let d = domain(0);
     let set = ["--set", "simulation.duration=0.5"];
-    let ctrl = spawn(
-        &[
-            &["controller", "--scenario", "paper", "--exact-state", "--state-qos", "reliable:100", "--timeout", "10"][..],
-            &["--exit-after-idle", "1", "--max-wait", "30"][..],
-            &set[..],
-        ]
-        .concat(),
+    let ctrl =
+        spawn(
+            &[
+                &[
+                    "controller",
+                    "--scenario",
+                    "paper",
+                    "--exact-state",
+                    "--state-qos",
+                    "reliable:100",
+                    "--timeout",
+                    "10",
+                ][..],
+                &["--exit-after-idle", "1", "--max-wait", "30"][..],
+                &set[..],
+            ]
+            .concat(),
+            &d,
+        );
+    let robot = spawn(
+        &[&["robot", "--scenario", "paper", "--lockstep", "--state-qos", "reliable:100"][..], &set[..]].concat(),
         &d,
     );
-    let robot = spawn(&[&["robot", "--scenario", "paper", "--lockstep", "--state-qos", "reliable:100"][..], &set[..]].concat(), &d);
     let r = robot.wait_with_output().unwrap();
     let c = ctrl.wait_with_output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -93,7 +107,11 @@ fn a_qos_the_peer_cannot_match_is_reported() {
 fn real_time_robot_and_controller_close_the_loop() {
     let d = domain(2);
     let set = ["--set", "simulation.duration=0.3"];
-    let ctrl = spawn(&[&["controller", "--scenario", "paper", "--exit-after-idle", "0.5", "--max-wait", "30"][..], &set[..]].concat(), &d);
+    let ctrl = spawn(
+        &[&["controller", "--scenario", "paper", "--exit-after-idle", "0.5", "--max-wait", "30"][..], &set[..]]
+            .concat(),
+        &d,
+    );
     let robot = spawn(&[&["robot", "--scenario", "paper"][..], &set[..]].concat(), &d);
     let r = robot.wait_with_output().unwrap();
     let c = ctrl.wait_with_output().unwrap();
