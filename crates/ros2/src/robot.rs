@@ -89,9 +89,7 @@ struct Io {
 
 impl Io {
     fn publish(&self, m: &Measurement, stamp: Time, applied: [f64; 2]) -> Odometry {
-        let o = odometry(m, stamp, &self.frame, &self.child);
-        let _ = self.exact.publish(msg::exact_state(stamp, [m.x, m.y, m.theta, m.v, m.omega]));
-        let _ = self.odom.publish(o.clone());
+        // the joint state first: a controller that takes its wheel rates steps on the odometry
         let (r, b) = self.geometry;
         let _ = self.joints.publish(JointState {
             header: Header { stamp, frame_id: self.child.clone() },
@@ -100,6 +98,9 @@ impl Io {
             velocity: vec![(m.v + b * m.omega) / r, (m.v - b * m.omega) / r],
             effort: applied.to_vec(),
         });
+        let o = odometry(m, stamp, &self.frame, &self.child);
+        let _ = self.exact.publish(msg::exact_state(stamp, [m.x, m.y, m.theta, m.v, m.omega]));
+        let _ = self.odom.publish(o.clone());
         o
     }
 

@@ -105,13 +105,27 @@ fn a_qos_the_peer_cannot_match_is_reported() {
 
 #[test]
 fn real_time_robot_and_controller_close_the_loop() {
+    // the wheel rates from the joint states, the pose from the odometry
     let d = domain(2);
     let set = ["--set", "simulation.duration=0.3"];
-    let ctrl = spawn(
-        &[&["controller", "--scenario", "paper", "--exit-after-idle", "0.5", "--max-wait", "30"][..], &set[..]]
+    let ctrl =
+        spawn(
+            &[
+                &[
+                    "controller",
+                    "--scenario",
+                    "paper",
+                    "--joint-states",
+                    "--exit-after-idle",
+                    "0.5",
+                    "--max-wait",
+                    "30",
+                ][..],
+                &set[..],
+            ]
             .concat(),
-        &d,
-    );
+            &d,
+        );
     let robot = spawn(&[&["robot", "--scenario", "paper"][..], &set[..]].concat(), &d);
     let r = robot.wait_with_output().unwrap();
     let c = ctrl.wait_with_output().unwrap();
