@@ -2,89 +2,80 @@
 //! simulator's own pieces: [`ControlSession`] (the controller's side: reference, world,
 //! controller) and [`RobotPlant`] (the plant's side: true plant, disturbance, sensors, RK4).
 //!
-//! This is an adapter until the control session of issue 12 lands: [`ControlSession::step`]
-//! has the session's shape, `step(t, measurement) -> command`, so the node changes little
-//! when it moves onto it. Both ends call exactly the functions `Simulation::tick` calls, in
+//! [`ControlSession`] is a thin layer on `wmr_sim::session::Session` (issue 12), so the
+//! node's controller is built and stepped exactly as the simulator's. Both ends call exactly the functions `Simulation::tick` calls, in
 //! its order (SPEC S2), so a loop closed through them, in process or over DDS, ends where
 //! `wmr run` ends, bit for bit (tested below and by `scripts/ros2-check.sh`).
 
 use wmr_core::math::deg;
-use wmr_core::{Command, Controller, ControllerParams, Measurement, Plant, PlantState, Stage, Vec2};
+use wmr_core::{Command, Measurement, Plant, PlantState, Stage, Vec2};
 use wmr_sim::disturbance::Disturbance;
 use wmr_sim::reference::Reference;
 use wmr_sim::sensors::{Sensors, WheelGeometry};
-use wmr_sim::sim::{controller_params, obstacles, plant};
+use wmr_sim::session::{Session, StepStatus};
+use wmr_sim::sim::plant;
 use wmr_sim::world::World;
 use wmr_sim::Scenario;
 
-/// The controller's side of the loop: what the controller knows (the reference, the obstacle
-/// world) and the controller, started from the first measurement it is given.
+/// The controller's side of the loop: the control session of `wmr_sim::session` (reference,
+/// world, controller with its safety layer and detour planner), with the node's two extra
+/// needs: a command for every state and a way to say that zero was applied instead.
 #[derive(Clone, Debug)]
 pub struct ControlSession {
-    params: ControllerParams,
-    reference: Reference,
-    world: World,
-    dt: f64,
-    controller: Option<Controller>,
+    inner: Session,
 }
 
 impl ControlSession {
     /// A session for a (loaded, validated) scenario.
     pub fn new(scenario: &Scenario) -> Self {
-        let s = scenario.clone().resolve();
-        ControlSession {
-            params: controller_params(&s),
-            reference: Reference::from_cfg(&s.reference),
-            world: World::new(obstacles(&s), s.sensors.detection_range, s.robot.footprint_radius),
-            dt: s.simulation.step,
-            controller: None,
-        }
+        ControlSession { inner: Session::new(scenario) }
     }
 
     /// The control period `Ts`, s.
     pub fn period(&self) -> f64 {
-        self.dt
+        self.inner.period()
     }
 
     /// The reference trajectory.
     pub fn reference(&self) -> &Reference {
-        &self.reference
+        self.inner.reference()
     }
 
     /// The obstacle world (all obstacles, and which of them the controller knows).
     pub fn world(&self) -> &World {
-        &self.world
+        self.inner.world()
     }
 
     /// True once a measurement has started the controller.
     pub fn started(&self) -> bool {
-        self.controller.is_some()
+        self.inner.started()
     }
 
-    /// One control tick at time `t` (s) with the measurement of `t`, `dt` (s) since the
-    /// previous tick (`Ts` in a regular loop): SPEC S2 steps 2-5. The first call starts the
-    /// controller from its measurement, as the simulator does. Obstacles within the sensors'
-    /// range are detected from the *measured* position (the simulator uses the true one; the
-    /// two agree without position noise).
-    pub fn step(&mut self, t: f64, m: &Measurement, dt: f64) -> Command {
-        let c = self.controller.get_or_insert_with(|| Controller::new(self.params, m));
-        self.world.sense([m.x, m.y], t);
-        let r = self.reference.sample(t);
-        c.step(m, &r, &self.world, t, dt)
+    /// One control tick at time `t` (s) with the measurement of `t` (SPEC S2 steps 2-5), through
+    /// [`Session::step`]: the first call starts the controller from its measurement, as the
+    /// simulator does; obstacles within the sensors' range are detected from the *measured*
+    /// position. A step the session refuses (a non-finite value, a time that does not increase
+    /// or skips more than 1.5 periods) gives zero torques, and the observer assumes them.
+    /// `_dt` is the time since the previous tick; the session's own period is used.
+    pub fn step(&mut self, t: f64, m: &Measurement, _dt: f64) -> Command {
+        let step = self.inner.step(t, m);
+        if step.status == StepStatus::Ok {
+            self.inner.diagnostics().command
+        } else {
+            Command { wheels: [0.0; 2], ..Command::default() }
+        }
     }
 
     /// Record that zero torques were applied instead of the last command (the safety layer
     /// overrode it): the observer is fed zero input next tick.
     pub fn applied_zero(&mut self) {
-        if let Some(c) = &mut self.controller {
-            c.state.u_prev = [0.0; 2];
-        }
+        self.inner.applied_zero();
     }
 
     /// Forget the controller's state: the next [`step`](Self::step) starts it afresh from its
-    /// measurement (observer at the measurement, no held input). Known obstacles stay known.
+    /// measurement (observer at the measurement, no held input, detected obstacles forgotten).
     pub fn reset(&mut self) {
-        self.controller = None;
+        self.inner.reset();
     }
 }
 

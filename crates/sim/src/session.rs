@@ -372,6 +372,17 @@ impl Session {
         cmd
     }
 
+    /// Tell the session that zero torques were applied instead of the last command (an outer
+    /// safety layer, e.g. a watchdog, overrode it): the observer is fed zero input next step.
+    pub fn applied_zero(&mut self) {
+        self.controller.state.u_prev = [0.0; 2];
+    }
+
+    /// True once a step has started the controller from its measurement.
+    pub fn started(&self) -> bool {
+        self.started
+    }
+
     /// The reference sampled by the last accepted step.
     #[inline]
     pub fn last_reference(&self) -> RefSample {
