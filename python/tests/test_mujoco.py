@@ -25,7 +25,7 @@ else:
 import wmr.mujoco as wm  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
-CLUTTER = REPO / "sweeps" / "clutter-density.toml"
+CLUTTER = REPO / "sweeps" / "mujoco-clutter.toml"
 
 
 def test_the_pinned_mujoco_is_installed():
