@@ -121,7 +121,7 @@ impl Pieces {
                 self.add(4, meter.end(a));
                 kin
             }
-            KinematicLaw::Kanayama(_) | KinematicLaw::Dwa(_) => Default::default(),
+            KinematicLaw::Kanayama(_) => Default::default(),
         };
         let kin = black_box(kin);
 

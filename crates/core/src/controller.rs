@@ -9,6 +9,7 @@ pub use crate::dynamic::{ComputedTorqueParams, EsoLawParams, LadrcParams, PdPara
 pub use crate::kanayama::KanayamaParams;
 pub use crate::kinematic::{KinematicOutput, KinematicState, Measurement};
 
+#[cfg(feature = "dwa")]
 use crate::dwa::{dwa_law, DwaLimits, DwaParams, DwaState};
 use crate::dynamic::{computed_torque_law, eso_law, ladrc_law, pd_law};
 use crate::kanayama::kanayama_law;
@@ -31,7 +32,8 @@ pub enum KinematicLaw {
     Potential(KinematicParams),
     /// Kanayama et al. (1990), with the S6 potential added to its error.
     Kanayama(KanayamaParams),
-    /// The dynamic window approach (Fox, Burgard and Thrun 1997), [`crate::dwa`].
+    /// The dynamic window approach (Fox, Burgard and Thrun 1997), `crate::dwa` (feature `dwa`).
+    #[cfg(feature = "dwa")]
     Dwa(DwaParams),
 }
 
@@ -121,6 +123,7 @@ pub struct ControllerState {
     /// unit vector across the planned path; `None`: normal tracking.
     pub guided: Option<Vec2>,
     /// State of the DWA law (its held choice).
+    #[cfg(feature = "dwa")]
     pub dwa: DwaState,
 }
 
@@ -157,6 +160,7 @@ pub struct Controller {
     /// The deceleration the safety layer counts on, m/s^2 ([`SafetyParams::brake`]).
     brake: f64,
     /// The accelerations of the DWA law's dynamic window.
+    #[cfg(feature = "dwa")]
     dwa_limits: DwaLimits,
 }
 
@@ -176,18 +180,21 @@ impl Controller {
                 pd: PdState::default(),
                 u_prev: [0.0; 2],
                 guided: None,
+                #[cfg(feature = "dwa")]
                 dwa: DwaState::default(),
             },
             law_fal,
             brake: params
                 .safety
                 .map_or(0.0, |s| s.brake(params.nominal.mass, params.nominal.wheel_radius, params.torque_limit)),
+            #[cfg(feature = "dwa")]
             dwa_limits: Self::dwa_limits(&params),
         }
     }
 
     /// The DWA window's accelerations: what the torque limit allows with the nominal model, or
     /// the law's own without a limit.
+    #[cfg(feature = "dwa")]
     fn dwa_limits(p: &ControllerParams) -> DwaLimits {
         let n = &p.nominal;
         match (p.kinematic, p.torque_limit) {
@@ -253,6 +260,7 @@ impl Controller {
         let potential = match &p.kinematic {
             KinematicLaw::Potential(kp) => p.repulsion.apply(&raw, kp.k1 * kp.potential_gain),
             KinematicLaw::Kanayama(kp) => p.repulsion.apply(&raw, kp.kx * kp.potential_gain),
+            #[cfg(feature = "dwa")]
             KinematicLaw::Dwa(_) => raw,
         };
         let mut barriers = Barriers::default();
@@ -292,6 +300,7 @@ impl Controller {
                 })
             }
             KinematicLaw::Kanayama(kp) => kanayama_law(kp, m, sincos, reference, &potential),
+            #[cfg(feature = "dwa")]
             KinematicLaw::Dwa(dp) => dwa_law(dp, &self.dwa_limits, &mut self.state.dwa, m, reference, world, t),
         };
         let mut interval: Option<SpeedInterval> = None;

@@ -22,6 +22,7 @@
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
 pub mod controller;
+#[cfg(feature = "dwa")]
 pub mod dwa;
 pub mod dynamic;
 pub mod kanayama;

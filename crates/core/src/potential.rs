@@ -277,7 +277,9 @@ impl Polygon {
         p
     }
 
-    #[inline]
+    // out of line: the potential and the safety layer both call it, and one copy
+    // of a polygon's (or a wall's) distance is enough on a microcontroller
+    #[inline(never)]
     fn surface_distance(&self, z: Vec2, w: Vec2) -> SurfaceDistance {
         // n <= MAX_VERTICES by construction; saying so lets the compiler drop the index checks
         // (the control step has no panic path: firmware/, `panic-never`)
@@ -392,7 +394,9 @@ impl Segment {
         }
     }
 
-    #[inline]
+    // out of line: the potential and the safety layer both call it, and one copy
+    // of a polygon's (or a wall's) distance is enough on a microcontroller
+    #[inline(never)]
     fn surface_distance(&self, z: Vec2, w: Vec2) -> SurfaceDistance {
         let e = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
         let len2 = dot(e, e);

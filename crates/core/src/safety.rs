@@ -95,20 +95,20 @@ impl RepulsionBound {
     pub fn apply(&self, pot: &PotentialEval, k: f64) -> PotentialEval {
         let gn = norm(pot.grad);
         let q = k * gn;
-        // also false for a NaN: nothing to bound
-        if !(q > self.linear) {
+        // a NaN has nothing to bound either
+        if q.is_nan() || q <= self.linear {
             return *pot;
         }
         let (f, fp) = self.radial(q);
         let s = f / q;
         let n = [pot.grad[0] / gn, pot.grad[1] / gn];
         let r = dot(n, pot.hess_w);
-        let mut out = *pot;
-        for i in 0..2 {
-            out.grad[i] = s * pot.grad[i];
-            out.hess_w[i] = s * pot.hess_w[i] + (fp - s) * r * n[i];
+        let (g, h) = (pot.grad, pot.hess_w);
+        PotentialEval {
+            grad: [s * g[0], s * g[1]],
+            hess_w: [s * h[0] + (fp - s) * r * n[0], s * h[1] + (fp - s) * r * n[1]],
+            ..*pot
         }
-        out
     }
 }
 

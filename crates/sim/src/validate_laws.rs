@@ -123,7 +123,7 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
         for (key, v, what) in positive {
             if !bad(v) && v <= 0.0 {
                 out.push(Diagnostic::error(
-                    &format!("controller.safety.{key}"),
+                    format!("controller.safety.{key}"),
                     format!("{what} must be positive, got {v}"),
                 ));
             }
@@ -134,7 +134,7 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
                 format!("the margin (m) must not be negative, got {}", sf.margin),
             ));
         }
-        if !bad(sf.brake_fraction) && !(sf.brake_fraction > 0.0 && sf.brake_fraction <= 1.0) {
+        if !(bad(sf.brake_fraction) || sf.brake_fraction > 0.0 && sf.brake_fraction <= 1.0) {
             out.push(Diagnostic::error(
                 "controller.safety.brake_fraction",
                 format!("the braking fraction must be in (0, 1], got {}", sf.brake_fraction),
@@ -172,7 +172,7 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
         ];
         for (key, v) in positive {
             if !bad(v) && v <= 0.0 {
-                out.push(Diagnostic::error(&format!("controller.detour.{key}"), format!("must be positive, got {v}")));
+                out.push(Diagnostic::error(format!("controller.detour.{key}"), format!("must be positive, got {v}")));
             }
         }
         if d.max_cells < 16 {
@@ -208,13 +208,13 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
         ];
         for (key, v) in positive {
             if !bad(v) && v <= 0.0 {
-                out.push(Diagnostic::error(&format!("controller.dwa.{key}"), format!("must be positive, got {v}")));
+                out.push(Diagnostic::error(format!("controller.dwa.{key}"), format!("must be positive, got {v}")));
             }
         }
         for (key, v) in [("n_v", d.n_v), ("n_w", d.n_w)] {
             if v == 0 || v > 101 {
                 out.push(Diagnostic::error(
-                    &format!("controller.dwa.{key}"),
+                    format!("controller.dwa.{key}"),
                     format!("must be 1 to 101 samples, got {v}"),
                 ));
             }
