@@ -165,7 +165,7 @@ enum Command {
         /// Episodes of the sweep-throughput measurement.
         #[arg(long, default_value_t = 40)]
         episodes: usize,
-        /// Replace the scenario's controller with a named law preset before the `--set` overrides.
+        /// Replace the scenario's controller with a named law preset (`wmr laws` lists them).
         #[arg(long)]
         law: Option<String>,
         #[command(flatten)]
@@ -210,25 +210,20 @@ pub(crate) fn load(name: &str, set: &[String], quiet: bool) -> Result<wmr_sim::l
     Ok(loaded)
 }
 
-/// [`load`] with a law preset: the scenario is loaded without the overrides, the preset
-/// replaces its controller, then the overrides apply on top, so that
-/// `--law enhanced --set controller.safety.enabled=false` changes the preset (the overrides
-/// are validated like the file).
+/// [`load`], then the law preset `law` replaces the scenario's `[controller]` and `[observer]`
+/// (as `wmr run --law` always has: the overrides apply to the scenario, the preset to its
+/// controller).
 pub(crate) fn load_with_law(
     name: &str,
     law: Option<&str>,
     set: &[String],
     quiet: bool,
 ) -> Result<wmr_sim::load::Loaded, Fail> {
-    let Some(law) = law else { return load(name, set, quiet) };
-    let mut loaded = load(name, &[], quiet)?;
-    crate::compare::apply_law(&mut loaded.scenario, law).map_err(Fail::Usage)?;
-    if set.is_empty() {
-        return Ok(loaded);
+    let mut loaded = load(name, set, quiet)?;
+    if let Some(law) = law {
+        crate::compare::apply_law(&mut loaded.scenario, law).map_err(Fail::Usage)?;
     }
-    let text = loaded.scenario.to_toml();
-    let origin = format!("{name} with --law {law}");
-    wmr_sim::load::from_str(&text, &origin, set).map_err(Fail::Scenario)
+    Ok(loaded)
 }
 
 fn real_main() -> Result<(), Fail> {
