@@ -7,7 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use wmr_core::potential::{Polygon, Segment};
+use wmr_core::geometry::{Polygon, Segment};
 use wmr_core::{Avoidance, Obstacle, PotentialField, Shape};
 
 /// Obstacle `i` of a mixed world: circles, boxes, pentagons and walls on a 2 m grid east of

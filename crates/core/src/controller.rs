@@ -17,11 +17,9 @@ use crate::kinematic::{kinematic_law_filtered, KinematicParams};
 use crate::math::{clamp_abs, dot, Fal};
 use crate::observer::{Eso, EsoParams, EsoState};
 use crate::plant::RobotParams;
-use crate::potential::{PotentialEval, PotentialField};
+use crate::potential::{Near, PotentialEval, PotentialField, MAX_NEARBY};
 use crate::reference::RefSample;
-use crate::safety::{
-    accel_cap, allocate, clamp_to, project, speed_interval, Barriers, Near, SpeedInterval, MAX_NEARBY,
-};
+use crate::safety::{accel_cap, allocate, clamp_to, project, speed_interval, Barriers, SpeedInterval};
 pub use crate::safety::{RepulsionBound, SafetyParams};
 use crate::Vec2;
 

@@ -29,8 +29,8 @@
 use crate::kinematic::{KinematicOutput, Measurement};
 use crate::math::{dot, wrap_angle};
 use crate::potential::PotentialField;
+use crate::potential::{Near, MAX_NEARBY};
 use crate::reference::RefSample;
-use crate::safety::{Near, MAX_NEARBY};
 
 /// Parameters of the DWA law. Defaults are the `dwa` preset's.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -263,7 +263,8 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::potential::{Avoidance, NoObstacles, Obstacle, Shape};
+    use crate::geometry::Shape;
+    use crate::potential::{Avoidance, NoObstacles, Obstacle};
 
     fn lim() -> DwaLimits {
         DwaLimits { a_v: 2.0, a_w: 6.0 }

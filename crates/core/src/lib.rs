@@ -21,26 +21,32 @@
 #![forbid(unsafe_code)]
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
+// `wmr_core::...` paths in the parameter tables' serde attributes resolve inside this crate too
+extern crate self as wmr_core;
+
 pub mod controller;
 #[cfg(feature = "dwa")]
 pub mod dwa;
 pub mod dynamic;
+pub mod geometry;
 pub mod kanayama;
 pub mod kinematic;
 pub mod math;
 pub mod observer;
 pub mod paper;
+pub mod params;
 pub mod plant;
 pub mod potential;
 pub mod reference;
 pub mod safety;
 
 pub use controller::{Command, Controller, ControllerParams, KinematicLaw, LawParams, Measurement};
+pub use geometry::Shape;
 pub use kanayama::KanayamaParams;
 pub use kinematic::{HeadingMode, KinematicParams};
 pub use observer::{Eso, EsoParams};
 pub use plant::{Forcing, Friction, Plant, PlantState, Rk4Step, RobotParams, Stage};
-pub use potential::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape};
+pub use potential::{Avoidance, Obstacle, PotentialEval, PotentialField};
 pub use reference::RefSample;
 
 /// A two-vector `[x, y]` (or `[v, omega]` for the two velocity channels).

@@ -7,8 +7,9 @@
 //! `paper_defaults` builds the core's structs from `scenarios/paper.toml` and checks that they
 //! equal these values and those defaults, bit for bit.
 
+use crate::geometry::Shape;
 use crate::plant::{Forcing, PlantState};
-use crate::potential::{Avoidance, Obstacle, Shape};
+use crate::potential::{Avoidance, Obstacle};
 use crate::reference::Line;
 use crate::Vec2;
 

@@ -50,7 +50,7 @@
 //! Nothing here allocates; every loop is bounded by [`MAX_NEARBY`].
 
 use crate::math::{clamp_abs, dot, norm};
-use crate::potential::PotentialEval;
+use crate::potential::{Near, PotentialEval, MAX_NEARBY};
 use crate::Vec2;
 
 /// A smooth bound on the avoidance velocity (module docs).
@@ -110,44 +110,6 @@ impl RepulsionBound {
             ..*pot
         }
     }
-}
-
-/// Largest number of obstacles the safety layer looks at in one tick (the nearest ones).
-pub const MAX_NEARBY: usize = 8;
-
-/// One obstacle near the robot, as the safety layer sees it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Near {
-    /// Surface distance `L`, m.
-    pub l: f64,
-    /// `grad L` (unit outward normal at the robot), dimensionless.
-    pub normal: Vec2,
-    /// The obstacle's avoidance radius `d_s`, m.
-    pub d_s: f64,
-    /// The obstacle's velocity `c'`, m/s.
-    pub velocity: Vec2,
-}
-
-/// Keep the `n` entries of `out` sorted by `l - d_s`, inserting `x` if it is among the
-/// nearest [`MAX_NEARBY`]; returns the new count.
-#[inline]
-pub fn insert_nearest(out: &mut [Near; MAX_NEARBY], n: usize, x: Near) -> usize {
-    let key = |a: &Near| a.l - a.d_s;
-    let n = n.min(MAX_NEARBY);
-    let mut j = if n < MAX_NEARBY {
-        out[n] = x;
-        n
-    } else if key(&x) < key(&out[MAX_NEARBY - 1]) {
-        out[MAX_NEARBY - 1] = x;
-        MAX_NEARBY - 1
-    } else {
-        return n;
-    };
-    while j > 0 && key(&out[j]) < key(&out[j - 1]) {
-        out.swap(j, j - 1);
-        j -= 1;
-    }
-    (n + 1).min(MAX_NEARBY)
 }
 
 /// Parameters of the safety layer (module docs). Defaults are the `enhanced` law's.
@@ -511,19 +473,5 @@ mod tests {
         // 1.5 N m, r = 0.05 m, 10 kg: 0.5 * 2 * 1.5 / 0.5 = 3 m/s^2, capped at 2
         assert_eq!(s.brake(10.0, 0.05, Some(1.5)), 2.0);
         assert!((s.brake(10.0, 0.05, Some(0.5)) - 1.0).abs() < 1e-15);
-    }
-
-    #[test]
-    fn insert_keeps_the_nearest_sorted() {
-        let mut out = [Near::default(); MAX_NEARBY];
-        let mut n = 0;
-        for k in 0..20 {
-            let l = ((k * 7) % 20) as f64 * 0.1;
-            n = insert_nearest(&mut out, n, Near { l, d_s: 0.0, ..Default::default() });
-        }
-        assert_eq!(n, MAX_NEARBY);
-        for (j, o) in out.iter().enumerate() {
-            assert!((o.l - 0.1 * j as f64).abs() < 1e-12);
-        }
     }
 }

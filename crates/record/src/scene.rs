@@ -235,7 +235,7 @@ pub fn path(id: &str, points: &[[f64; 2]], color: Color, stamp: Time) -> SceneUp
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wmr_core::potential::{Polygon, Segment};
+    use wmr_core::geometry::{Polygon, Segment};
 
     #[test]
     fn boundaries_lie_at_their_surface_distance() {

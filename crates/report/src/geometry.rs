@@ -174,7 +174,7 @@ mod tests {
 
     #[test]
     fn polygon_and_segment_outlines_are_at_surface_distance() {
-        use wmr_core::potential::{Polygon, Segment};
+        use wmr_core::geometry::{Polygon, Segment};
         let shapes = [
             Shape::Polygon(Polygon::new(&[[0.0, 0.0], [1.0, 0.0], [1.5, 0.8], [0.2, 1.0]]).unwrap()),
             Shape::Polygon(Polygon::rectangle([3.0, 1.0], [0.8, 0.4], 0.5).unwrap()),
@@ -203,7 +203,7 @@ mod tests {
 
     #[test]
     fn boxes_hold_the_outlines() {
-        use wmr_core::potential::{Polygon, Segment};
+        use wmr_core::geometry::{Polygon, Segment};
         let shapes = [
             Shape::Circle { center: [3.0, 1.8], radius: 0.2 },
             Shape::Polygon(Polygon::new(&[[0.0, 0.0], [1.0, 0.0], [1.5, 0.8], [0.2, 1.0]]).unwrap()),

@@ -596,8 +596,8 @@ impl ObstacleCfg {
 
     /// The core's geometry of this obstacle (at `t = 0`), or why the numbers do not make one
     /// (a polygon that is not convex, too many vertices, ...).
-    pub fn try_shape(&self) -> Result<wmr_core::Shape, wmr_core::potential::PolygonError> {
-        use wmr_core::potential::{Polygon, Segment};
+    pub fn try_shape(&self) -> Result<wmr_core::Shape, wmr_core::geometry::PolygonError> {
+        use wmr_core::geometry::{Polygon, Segment};
         Ok(match self {
             ObstacleCfg::Circle { center, radius, .. } => wmr_core::Shape::Circle { center: *center, radius: *radius },
             ObstacleCfg::Polygon { vertices, .. } => wmr_core::Shape::Polygon(Polygon::new(vertices)?),

@@ -3,7 +3,7 @@
 //! [`crate::sensors`]). Called by [`crate::validate::validate`]; non-finite numbers are
 //! reported there once, so these checks look only at finite values.
 
-use wmr_core::potential::{PolygonError, MAX_VERTICES};
+use wmr_core::geometry::{PolygonError, MAX_VERTICES};
 
 use crate::load::Diagnostic;
 use crate::scenario::{DisturbanceTerm, ObstacleCfg, ReferenceCfg, Scenario, SplineEnd};

@@ -348,7 +348,7 @@ impl PotentialField for World {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wmr_core::potential::{Polygon, Segment};
+    use wmr_core::geometry::{Polygon, Segment};
     use wmr_core::{Avoidance, Shape};
 
     fn disc(x: f64) -> Obstacle {

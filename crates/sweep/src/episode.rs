@@ -299,7 +299,7 @@ mod tests {
                 ObstacleCfg::Polygon { vertices, .. } => {
                     kinds[1] += 1;
                     assert!(POLYGON_VERTICES.contains(&vertices.len()), "{}", vertices.len());
-                    wmr_core::potential::Polygon::new(vertices).unwrap();
+                    wmr_core::geometry::Polygon::new(vertices).unwrap();
                     // every vertex on one circle (the circumcircle of the first three) whose
                     // radius is within `radius` and whose centre is inside the polygon
                     let [a, b, c] = [vertices[0], vertices[1], vertices[2]];
