@@ -114,10 +114,10 @@ impl Pieces {
         let pot = black_box(pot);
 
         let mut kst = black_box(controller.state.kinematic);
-        let kin = match &p.kinematic {
-            KinematicLaw::Potential(kp) => {
+        let kin = match &p.kinematic_law {
+            KinematicLaw::Potential => {
                 let a = meter.begin();
-                let kin = kinematic_law(kp, &mut kst, m, sc, &r, &pot);
+                let kin = kinematic_law(&p.kinematic, &mut kst, m, sc, &r, &pot);
                 self.add(4, meter.end(a));
                 kin
             }

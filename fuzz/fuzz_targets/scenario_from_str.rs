@@ -4,7 +4,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use wmr_sim::{load, NullSink, Simulation};
+use wmr_scenario::load;
+use wmr_sim::{NullSink, Simulation};
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);

@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use wmr_sim::output::write_atomic;
-use wmr_sim::{Scenario, Summary};
+use wmr_scenario::Scenario;
+use wmr_sim::Summary;
 
 use crate::fail::Fail;
 use crate::run::{run_to_dir, RunOutput};
@@ -19,7 +20,7 @@ pub const PAPER_TABLE1: [(&str, f64, f64, f64, &str); 2] =
 
 /// Replace the scenario's controller with the law preset called `name` (`wmr laws`).
 pub fn apply_law(s: &mut Scenario, name: &str) -> Result<(), String> {
-    wmr_sim::laws::apply_law(s, name)
+    wmr_scenario::laws::apply_law(s, name)
 }
 
 /// One finished run of the comparison.
@@ -141,7 +142,7 @@ pub fn compare_command(names: &[String], laws: &[String], out: Option<PathBuf>, 
         } else if let Some(c) = &base.compare {
             c.laws.clone()
         } else {
-            wmr_sim::laws::names().into_iter().map(String::from).collect()
+            wmr_scenario::laws::names().into_iter().map(String::from).collect()
         };
         for law in &laws {
             let mut s = base.clone();

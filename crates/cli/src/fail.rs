@@ -10,7 +10,7 @@ pub enum Fail {
     /// Other usage errors (exit 2).
     Usage(String),
     /// A scenario that cannot be used (exit 2).
-    Scenario(wmr_sim::load::ScenarioError),
+    Scenario(wmr_scenario::load::ScenarioError),
     /// A run that failed (exit 1).
     Run(String),
     /// Already reported; exit with this code.

@@ -199,12 +199,12 @@ fn stdin_if(names: &[&str]) -> Result<Option<String>, Fail> {
 }
 
 /// Load a scenario, printing its warnings to stderr.
-pub(crate) fn load(name: &str, set: &[String], quiet: bool) -> Result<wmr_sim::load::Loaded, Fail> {
+pub(crate) fn load(name: &str, set: &[String], quiet: bool) -> Result<wmr_scenario::load::Loaded, Fail> {
     let stdin = stdin_if(&[name])?;
-    let loaded = wmr_sim::load::load(name, set, stdin.as_deref()).map_err(Fail::Scenario)?;
+    let loaded = wmr_scenario::load::load(name, set, stdin.as_deref()).map_err(Fail::Scenario)?;
     if !quiet {
         for w in &loaded.warnings {
-            eprintln!("{}", wmr_sim::load::render(&loaded.origin, &loaded.source, w));
+            eprintln!("{}", wmr_scenario::load::render(&loaded.origin, &loaded.source, w));
         }
     }
     Ok(loaded)
@@ -218,7 +218,7 @@ pub(crate) fn load_with_law(
     law: Option<&str>,
     set: &[String],
     quiet: bool,
-) -> Result<wmr_sim::load::Loaded, Fail> {
+) -> Result<wmr_scenario::load::Loaded, Fail> {
     let mut loaded = load(name, set, quiet)?;
     if let Some(law) = law {
         crate::compare::apply_law(&mut loaded.scenario, law).map_err(Fail::Usage)?;
@@ -242,15 +242,15 @@ fn real_main() -> Result<(), Fail> {
             run::run_command(&scenario, out, law.as_deref(), &args.set, quiet, mcap)
         }
         Command::Laws => {
-            let width = wmr_sim::laws::LAWS.iter().map(|l| l.name.len()).max().unwrap_or(0);
-            for l in wmr_sim::laws::LAWS {
+            let width = wmr_scenario::laws::LAWS.iter().map(|l| l.name.len()).max().unwrap_or(0);
+            for l in wmr_scenario::laws::LAWS {
                 println!("{:width$}  {}", l.name, l.description);
             }
             Ok(())
         }
         Command::Scenarios => {
-            let width = wmr_sim::shipped::SHIPPED.iter().map(|s| s.name.len()).max().unwrap_or(0);
-            for s in wmr_sim::shipped::SHIPPED {
+            let width = wmr_scenario::shipped::SHIPPED.iter().map(|s| s.name.len()).max().unwrap_or(0);
+            for s in wmr_scenario::shipped::SHIPPED {
                 println!("{:width$}  {}", s.name, s.summary);
             }
             Ok(())

@@ -177,7 +177,7 @@ pub fn tune_command(file: &Path, out: Option<PathBuf>, threads: Option<usize>) -
     let plan = plan(&sweep_path, &[], &law_fn, None)?;
     for p in &spec.param {
         let o = vec![format!("{}={}", p.key, p.low)];
-        wmr_sim::load::from_str(&plan.base_text, &plan.base_origin, &o).map_err(Fail::Scenario)?;
+        wmr_scenario::load::from_str(&plan.base_text, &plan.base_origin, &o).map_err(Fail::Scenario)?;
     }
     let stem = file.file_stem().map_or("tune".into(), |s| s.to_string_lossy().to_string());
     let dir = out.unwrap_or_else(|| Path::new("out").join(format!("tune-{stem}")));
@@ -200,13 +200,13 @@ pub fn tune_command(file: &Path, out: Option<PathBuf>, threads: Option<usize>) -
     let mut o: Vec<String> =
         plan.spec.set.iter().map(|(k, v)| format!("{k}={}", wmr_sweep::episode::value_text(v))).collect();
     o.extend(spec.param.iter().zip(&result.best).map(|(p, x)| format!("{}={x:?}", p.key)));
-    let mut tuned = wmr_sim::load::from_str(&plan.base_text, &plan.base_origin, &o).map_err(Fail::Scenario)?.scenario;
+    let mut tuned = wmr_scenario::load::from_str(&plan.base_text, &plan.base_origin, &o).map_err(Fail::Scenario)?.scenario;
     if plan.laws[0] != OWN_LAW {
         law_fn(&mut tuned, &plan.laws[0]).map_err(Fail::Usage)?;
         // re-apply the tuned gains on top of the preset
         let text = tuned.to_toml();
         let g: Vec<String> = spec.param.iter().zip(&result.best).map(|(p, x)| format!("{}={x:?}", p.key)).collect();
-        tuned = wmr_sim::load::from_str(&text, "tuned", &g).map_err(Fail::Scenario)?.scenario;
+        tuned = wmr_scenario::load::from_str(&text, "tuned", &g).map_err(Fail::Scenario)?.scenario;
     }
     tuned.name = format!("{}-tuned", tuned.name);
     tuned.description = format!(

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use wmr_record::{McapOptions, McapSink};
 use wmr_sim::output::{write_atomic, AtomicFile};
 use wmr_sim::sink::Tee;
-use wmr_sim::{CsvSink, Decimator, NullSink, Row, Scenario, Simulation, Sink, Status, Summary};
+use wmr_scenario::Scenario;
+use wmr_sim::{CsvSink, Decimator, NullSink, Row, Simulation, Sink, Status, Summary};
 
 use crate::fail::Fail;
 

@@ -16,7 +16,7 @@ use crate::fail::Fail;
 /// `base` made absolute when it is a file (so that it resolves from the new folder).
 fn sweep_file(spec: &SweepSpec, base_origin: &str) -> Result<String, Fail> {
     let mut spec = spec.clone();
-    if wmr_sim::shipped::find(&spec.base).is_none() {
+    if wmr_scenario::shipped::find(&spec.base).is_none() {
         let abs = std::fs::canonicalize(base_origin)
             .map_err(|e| Fail::Run(format!("cannot find the base scenario {base_origin}: {e}")))?;
         spec.base = abs.display().to_string();

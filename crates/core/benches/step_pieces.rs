@@ -55,8 +55,8 @@ fn piece_kinematic(
     r: &RefSample,
     pot: &PotentialEval,
 ) -> KinematicOutput {
-    match &c.params.kinematic {
-        KinematicLaw::Potential(kp) => kinematic_law(kp, &mut c.state.kinematic, m, sc, r, pot),
+    match &c.params.kinematic_law {
+        KinematicLaw::Potential => kinematic_law(&c.params.kinematic, &mut c.state.kinematic, m, sc, r, pot),
         KinematicLaw::Kanayama(_) | KinematicLaw::Dwa(_) => KinematicOutput::default(),
     }
 }

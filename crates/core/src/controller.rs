@@ -24,21 +24,17 @@ pub use crate::safety::{RepulsionBound, SafetyParams};
 use crate::Vec2;
 
 /// Which kinematic (outer-loop) law turns the tracking error into reference velocities.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum KinematicLaw {
-    /// SPEC S6 (the paper's eq. 12) with the enhanced options of [`KinematicParams`].
-    Potential(KinematicParams),
-    /// Kanayama et al. (1990), with the S6 potential added to its error.
+    /// SPEC S6 (the paper's eq. 12) with the enhanced options of [`ControllerParams::kinematic`].
+    #[default]
+    Potential,
+    /// Kanayama et al. (1990), with the S6 potential (gain and bound of
+    /// [`ControllerParams::kinematic`]) added to its error.
     Kanayama(KanayamaParams),
     /// The dynamic window approach (Fox, Burgard and Thrun 1997), `crate::dwa` (feature `dwa`).
     #[cfg(feature = "dwa")]
     Dwa(DwaParams),
-}
-
-impl Default for KinematicLaw {
-    fn default() -> Self {
-        KinematicLaw::Potential(KinematicParams::default())
-    }
 }
 
 /// Which dynamic law turns the velocity error into torques.
@@ -67,18 +63,18 @@ pub struct ControllerParams {
     /// The controller's nominal model: `C0 = diag(mass, inertia)`, and the wheel geometry used
     /// to map `tau_bar` to wheel torques. Paper: equal to the plant.
     pub nominal: RobotParams,
-    /// Kinematic law (S6, or a baseline's).
-    pub kinematic: KinematicLaw,
+    /// The S6 law's gains and options; its potential gain and repulsion bound serve every
+    /// kinematic law that uses the potential.
+    pub kinematic: KinematicParams,
+    /// Which kinematic law runs (S6, or a baseline's with its own gains).
+    pub kinematic_law: KinematicLaw,
     /// Dynamic law (S8, or a baseline's).
     pub law: LawParams,
     /// Observer gains (S7), used by [`LawParams::Eso`]; LADRC derives its own from its bandwidth.
     pub observer: EsoParams,
     /// Per-wheel torque limit `|tau| <= limit`, N m; `None` for no limit (paper).
     pub torque_limit: Option<f64>,
-    /// The bound on the avoidance term of the kinematic law ([`crate::safety`]). Default:
-    /// [`crate::safety::SAFEGUARD`], which paper mode never reaches.
-    pub repulsion: RepulsionBound,
-    /// The safety layer ([`crate::safety`]); `None`: off (paper).
+    /// The safety layer ([`crate::safety`]); `None` or not `enabled`: off (paper).
     pub safety: Option<SafetyParams>,
 }
 
@@ -86,11 +82,11 @@ impl Default for ControllerParams {
     fn default() -> Self {
         Self {
             nominal: RobotParams::default(),
-            kinematic: KinematicLaw::default(),
+            kinematic: KinematicParams::default(),
+            kinematic_law: KinematicLaw::default(),
             law: LawParams::Eso(EsoLawParams::default()),
             observer: EsoParams::default(),
             torque_limit: None,
-            repulsion: RepulsionBound::default(),
             safety: None,
         }
     }
@@ -155,6 +151,8 @@ pub struct Controller {
     /// State.
     pub state: ControllerState,
     law_fal: Fal,
+    /// The bound on the avoidance term ([`KinematicParams::repulsion_bound`]).
+    repulsion: RepulsionBound,
     /// The deceleration the safety layer counts on, m/s^2 ([`SafetyParams::brake`]).
     brake: f64,
     /// The accelerations of the DWA law's dynamic window.
@@ -165,7 +163,8 @@ pub struct Controller {
 impl Controller {
     /// A controller started from the first measurement (`x1_hat(0) = y(0)`, held heading
     /// direction = measured heading, `u_prev = 0`).
-    pub fn new(params: ControllerParams, first: &Measurement) -> Self {
+    pub fn new(mut params: ControllerParams, first: &Measurement) -> Self {
+        params.safety = params.safety.filter(|s| s.enabled);
         let law_fal = match params.law {
             LawParams::Eso(p) => p.fal(),
             _ => Fal::new(1.0, 1.0),
@@ -182,6 +181,7 @@ impl Controller {
                 dwa: DwaState::default(),
             },
             law_fal,
+            repulsion: params.kinematic.repulsion_bound(),
             brake: params
                 .safety
                 .map_or(0.0, |s| s.brake(params.nominal.mass, params.nominal.wheel_radius, params.torque_limit)),
@@ -195,7 +195,7 @@ impl Controller {
     #[cfg(feature = "dwa")]
     fn dwa_limits(p: &ControllerParams) -> DwaLimits {
         let n = &p.nominal;
-        match (p.kinematic, p.torque_limit) {
+        match (p.kinematic_law, p.torque_limit) {
             (KinematicLaw::Dwa(_), Some(lim)) => DwaLimits {
                 a_v: 2.0 * lim / (n.wheel_radius * n.mass),
                 a_w: 2.0 * n.half_track * lim / (n.wheel_radius * n.inertia),
@@ -255,9 +255,10 @@ impl Controller {
             raw.hess_w = [hw * a[0], hw * a[1]];
         }
         // bounded avoidance term (untouched, same bits, below the bound's linear range)
-        let potential = match &p.kinematic {
-            KinematicLaw::Potential(kp) => p.repulsion.apply(&raw, kp.k1 * kp.potential_gain),
-            KinematicLaw::Kanayama(kp) => p.repulsion.apply(&raw, kp.kx * kp.potential_gain),
+        let g = p.kinematic.potential_gain;
+        let potential = match &p.kinematic_law {
+            KinematicLaw::Potential => self.repulsion.apply(&raw, p.kinematic.k1 * g),
+            KinematicLaw::Kanayama(kp) => self.repulsion.apply(&raw, kp.kx * g),
             #[cfg(feature = "dwa")]
             KinematicLaw::Dwa(_) => raw,
         };
@@ -271,15 +272,15 @@ impl Controller {
         let mut safety_active = false;
         // the parameters are matched by reference: no copy of them per tick
         let unguided;
-        let mut kinematic = &p.kinematic;
-        if let (Some(_), KinematicLaw::Potential(kp)) = (guided, kinematic) {
-            unguided = KinematicLaw::Potential(KinematicParams { circulation_gain: 0.0, ..*kp });
-            kinematic = &unguided;
+        let mut kp = &p.kinematic;
+        if guided.is_some() {
+            unguided = KinematicParams { circulation_gain: 0.0, ..*kp };
+            kp = &unguided;
         }
-        let mut kin = match kinematic {
+        let mut kin = match &p.kinematic_law {
             // one call site of the S6 law (a second would double its code on a microcontroller):
             // without barriers the filter is the identity
-            KinematicLaw::Potential(kp) => {
+            KinematicLaw::Potential => {
                 kinematic_law_filtered(kp, &mut self.state.kinematic, m, sincos, reference, &potential, |u, ud| {
                     if b.is_empty() {
                         return (u, ud);
@@ -297,7 +298,7 @@ impl Controller {
                     }
                 })
             }
-            KinematicLaw::Kanayama(kp) => kanayama_law(kp, m, sincos, reference, &potential),
+            KinematicLaw::Kanayama(kk) => kanayama_law(kk, g, m, sincos, reference, &potential),
             #[cfg(feature = "dwa")]
             KinematicLaw::Dwa(dp) => dwa_law(dp, &self.dwa_limits, &mut self.state.dwa, m, reference, world, t),
         };

@@ -28,70 +28,49 @@
 
 use crate::kinematic::{KinematicOutput, Measurement};
 use crate::math::{dot, wrap_angle};
+use crate::params::Valid;
 use crate::potential::PotentialField;
 use crate::potential::{Near, MAX_NEARBY};
 use crate::reference::RefSample;
 
-/// Parameters of the DWA law. Defaults are the `dwa` preset's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DwaParams {
-    /// Time between two choices, s. Default 0.05.
-    pub period: f64,
-    /// Dynamic window: the time over which reachable velocities are counted, s. Default 0.25.
-    pub window: f64,
-    /// Rollout horizon, s. Default 1.5.
-    pub horizon: f64,
-    /// Rollout step, s. Default 0.1.
-    pub rollout_step: f64,
-    /// Largest forward speed, m/s. Default 1.
-    pub max_speed: f64,
-    /// Largest turning rate, rad/s. Default 3.
-    pub max_turn_rate: f64,
-    /// Forward acceleration without a torque limit, m/s^2. Default 2.
-    pub accel: f64,
-    /// Angular acceleration without a torque limit, rad/s^2. Default 6.
-    pub angular_accel: f64,
-    /// Braking deceleration counted on by the admissibility test, m/s^2. Default 1.
-    pub brake_decel: f64,
-    /// Clearance `L - d_s` below which an arc counts as hitting, m. Default 0.05.
-    pub margin: f64,
-    /// Clearance at which the obstacle critic vanishes, m. Default 0.3.
-    pub clear_ref: f64,
-    /// Samples of `v` in the window. Default 9.
-    pub n_v: usize,
-    /// Samples of `omega` in the window. Default 15.
-    pub n_w: usize,
-    /// Weight of the goal distance, 1/m. Default 4.
-    pub w_goal: f64,
-    /// Weight of the heading difference at the arc's end, 1/rad. Default 0.2.
-    pub w_heading: f64,
-    /// Weight of the obstacle critic (dimensionless). Default 1.
-    pub w_clear: f64,
-    /// Weight of the speed critic (dimensionless). Default 0.1.
-    pub w_speed: f64,
-}
-
-impl Default for DwaParams {
-    fn default() -> Self {
-        Self {
-            period: 0.05,
-            window: 0.25,
-            horizon: 1.5,
-            rollout_step: 0.1,
-            max_speed: 1.0,
-            max_turn_rate: 3.0,
-            accel: 2.0,
-            angular_accel: 6.0,
-            brake_decel: 1.0,
-            margin: 0.05,
-            clear_ref: 0.3,
-            n_v: 9,
-            n_w: 15,
-            w_goal: 4.0,
-            w_heading: 0.2,
-            w_clear: 1.0,
-            w_speed: 0.1,
-        }
+crate::params! {
+    /// Parameters of the DWA law, the scenario's `[controller.dwa]`. Defaults are the `dwa`
+    /// preset's.
+    pub struct DwaParams {
+        /// The time between two choices.
+        period: f64 = 0.05; "s", Valid::POSITIVE;
+        /// The dynamic window: the time over which reachable velocities are counted.
+        window: f64 = 0.25; "s", Valid::POSITIVE;
+        /// The rollout horizon.
+        horizon: f64 = 1.5; "s", Valid::POSITIVE;
+        /// The rollout step.
+        rollout_step: f64 = 0.1; "s", Valid::POSITIVE;
+        /// The largest forward speed.
+        max_speed: f64 = 1.0; "m/s", Valid::POSITIVE;
+        /// The largest turning rate.
+        max_turn_rate: f64 = 3.0; "rad/s", Valid::POSITIVE;
+        /// The forward acceleration of the window without a torque limit.
+        accel: f64 = 2.0; "m/s^2", Valid::POSITIVE;
+        /// The angular acceleration of the window without a torque limit.
+        angular_accel: f64 = 6.0; "rad/s^2", Valid::POSITIVE;
+        /// The braking deceleration counted on by the admissibility test.
+        brake_decel: f64 = 1.0; "m/s^2", Valid::POSITIVE;
+        /// The clearance `L - d_s` below which an arc counts as hitting.
+        margin: f64 = 0.05; "m", Valid::POSITIVE;
+        /// The clearance at which the obstacle critic vanishes.
+        clear_ref: f64 = 0.3; "m", Valid::POSITIVE;
+        /// The number of samples of `v` in the window.
+        n_v: usize = 9; "", Valid::between(1.0, 101.0);
+        /// The number of samples of `omega` in the window.
+        n_w: usize = 15; "", Valid::between(1.0, 101.0);
+        /// The weight of the goal distance.
+        w_goal: f64 = 4.0; "1/m", Valid::POSITIVE;
+        /// The weight of the heading difference at the arc's end.
+        w_heading: f64 = 0.2; "1/rad", Valid::POSITIVE;
+        /// The weight of the obstacle critic.
+        w_clear: f64 = 1.0; "", Valid::POSITIVE;
+        /// The weight of the speed critic.
+        w_speed: f64 = 0.1; "", Valid::POSITIVE;
     }
 }
 

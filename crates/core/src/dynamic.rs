@@ -8,26 +8,22 @@
 
 use crate::math::{plus_zero, Fal};
 use crate::observer::EsoParams;
+use crate::params::Valid;
 use crate::plant::RobotParams;
 use crate::Vec2;
 
-/// The paper's ESO-based law (eq. 15 in the units of S7):
-/// `u = -x2_hat + k3 fal(e_nu, alpha, delta) [+ v_r']`. Defaults are the paper scenario's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EsoLawParams {
-    /// Gain `k3` on `fal(e_nu)`, in 1/s (per unit of `fal`). Paper: 5.0.
-    pub k3: f64,
-    /// `fal` exponent (dimensionless). Paper: 0.5.
-    pub alpha: f64,
-    /// `fal` linear band, m/s or rad/s. Paper: 0.05.
-    pub delta: f64,
-    /// Add the reference acceleration `(v_r', omega_r')` (m/s^2, rad/s^2). Paper: off.
-    pub accel_feedforward: bool,
-}
-
-impl Default for EsoLawParams {
-    fn default() -> Self {
-        Self { k3: 5.0, alpha: 0.5, delta: 0.05, accel_feedforward: false }
+crate::params! {
+    /// The paper's ESO-based law (eq. 15 in the units of S7), `[controller.eso]`:
+    /// `u = -x2_hat + k3 fal(e_nu, alpha, delta) [+ v_r']`. Defaults are the paper scenario's.
+    pub struct EsoLawParams {
+        /// The gain k3 of the dynamic law (eq. 15) on `fal(e_nu)`, per unit of `fal` (paper: 5).
+        k3: f64 = 5.0; "1/s", Valid::POSITIVE;
+        /// The `fal` exponent of the dynamic law (paper: 0.5).
+        alpha: f64 = 0.5; "", Valid::FRACTION;
+        /// The `fal` linear band of the dynamic law (paper: 0.05).
+        delta: f64 = 0.05; "m/s or rad/s", Valid::POSITIVE;
+        /// Add the reference acceleration `(v_r', omega_r')` (m/s^2, rad/s^2) (paper: off).
+        accel_feedforward: bool = false; "", Valid::ANY;
     }
 }
 
@@ -50,20 +46,16 @@ pub fn eso_law(p: &EsoLawParams, fal: &Fal, e_nu: Vec2, x2_hat: Vec2, ff: Vec2) 
     }
 }
 
-/// PD baseline of Table I: `u = Kp e_nu + Kd e_nu_dot_f`, no observer. Defaults are SPEC S8's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PdParams {
-    /// Proportional gain, 1/s. SPEC: 6.0.
-    pub kp: f64,
-    /// Derivative gain (dimensionless: acceleration per velocity-error rate). SPEC: 0.05.
-    pub kd: f64,
-    /// Time constant of the first-order filter on the derivative, s. SPEC: 0.01.
-    pub tf: f64,
-}
-
-impl Default for PdParams {
-    fn default() -> Self {
-        Self { kp: 6.0, kd: 0.05, tf: 0.01 }
+crate::params! {
+    /// PD baseline of Table I, `[controller.pd]`: `u = Kp e_nu + Kd e_nu_dot_f`, no observer.
+    /// Defaults are SPEC S8's.
+    pub struct PdParams {
+        /// The proportional gain Kp (SPEC: 6).
+        kp: f64 = 6.0; "1/s", Valid::POSITIVE;
+        /// The derivative gain Kd, an acceleration per velocity-error rate (SPEC: 0.05).
+        kd: f64 = 0.05; "", Valid::NON_NEGATIVE;
+        /// The time constant Tf of the first-order filter on the derivative (SPEC: 0.01).
+        filter_time_constant: f64 = 0.01; "s", Valid::POSITIVE;
     }
 }
 
@@ -80,7 +72,7 @@ pub struct PdState {
 #[inline]
 pub fn pd_law(p: &PdParams, st: &mut PdState, e_nu: Vec2, dt: f64) -> Vec2 {
     let prev = st.e_prev.unwrap_or(e_nu);
-    let a = dt / (p.tf + dt);
+    let a = dt / (p.filter_time_constant + dt);
     let mut u = [0.0; 2];
     for i in 0..2 {
         st.d_f[i] += a * ((e_nu[i] - prev[i]) / dt - st.d_f[i]);
@@ -90,31 +82,29 @@ pub fn pd_law(p: &PdParams, st: &mut PdState, e_nu: Vec2, dt: f64) -> Vec2 {
     u
 }
 
-/// Linear ADRC (LADRC) with Gao's bandwidth parameterisation.
-///
-/// Source: Z. Gao, "Scaling and bandwidth-parameterization based controller tuning", Proc.
-/// American Control Conference 2003, pp. 4989-4996. Per velocity channel the plant is
-/// `nu' = x2 + u` (S7, `b0 = 1` after `tau_bar = C0 u`); the observer is S7's ESO with
-/// `alpha = 1` and both observer poles at `-w_o`, the controller a proportional law with its
-/// pole at `-w_c`, plus the reference's derivative:
-///
-/// ```text
-/// beta01 = 2 w_o,  beta02 = w_o^2                       (linear ESO)
-/// u = -x2_hat + w_c (nu_r - x1_hat) + nu_r'
-/// ```
-///
-/// As in Gao's LADRC, the feedback uses the observer's estimate `x1_hat`, not the measurement.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LadrcParams {
-    /// Controller bandwidth `w_c`, rad/s (the proportional gain `kp = w_c`, 1/s). Default: 10.
-    pub controller_bandwidth: f64,
-    /// Observer bandwidth `w_o`, rad/s. Default: 40 (4 `w_c`).
-    pub observer_bandwidth: f64,
-}
-
-impl Default for LadrcParams {
-    fn default() -> Self {
-        Self { controller_bandwidth: 10.0, observer_bandwidth: 40.0 }
+crate::params! {
+    /// Linear ADRC (LADRC) with Gao's bandwidth parameterisation.
+    ///
+    /// Source: Z. Gao, "Scaling and bandwidth-parameterization based controller tuning", Proc.
+    /// American Control Conference 2003, pp. 4989-4996. Per velocity channel the plant is
+    /// `nu' = x2 + u` (S7, `b0 = 1` after `tau_bar = C0 u`); the observer is S7's ESO with
+    /// `alpha = 1` and both observer poles at `-w_o`, the controller a proportional law with its
+    /// pole at `-w_c`, plus the reference's derivative:
+    ///
+    /// ```text
+    /// beta01 = 2 w_o,  beta02 = w_o^2                       (linear ESO)
+    /// u = -x2_hat + w_c (nu_r - x1_hat) + nu_r'
+    /// ```
+    ///
+    /// As in Gao's LADRC, the feedback uses the observer's estimate `x1_hat`, not the measurement.
+    /// The scenario's `[controller.ladrc]`.
+    pub struct LadrcParams {
+        /// The controller bandwidth `w_c` (the proportional gain on `nu_r - x1_hat`, 1/s)
+        /// (default: 10).
+        controller_bandwidth: f64 = 10.0; "rad/s", Valid::POSITIVE;
+        /// The observer bandwidth `w_o`: `beta01 = 2 w_o`, `beta02 = w_o^2`, a linear ESO; the
+        /// `[observer]` table is not used by this law (default: 40, 4 `w_c`).
+        observer_bandwidth: f64 = 40.0; "rad/s", Valid::POSITIVE;
     }
 }
 
@@ -133,32 +123,28 @@ pub fn ladrc_law(p: &LadrcParams, nu_r: Vec2, x1_hat: Vec2, x2_hat: Vec2, ff: Ve
     [-x2_hat[0] + w * (nu_r[0] - x1_hat[0]) + ff[0], -x2_hat[1] + w * (nu_r[1] - x1_hat[1]) + ff[1]]
 }
 
-/// Fierro and Lewis's computed-torque law with the controller's nominal model.
-///
-/// Source: R. Fierro and F. L. Lewis, "Control of a nonholonomic mobile robot: backstepping
-/// kinematics into dynamics", J. Robotic Systems 14(3), 1997, pp. 149-163, and the same
-/// authors' "Control of a nonholonomic mobile robot using neural networks", IEEE Trans.
-/// Neural Networks 9(4), 1998, pp. 589-600 (eq. 5 and the computed torque of section III):
-///
-/// ```text
-/// tau_bar = C0 (v_c' + K4 (v_c - nu)) + B0(nu) nu + F0(nu)
-/// C0 = diag(m0, J0),  B0(nu) nu = (-m0 d0 omega^2, m0 d0 v omega),  F0 = 0
-/// ```
-///
-/// `v_c` is the kinematic law's output (Kanayama's in the `fierro-lewis` preset) and `v_c'`
-/// its derivative along the measured motion. The friction model `F0` is taken as zero: the
-/// controller is told the nominal mass, inertia and geometry but not the friction, as every
-/// other law here; the disturbance and the friction are left to the `K4` feedback (there is
-/// no observer and no neural network in this baseline).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ComputedTorqueParams {
-    /// Velocity-error gain `K4`, 1/s (both channels). Default: 10.
-    pub k4: f64,
-}
-
-impl Default for ComputedTorqueParams {
-    fn default() -> Self {
-        Self { k4: 10.0 }
+crate::params! {
+    /// Fierro and Lewis's computed-torque law with the controller's nominal model.
+    ///
+    /// Source: R. Fierro and F. L. Lewis, "Control of a nonholonomic mobile robot: backstepping
+    /// kinematics into dynamics", J. Robotic Systems 14(3), 1997, pp. 149-163, and the same
+    /// authors' "Control of a nonholonomic mobile robot using neural networks", IEEE Trans.
+    /// Neural Networks 9(4), 1998, pp. 589-600 (eq. 5 and the computed torque of section III):
+    ///
+    /// ```text
+    /// tau_bar = C0 (v_c' + K4 (v_c - nu)) + B0(nu) nu + F0(nu)
+    /// C0 = diag(m0, J0),  B0(nu) nu = (-m0 d0 omega^2, m0 d0 v omega),  F0 = 0
+    /// ```
+    ///
+    /// `v_c` is the kinematic law's output (Kanayama's in the `fierro-lewis` preset) and `v_c'`
+    /// its derivative along the measured motion. The friction model `F0` is taken as zero: the
+    /// controller is told the nominal mass, inertia and geometry but not the friction, as every
+    /// other law here; the disturbance and the friction are left to the `K4` feedback (there is
+    /// no observer and no neural network in this baseline).
+    /// The scenario's `[controller.computed_torque]`.
+    pub struct ComputedTorqueParams {
+        /// The velocity gain K4 on both channels (default: 10).
+        k4: f64 = 10.0; "1/s", Valid::POSITIVE;
     }
 }
 

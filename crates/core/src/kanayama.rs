@@ -32,38 +32,35 @@
 
 use crate::kinematic::{cross, KinematicOutput, Measurement};
 use crate::math::{dot, wrap_angle};
+use crate::params::Valid;
 use crate::potential::PotentialEval;
 use crate::reference::RefSample;
 
-/// Gains of the Kanayama law. Defaults give the linearised lateral error dynamics
-/// `e2'' + v_ref Ktheta e2' + v_ref^2 Ky e2 = 0` a natural frequency of `v_ref sqrt(Ky)`
-/// (1 rad/s at 0.2 m/s) and critical damping (`Ktheta = 2 sqrt(Ky)`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KanayamaParams {
-    /// Longitudinal gain `Kx`, 1/s. Default: 1.0.
-    pub kx: f64,
-    /// Lateral gain `Ky`, 1/m^2. Default: 25.0.
-    pub ky: f64,
-    /// Heading gain `Ktheta`, 1/m. Default: 10.0.
-    pub ktheta: f64,
-    /// Gain `g_V` on the avoidance potential's gradient, m^2 (as in S6). Default: 1.0.
-    pub potential_gain: f64,
-}
-
-impl Default for KanayamaParams {
-    fn default() -> Self {
-        Self { kx: 1.0, ky: 25.0, ktheta: 10.0, potential_gain: 1.0 }
+crate::params! {
+    /// Gains of the Kanayama law. Defaults give the linearised lateral error dynamics
+    /// `e2'' + v_ref Ktheta e2' + v_ref^2 Ky e2 = 0` a natural frequency of `v_ref sqrt(Ky)`
+    /// (1 rad/s at 0.2 m/s) and critical damping (`Ktheta = 2 sqrt(Ky)`).
+    /// The scenario's `[controller.kanayama]`; the potential's gain is `[controller.kinematic]`'s.
+    pub struct KanayamaParams {
+        /// The Kanayama gain Kx on the longitudinal error (default: 1).
+        kx: f64 = 1.0; "1/s", Valid::POSITIVE;
+        /// The Kanayama gain Ky on the lateral error (default: 25).
+        ky: f64 = 25.0; "1/m^2", Valid::POSITIVE;
+        /// The Kanayama gain Ktheta on the heading error (default: 10).
+        ktheta: f64 = 10.0; "1/m", Valid::POSITIVE;
     }
 }
 
 /// One evaluation of the Kanayama law (module docs). `sincos` is `(sin theta, cos theta)`;
-/// `pot` the potential at the measured position with its Hessian applied to `z'`.
+/// `g` the gain `g_V` on the potential (m^2), `pot` the potential at the measured position with
+/// its Hessian applied to `z'`.
 ///
 /// In the output, `e_th = -e3 = wrap(theta - theta_ref)`, `theta_a_dot = omega_ref`, and
 /// `u_d`, `u_d_dot` are the velocity of the moved reference point `p'` and zero.
 #[inline]
 pub fn kanayama_law(
     k: &KanayamaParams,
+    g: f64,
     m: &Measurement,
     sincos: (f64, f64),
     r: &RefSample,
@@ -71,7 +68,6 @@ pub fn kanayama_law(
 ) -> KinematicOutput {
     let (sin, cos) = sincos;
     let h = [cos, sin];
-    let g = k.potential_gain;
     let d = [r.pos[0] - g * pot.grad[0] - m.x, r.pos[1] - g * pot.grad[1] - m.y];
     let pdot = [r.vel[0] - g * pot.hess_w[0], r.vel[1] - g * pot.hess_w[1]];
     let e1 = dot(h, d);
@@ -122,7 +118,7 @@ mod tests {
         let r =
             RefSample { pos: [1.0, 2.0], vel: [0.0, 0.3], acc: [-0.09, 0.0], heading: core::f64::consts::FRAC_PI_2 };
         let m = Measurement { x: 1.0, y: 2.0, theta: core::f64::consts::FRAC_PI_2, v: 0.3, omega: 0.3 };
-        let out = kanayama_law(&KanayamaParams::default(), &m, libm::sincos(m.theta), &r, &PotentialEval::default());
+        let out = kanayama_law(&KanayamaParams::default(), 1.0, &m, libm::sincos(m.theta), &r, &PotentialEval::default());
         assert!((out.v_r - 0.3).abs() < 1e-15);
         // omega_ref = (z' x z'') / |z'|^2 = (0 * 0 - 0.3 * -0.09) / 0.09 = 0.3
         assert!((out.omega_r - 0.3).abs() < 1e-15);
@@ -135,7 +131,7 @@ mod tests {
         let r = RefSample { pos: [0.0, 0.0], vel: [0.2, 0.0], acc: [0.0; 2], heading: 0.0 };
         let m = Measurement { x: 0.0, y: -0.1, theta: 0.0, v: 0.2, omega: 0.0 };
         let k = KanayamaParams::default();
-        let out = kanayama_law(&k, &m, libm::sincos(0.0), &r, &PotentialEval::default());
+        let out = kanayama_law(&k, 1.0, &m, libm::sincos(0.0), &r, &PotentialEval::default());
         // e1 = 0, e2 = 0.1, e3 = 0: v = 0.2, omega = 0.2 * 25 * 0.1 = 0.5
         assert!((out.v_r - 0.2).abs() < 1e-15);
         assert!((out.omega_r - 0.5).abs() < 1e-14);
@@ -159,7 +155,7 @@ mod tests {
                     (x + v * t * libm::cos(th), y + v * t * libm::sin(th), th)
                 };
                 let m = Measurement { x: x1, y: y1, theta: th1, v, omega: w };
-                kanayama_law(&k, &m, libm::sincos(th1), &rf(t), &PotentialEval::default())
+                kanayama_law(&k, 1.0, &m, libm::sincos(th1), &rf(t), &PotentialEval::default())
             };
             let hh = 1e-6;
             let (a, b, c) = (at(-hh), at(0.0), at(hh));

@@ -49,12 +49,14 @@
 //! `omega_r'_ff = -k2 rho (omega - theta_a')`.
 
 use crate::math::{clamp_abs, dot};
+use crate::params::Valid;
 use crate::potential::PotentialEval;
 use crate::reference::RefSample;
 use crate::Vec2;
 
 /// Which way the heading reference points (SPEC S6).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
 pub enum HeadingMode {
     /// `theta_a` along `-u_d` (= `+E` in paper mode): the literal eq. 12, drives backwards.
     #[default]
@@ -63,63 +65,68 @@ pub enum HeadingMode {
     Forward,
 }
 
-/// Parameters of the kinematic law. Defaults are the paper scenario's (every option beyond the
-/// paper off).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KinematicParams {
-    /// Position gain `k1`, 1/s. Paper: sqrt(2)/4.
-    pub k1: f64,
-    /// Heading gain `k2`, 1/s. Paper: 2.0.
-    pub k2: f64,
-    /// Weight of the reference-velocity feed-forward `sigma` (dimensionless). Paper: 0.
-    pub sigma: f64,
-    /// Gain `g_V` on the avoidance potential's gradient in `E`, m^2 (so `g_V grad V` is in m).
-    /// Paper: 1 (the paper adds the gradient to `e` unscaled).
-    pub potential_gain: f64,
-    /// Heading convention.
-    pub heading: HeadingMode,
-    /// Circulation gain `gamma` (dimensionless): the tangential avoidance speed as a multiple
-    /// of the normal one, `|u_c| = gamma k1 g_V |grad V|`. Paper: 0 (none).
-    pub circulation_gain: f64,
-    /// Speed `eps` of the regularised heading law, m/s (see the module docs). Paper: 0, which
-    /// is S6's rule (hold the direction when `|u_d|^2 <= 1e-12`).
-    pub heading_epsilon: f64,
-    /// Lead limit `kappa` (dimensionless, `0 < kappa`): when the robot is ahead of its moving
-    /// reference, the along-track pull-back `k1 e . d` (`d` the reference's unit direction) is
-    /// replaced by `c tanh(k1 e . d / c)`, `c = kappa |z_r'|`, so a forward-driving robot
-    /// slows down and lets the reference catch up instead of turning back (for `kappa < 1`
-    /// it never drives against the reference's direction). `None`: no limit (paper).
-    pub lead_speed_fraction: Option<f64>,
-    /// Cap `v_c` on the circulation speed, m/s: `|u_c| = v_c tanh(gamma k1 g_V |grad V| / v_c)`.
-    /// Without it the tangential speed grows without bound near `d_s`, and a robot whose
-    /// heading lags the turning `u_d` can be driven inward by it. `None`: no cap.
-    pub circulation_speed: Option<f64>,
-    /// Ramp `V_r` of the circulation (dimensionless, a value of the potential): the tangential
-    /// term is multiplied by `V / (V + V_r)`, so that it grows from zero quadratically in the
-    /// depth instead of linearly (`grad V` has a kink at `L = d_d`; without the ramp the
-    /// direction of `u_d` turns abruptly on entering the detection region). `None`: no ramp.
-    pub circulation_ramp: Option<f64>,
-    /// Limit on the heading-rate feed-forward `|theta_a'|`, rad/s (with `heading_epsilon > 0`):
-    /// where gradients of several obstacles nearly cancel, the direction of `u_d` can turn
-    /// faster than the robot can, and the unlimited feed-forward only excites it. `None`: none.
-    pub heading_rate_limit: Option<f64>,
+impl crate::params::Value for HeadingMode {
+    fn number(&self) -> Option<f64> {
+        None
+    }
 }
 
-impl Default for KinematicParams {
-    fn default() -> Self {
-        Self {
-            k1: core::f64::consts::SQRT_2 / 4.0,
-            k2: 2.0,
-            sigma: 0.0,
-            potential_gain: 1.0,
-            heading: HeadingMode::Reverse,
-            circulation_gain: 0.0,
-            heading_epsilon: 0.0,
-            lead_speed_fraction: None,
-            circulation_speed: None,
-            circulation_ramp: None,
-            heading_rate_limit: None,
-        }
+crate::params! {
+    /// Parameters of the kinematic law (SPEC S6), the scenario's `[controller.kinematic]`.
+    /// Defaults are the paper scenario's (every option beyond the paper off). The potential's
+    /// gain and bound serve every kinematic law that uses the potential.
+    pub struct KinematicParams {
+        /// The position gain k1 of eq. 12 (paper: sqrt(2)/4).
+        k1: f64 = core::f64::consts::SQRT_2 / 4.0; "1/s", Valid::POSITIVE;
+        /// The heading gain k2 of eq. 12 (paper: 2).
+        k2: f64 = 2.0; "1/s", Valid::POSITIVE;
+        /// The weight `sigma` of the reference-velocity feed-forward (paper: 0).
+        sigma: f64 = 0.0; "", Valid::between(0.0, 1.0);
+        /// The gain `g_V` on the avoidance potential's gradient in `E`, so that `g_V grad V` is
+        /// in m; also used by the Kanayama law (paper: 1, the gradient added to `e` unscaled).
+        potential_gain: f64 = 1.0; "m^2", Valid::NON_NEGATIVE;
+        /// The heading convention: `"reverse"` (`theta_a` along `+E`, the literal eq. 12, drives
+        /// backwards; paper) or `"forward"` (along the desired velocity, nose first).
+        heading: HeadingMode = HeadingMode::Reverse; "", Valid::ANY;
+        /// The circulation gain `gamma`: the tangential avoidance speed as a multiple of the
+        /// normal one, `|u_c| = gamma k1 g_V |grad V|`, side chosen on entering the detection
+        /// region and held (paper: 0, none).
+        circulation_gain: f64 = 0.0; "", Valid::NON_NEGATIVE;
+        /// The speed `eps` of the regularised heading law (module docs): the heading reference
+        /// blends to the reference heading when `|u_d|` falls below about `eps` (paper: 0, S6's
+        /// rule: hold the direction when `|u_d|^2 <= 1e-12`).
+        heading_epsilon: f64 = 0.0; "m/s", Valid::NON_NEGATIVE;
+        /// The lead limit `kappa`: when the robot is ahead of its moving reference, the
+        /// along-track pull-back `k1 e . d` (`d` the reference's unit direction) is replaced by
+        /// `c tanh(k1 e . d / c)`, `c = kappa |z_r'|`, so that a forward-driving robot slows down
+        /// and lets the reference catch up instead of turning back (for `kappa < 1` it never
+        /// drives against the reference's direction). Absent: no limit (paper).
+        lead_speed_fraction: Option<f64> = None; "", Valid::POSITIVE;
+        /// The cap `v_c` on the circulation speed: `|u_c| = v_c tanh(gamma k1 g_V |grad V| / v_c)`.
+        /// Without it the tangential speed grows without bound near `d_s`, and a robot whose
+        /// heading lags the turning `u_d` can be driven inward by it. Absent: no cap.
+        circulation_speed: Option<f64> = None; "m/s", Valid::POSITIVE;
+        /// The ramp `V_r` of the circulation, a value of the potential: the tangential term is
+        /// multiplied by `V / (V + V_r)`, so that it grows from zero quadratically in the depth
+        /// instead of linearly (`grad V` has a kink at `L = d_d`; without the ramp the direction
+        /// of `u_d` turns abruptly on entering the detection region). Absent: no ramp.
+        circulation_ramp: Option<f64> = None; "", Valid::POSITIVE;
+        /// The limit on the heading-rate feed-forward `|theta_a'|` (with `heading_epsilon > 0`):
+        /// where gradients of several obstacles nearly cancel, the direction of `u_d` can turn
+        /// faster than the robot can, and the unlimited feed-forward only excites it. Absent: none.
+        heading_rate_limit: Option<f64> = None; "rad/s", Valid::POSITIVE;
+        /// The bound `c` on the avoidance term's speed `q = k g_V |grad V|` (`k = k1`, or `Kx`
+        /// for the Kanayama law), applied as `c tanh(q / c)` (`crate::safety`). Absent: the
+        /// safeguard every law carries (untouched up to 5 m/s, never above 10 m/s; paper mode
+        /// never reaches it).
+        repulsion_limit: Option<f64> = None; "m/s", Valid::POSITIVE;
+    }
+}
+
+impl KinematicParams {
+    /// The bound on the avoidance term that [`repulsion_limit`](Self::repulsion_limit) asks for.
+    pub fn repulsion_bound(&self) -> crate::safety::RepulsionBound {
+        self.repulsion_limit.map_or(crate::safety::SAFEGUARD, crate::safety::RepulsionBound::tanh)
     }
 }
 

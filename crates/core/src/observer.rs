@@ -13,25 +13,22 @@
 //! With `alpha = 1` this is the linear ESO of LADRC (`beta01 = 2 w_o`, `beta02 = w_o^2`).
 
 use crate::math::Fal;
+use crate::params::Valid;
 use crate::Vec2;
 
-/// Observer gains (SPEC S7). Defaults are the paper scenario's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EsoParams {
-    /// Gain on the output error in the velocity estimate, 1/s. Paper: 50.
-    pub beta01: f64,
-    /// Gain of the extended state (lumped disturbance) update, in 1/s^2 for `alpha = 1`
-    /// (units of `x2` per second per `fal` unit in general). Paper: 135.
-    pub beta02: f64,
-    /// `fal` exponent (dimensionless, `0 < alpha <= 1`). SPEC: 0.5.
-    pub alpha: f64,
-    /// `fal` linear band, in the unit of the velocity error (m/s or rad/s). SPEC: 0.01.
-    pub delta: f64,
-}
-
-impl Default for EsoParams {
-    fn default() -> Self {
-        Self { beta01: 50.0, beta02: 135.0, alpha: 0.5, delta: 0.01 }
+crate::params! {
+    /// Observer gains (SPEC S7), the scenario's `[observer]` table. Defaults are the paper
+    /// scenario's.
+    pub struct EsoParams {
+        /// The observer gain beta01 on the output error in the velocity estimate (paper: 50).
+        beta01: f64 = 50.0; "1/s", Valid::POSITIVE;
+        /// The observer gain beta02 of the extended state (lumped disturbance) update (paper:
+        /// 135), in 1/s^2 for `alpha = 1` (units of `x2` per second per `fal` unit in general).
+        beta02: f64 = 135.0; "", Valid::POSITIVE;
+        /// The `fal` exponent of the observer (SPEC: 0.5).
+        alpha: f64 = 0.5; "", Valid::FRACTION;
+        /// The `fal` linear band of the observer, in the unit of the velocity error (SPEC: 0.01).
+        delta: f64 = 0.01; "m/s or rad/s", Valid::POSITIVE;
     }
 }
 

@@ -5,6 +5,7 @@
 //! firmware so that both integrate with the same function. [`Forcing`] is a disturbance term
 //! that is a closed-form function of time (the paper's `tau_d` is a sum of them).
 
+use crate::params::Valid;
 use crate::Vec2;
 
 /// Physical parameters of the robot (SPEC S1). Defaults are the paper's (section V).
@@ -47,34 +48,22 @@ impl RobotParams {
     }
 }
 
-/// Bounded friction of SPEC S1: `F_1 = c_v v + f_c tanh(v / s_v)`,
-/// `F_2 = c_w omega + t_c tanh(omega / s_w)`. Defaults are the paper scenario's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Friction {
-    /// Viscous coefficient on the forward channel `c_v`, N s/m. Paper: 0.5.
-    pub viscous_v: f64,
-    /// Coulomb level on the forward channel `f_c`, N. Paper: 0.3.
-    pub coulomb_v: f64,
-    /// Viscous coefficient on the turning channel `c_w`, N m s. Paper: 0.05.
-    pub viscous_omega: f64,
-    /// Coulomb level on the turning channel `t_c`, N m. Paper: 0.03.
-    pub coulomb_omega: f64,
-    /// Velocity scale `s_v` of the smoothed sign `tanh(v / s_v)`, m/s. Paper: 0.01.
-    pub smoothing_v: f64,
-    /// Angular-velocity scale `s_w` of `tanh(omega / s_w)`, rad/s. Paper: 0.01.
-    pub smoothing_omega: f64,
-}
-
-impl Default for Friction {
-    fn default() -> Self {
-        Self {
-            viscous_v: 0.5,
-            coulomb_v: 0.3,
-            viscous_omega: 0.05,
-            coulomb_omega: 0.03,
-            smoothing_v: 0.01,
-            smoothing_omega: 0.01,
-        }
+crate::params! {
+    /// Bounded friction of SPEC S1, the scenario's `[friction]`: `F_1 = c_v v + f_c tanh(v / s_v)`,
+    /// `F_2 = c_w omega + t_c tanh(omega / s_w)`. Defaults are the paper scenario's.
+    pub struct Friction {
+        /// The viscous coefficient `c_v` on the forward channel (paper: 0.5).
+        viscous_v: f64 = 0.5; "N s/m", Valid::NON_NEGATIVE;
+        /// The Coulomb level `f_c` on the forward channel (paper: 0.3).
+        coulomb_v: f64 = 0.3; "N", Valid::NON_NEGATIVE;
+        /// The viscous coefficient `c_w` on the turning channel (paper: 0.05).
+        viscous_omega: f64 = 0.05; "N m s", Valid::NON_NEGATIVE;
+        /// The Coulomb level `t_c` on the turning channel (paper: 0.03).
+        coulomb_omega: f64 = 0.03; "N m", Valid::NON_NEGATIVE;
+        /// The speed scale `s_v` of the smoothed sign `tanh(v / s_v)` (paper: 0.01).
+        smoothing_v: f64 = 0.01; "m/s", Valid::POSITIVE;
+        /// The turning-rate scale `s_w` of `tanh(omega / s_w)` (paper: 0.01).
+        smoothing_omega: f64 = 0.01; "rad/s", Valid::POSITIVE;
     }
 }
 

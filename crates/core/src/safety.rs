@@ -50,6 +50,7 @@
 //! Nothing here allocates; every loop is bounded by [`MAX_NEARBY`].
 
 use crate::math::{clamp_abs, dot, norm};
+use crate::params::Valid;
 use crate::potential::{Near, PotentialEval, MAX_NEARBY};
 use crate::Vec2;
 
@@ -112,41 +113,29 @@ impl RepulsionBound {
     }
 }
 
-/// Parameters of the safety layer (module docs). Defaults are the `enhanced` law's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SafetyParams {
-    /// Margin added to `d_s` in the clearance `h = L - d_s - margin`, m. Default 0.05.
-    pub margin: f64,
-    /// Class-K gain `alpha` of the barrier, 1/s. Default 2.
-    pub alpha: f64,
-    /// Largest deceleration `a_b` the barrier counts on, m/s^2. Default 2.
-    pub brake_decel: f64,
-    /// Fraction of the torque-limited deceleration `2 tau_max / (r m)` the barrier counts on
-    /// (dimensionless, `0 < f <= 1`; the rest is left for turning and model error). Default 0.5.
-    pub brake_fraction: f64,
-    /// Largest reference speed `|v_r|`, m/s. Default 1.
-    pub speed_limit: f64,
-    /// Largest reference turning rate `|omega_r|`, rad/s. Default 3.
-    pub turn_rate_limit: f64,
-    /// Fraction of the wheel torque limit kept for turning while braking under saturation
-    /// (dimensionless, `0..1`). Default 0.3.
-    pub turn_reserve: f64,
-    /// Obstacles with `L < range` are looked at, m. Default 1.0.
-    pub range: f64,
-}
-
-impl Default for SafetyParams {
-    fn default() -> Self {
-        Self {
-            margin: 0.05,
-            alpha: 2.0,
-            brake_decel: 2.0,
-            brake_fraction: 0.5,
-            speed_limit: 1.0,
-            turn_rate_limit: 3.0,
-            turn_reserve: 0.3,
-            range: 1.0,
-        }
+crate::params! {
+    /// Parameters of the safety layer (module docs), the scenario's `[controller.safety]`.
+    /// Defaults are the `enhanced` law's.
+    pub struct SafetyParams {
+        /// On or off: a table that is present is on unless this says otherwise.
+        enabled: bool = true; "", Valid::ANY;
+        /// The margin added to `d_s` in the clearance `h = L - d_s - margin`.
+        margin: f64 = 0.05; "m", Valid::NON_NEGATIVE;
+        /// The linear class-K gain `alpha` of the barrier.
+        alpha: f64 = 2.0; "1/s", Valid::POSITIVE;
+        /// The largest deceleration `a_b` the barrier counts on.
+        brake_decel: f64 = 2.0; "m/s^2", Valid::POSITIVE;
+        /// The share of the torque-limited deceleration `2 tau_max / (r m)` the barrier counts
+        /// on (the rest is left for turning and model error).
+        brake_fraction: f64 = 0.5; "", Valid::FRACTION;
+        /// The largest reference speed `|v_r|`.
+        speed_limit: f64 = 1.0; "m/s", Valid::POSITIVE;
+        /// The largest reference turning rate `|omega_r|`.
+        turn_rate_limit: f64 = 3.0; "rad/s", Valid::POSITIVE;
+        /// The share of the wheel torque limit kept for turning while braking under saturation.
+        turn_reserve: f64 = 0.3; "", Valid::BELOW_ONE;
+        /// Obstacles with a surface distance `L < range` are looked at.
+        range: f64 = 1.0; "m", Valid::POSITIVE;
     }
 }
 

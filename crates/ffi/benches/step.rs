@@ -6,13 +6,13 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use wmr::{wmr_controller, wmr_controller_free, wmr_controller_new_from_name, wmr_controller_step, wmr_status};
-use wmr_sim::session::scenario_from_name;
-use wmr_sim::{Session, SimPlant};
+use wmr_scenario::build::{scenario_from_name, session};
+use wmr_sim::SimPlant;
 
 /// The (t, measurement) of the paper's first `n` ticks, closed-loop.
 fn ticks(n: u64) -> Vec<(f64, [f64; 5])> {
     let s = scenario_from_name("paper", None).unwrap();
-    let (mut plant, mut session) = (SimPlant::new(&s), Session::new(&s));
+    let (mut plant, mut session) = (SimPlant::new(&s), session(&s));
     (0..n)
         .map(|k| {
             let t = k as f64 * s.simulation.step;
@@ -39,7 +39,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("step x1000");
     g.bench_function("rust session", |b| {
         b.iter_batched_ref(
-            || Session::new(&s),
+            || session(&s),
             |session| {
                 for (t, m) in &seq {
                     let m = wmr_core::Measurement { x: m[0], y: m[1], theta: m[2], v: m[3], omega: m[4] };

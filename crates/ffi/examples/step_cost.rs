@@ -7,13 +7,13 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use wmr::{wmr_controller_free, wmr_controller_new_from_name, wmr_controller_reset, wmr_controller_step, wmr_status};
-use wmr_sim::session::scenario_from_name;
-use wmr_sim::{Session, SimPlant};
+use wmr_scenario::build::{scenario_from_name, session};
+use wmr_sim::SimPlant;
 
 fn main() {
     let rounds: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(300);
     let s = scenario_from_name("paper", None).expect("paper");
-    let (mut plant, mut session) = (SimPlant::new(&s), Session::new(&s));
+    let (mut plant, mut session) = (SimPlant::new(&s), session(&s));
     let seq: Vec<(f64, [f64; 5])> = (0..1000u64)
         .map(|k| {
             let t = k as f64 * s.simulation.step;

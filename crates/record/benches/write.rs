@@ -18,9 +18,10 @@ use std::io;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use wmr_record::{write_rows, McapOptions};
-use wmr_sim::{load, CsvSink, Row, Simulation, Sink};
+use wmr_scenario::load;
+use wmr_sim::{CsvSink, Row, Simulation, Sink};
 
-fn rows() -> (wmr_sim::Scenario, Vec<Row>) {
+fn rows() -> (wmr_scenario::Scenario, Vec<Row>) {
     struct Keep(Vec<Row>);
     impl Sink for Keep {
         fn row(&mut self, row: &Row) -> io::Result<()> {
@@ -44,7 +45,7 @@ fn csv<W: io::Write>(out: W, rows: &[Row]) -> W {
     sink.into_inner().unwrap()
 }
 
-fn mcap<W: io::Write>(out: W, s: &wmr_sim::Scenario, rows: &[Row], every: u64) -> W {
+fn mcap<W: io::Write>(out: W, s: &wmr_scenario::Scenario, rows: &[Row], every: u64) -> W {
     write_rows(out, s, rows.iter().copied(), &McapOptions { every }).unwrap()
 }
 

@@ -22,7 +22,8 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use wmr_record::{write_rows, McapOptions};
-use wmr_sim::{load, CsvSink, Row, Scenario, Simulation, Sink};
+use wmr_scenario::{load, Scenario};
+use wmr_sim::{CsvSink, Row, Simulation, Sink};
 
 /// Writes the rows; kept out of line so that callgrind can count it alone.
 #[inline(never)]

@@ -10,7 +10,8 @@
 //!
 //! ```
 //! use wmr_record::{McapOptions, McapSink};
-//! use wmr_sim::{load, Simulation};
+//! use wmr_scenario::load;
+//! use wmr_sim::Simulation;
 //! let mut scenario = load::from_shipped("paper").unwrap();
 //! scenario.simulation.duration = 0.5;
 //! let mut sim = Simulation::new(&scenario);
@@ -50,7 +51,8 @@ use std::io::{self, Write};
 
 use mcap::records::Metadata;
 use serde::Serialize;
-use wmr_sim::{Row, Scenario, Sink};
+use wmr_scenario::Scenario;
+use wmr_sim::{Row, Sink};
 
 mod file;
 pub mod foxglove;

@@ -9,7 +9,7 @@
 //! fills as a triangle fan around its centroid.
 
 use wmr_core::Shape;
-use wmr_sim::Scenario;
+use wmr_scenario::Scenario;
 
 use crate::foxglove::{
     ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, LinePrimitive, Pose, SceneEntity, SceneUpdate,

@@ -6,7 +6,8 @@
 use std::collections::BTreeMap;
 
 use wmr_record::{nanos, topics, write_options, write_rows, McapOptions, McapSink, LIBRARY};
-use wmr_sim::{load, Row, Scenario, Simulation, Sink};
+use wmr_scenario::{load, Scenario};
+use wmr_sim::{Row, Simulation, Sink};
 
 fn scenario(name: &str, sets: &[&str]) -> Scenario {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();

@@ -18,7 +18,7 @@ fn main() {
         std::process::exit(2);
     };
     let dir = std::path::PathBuf::from(args.next().unwrap_or_else(|| "out/figure-cost".into()));
-    let loaded = match wmr_sim::load::load(&file, &[], None) {
+    let loaded = match wmr_scenario::load::load(&file, &[], None) {
         Ok(l) => l,
         Err(e) => {
             eprintln!("{e}");

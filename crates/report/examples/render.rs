@@ -1,7 +1,9 @@
 //! Render the report of a shipped scenario: `cargo run -p wmr-report --example render -- paper out/paper`.
 //! (The `wmr run` command does the same and also writes the trajectory and summary.)
 
-use wmr_sim::{load, Decimator, Simulation};
+use wmr_scenario::load;
+
+use wmr_sim::{Decimator, Simulation};
 
 fn main() {
     let mut args = std::env::args().skip(1);

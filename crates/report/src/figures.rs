@@ -5,7 +5,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
-use wmr_sim::{Row, Scenario, Summary};
+use wmr_scenario::Scenario;
+use wmr_sim::{Row, Summary};
 
 use crate::geometry::{bbox, bounds, circle, outline, outline_with, SEGMENTS};
 use crate::plot::{

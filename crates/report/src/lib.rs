@@ -39,8 +39,8 @@ mod sweep;
 pub struct ReportInput<'a> {
     /// Title, e.g. the scenario's name `"paper"`.
     pub title: &'a str,
-    /// The resolved scenario (obstacles have names and radii; see [`wmr_sim::Scenario::resolve`]).
-    pub scenario: &'a wmr_sim::Scenario,
+    /// The resolved scenario (obstacles have names and radii; see [`wmr_scenario::Scenario::resolve`]).
+    pub scenario: &'a wmr_scenario::Scenario,
     /// The run's summary (SPEC S9).
     pub summary: &'a wmr_sim::Summary,
     /// The decimated trajectory (first and last logged tick included); may be empty.
@@ -55,7 +55,7 @@ pub struct CompareRun<'a> {
     /// Legend label, e.g. the law's name.
     pub label: &'a str,
     /// The resolved scenario of the run.
-    pub scenario: &'a wmr_sim::Scenario,
+    pub scenario: &'a wmr_scenario::Scenario,
     /// Its decimated trajectory.
     pub rows: &'a [wmr_sim::Row],
     /// Its summary.

@@ -231,7 +231,7 @@ mod tests {
 
     #[test]
     fn the_section_carries_the_data_and_no_network() {
-        let s = wmr_sim::load::from_shipped("paper").unwrap();
+        let s = wmr_scenario::load::from_shipped("paper").unwrap();
         let mut sim = wmr_sim::Simulation::new(&s);
         let mut keep = wmr_sim::Decimator::with_stride(100);
         let summary = sim.run(&mut keep).unwrap();

@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use wmr_sim::{load, Decimator, Row, Scenario, Status, Summary};
+use wmr_scenario::{load, Scenario};
+
+use wmr_sim::{Decimator, Row, Status, Summary};
 
 use super::*;
 
@@ -373,10 +375,10 @@ fn swept() -> &'static Swept {
     SWEPT.get_or_init(|| {
         let plan = wmr_sweep::Plan {
             spec: wmr_sweep::SweepSpec::parse(SWEEP).unwrap(),
-            base_text: wmr_sim::shipped::find("paper").unwrap().text.into(),
+            base_text: wmr_scenario::shipped::find("paper").unwrap().text.into(),
             base_origin: "paper".into(),
             laws: vec!["paper".into(), "enhanced".into()],
-            law_fn: &|s, n| wmr_sim::laws::apply_law(s, n),
+            law_fn: &|s, n| wmr_scenario::laws::apply_law(s, n),
             shard: None,
         };
         let records = plan.run(&Default::default(), None, &|| {}).unwrap();
@@ -598,7 +600,7 @@ fn over_grid(n: usize, corner: [f64; 2], spacing: f64, radius: f64, d: (f64, f64
     let side = (n as f64).sqrt().ceil() as usize;
     let mut scenario = run.scenario.clone();
     scenario.obstacles = (0..n)
-        .map(|k| wmr_sim::scenario::ObstacleCfg::Circle {
+        .map(|k| wmr_scenario::scenario::ObstacleCfg::Circle {
             name: Some(format!("grid {k}")),
             center: [corner[0] + spacing * (k % side) as f64, corner[1] + spacing * (k / side) as f64],
             radius,

@@ -382,7 +382,7 @@ pub fn run(a: ControllerArgs) -> Result<()> {
         dds_topic(&c.command_topic),
         c.joint_order.join(","),
     );
-    let nominal = wmr_sim::sim::controller_params(&scenario.clone().resolve()).nominal;
+    let nominal = wmr_scenario::build::controller_params(&scenario.clone().resolve()).nominal;
     let mut node = Node {
         session,
         guard: Guard::new(ts, timeout),
@@ -548,7 +548,7 @@ mod tests {
 
     #[test]
     fn markers_show_every_obstacle_and_the_regions_of_circles() {
-        let s = wmr_sim::load::from_shipped("paper").unwrap();
+        let s = wmr_scenario::load::from_shipped("paper").unwrap();
         let session = ControlSession::new(&s);
         let m = markers(&session, 0.0, "odom");
         assert_eq!(m.markers[0].action, marker::DELETEALL);

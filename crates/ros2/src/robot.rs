@@ -54,7 +54,7 @@ pub struct RobotArgs {
 const COMMANDS: Token = Token(1);
 
 /// The true plant's wheel geometry `(r, b)`, m.
-fn geometry(s: &wmr_sim::Scenario) -> (f64, f64) {
+fn geometry(s: &wmr_scenario::Scenario) -> (f64, f64) {
     (s.robot.wheel_radius, s.robot.half_track)
 }
 

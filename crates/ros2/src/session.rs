@@ -2,7 +2,7 @@
 //! simulator's own pieces: [`ControlSession`] (the controller's side: reference, world,
 //! controller) and [`RobotPlant`] (the plant's side: true plant, disturbance, sensors, RK4).
 //!
-//! [`ControlSession`] is a thin layer on `wmr_sim::session::Session` (issue 12), so the
+//! [`ControlSession`] is a thin layer on `wmr_nav::Session` (issue 12), so the
 //! node's controller is built and stepped exactly as the simulator's. Both ends call exactly the functions `Simulation::tick` calls, in
 //! its order (SPEC S2), so a loop closed through them, in process or over DDS, ends where
 //! `wmr run` ends, bit for bit (tested below and by `scripts/ros2-check.sh`).
@@ -10,14 +10,14 @@
 use wmr_core::math::deg;
 use wmr_core::{Command, Measurement, Plant, PlantState, Stage, Vec2};
 use wmr_sim::disturbance::Disturbance;
-use wmr_sim::reference::Reference;
+use wmr_nav::reference::Reference;
 use wmr_sim::sensors::{Sensors, WheelGeometry};
-use wmr_sim::session::{Session, StepStatus};
-use wmr_sim::sim::plant;
-use wmr_sim::world::World;
-use wmr_sim::Scenario;
+use wmr_nav::session::{Session, StepStatus};
+use wmr_scenario::build::plant;
+use wmr_nav::ObstacleMap;
+use wmr_scenario::Scenario;
 
-/// The controller's side of the loop: the control session of `wmr_sim::session` (reference,
+/// The controller's side of the loop: the control session of `wmr_nav::session` (reference,
 /// world, controller with its safety layer and detour planner), with the node's two extra
 /// needs: a command for every state and a way to say that zero was applied instead.
 #[derive(Clone, Debug)]
@@ -28,7 +28,7 @@ pub struct ControlSession {
 impl ControlSession {
     /// A session for a (loaded, validated) scenario.
     pub fn new(scenario: &Scenario) -> Self {
-        ControlSession { inner: Session::new(scenario) }
+        ControlSession { inner: wmr_scenario::build::session(scenario) }
     }
 
     /// The control period `Ts`, s.
@@ -42,7 +42,7 @@ impl ControlSession {
     }
 
     /// The obstacle world (all obstacles, and which of them the controller knows).
-    pub fn world(&self) -> &World {
+    pub fn world(&self) -> &ObstacleMap {
         self.inner.world()
     }
 
@@ -180,18 +180,19 @@ impl RobotPlant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wmr_sim::{load, NullSink, Simulation};
+    use wmr_scenario::load;
+    use wmr_sim::{NullSink, Simulation};
 
     /// Close the loop in process through the two ends (with `quaternion`, the heading through
     /// the quaternion of the odometry message, as over DDS); the final state of `Simulation`,
     /// and the number of ticks whose heading came back one ulp off and whose wheel torques that
     /// changed.
     fn both(name: &str, law: Option<&str>, set: &[&str], quaternion: bool) -> (PlantState, PlantState, usize, usize) {
-        let text = wmr_sim::shipped::find(name).unwrap().text;
+        let text = wmr_scenario::shipped::find(name).unwrap().text;
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
         let mut s = load::from_str(text, name, &set).unwrap().scenario;
         if let Some(l) = law {
-            wmr_sim::laws::apply_law(&mut s, l).unwrap();
+            wmr_scenario::laws::apply_law(&mut s, l).unwrap();
         }
         let mut sim = Simulation::new(&s);
         sim.run(&mut NullSink).unwrap();

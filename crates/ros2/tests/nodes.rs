@@ -3,7 +3,9 @@
 
 use std::process::{Child, Command, Output, Stdio};
 
-use wmr_sim::{load, NullSink, Simulation};
+use wmr_scenario::load;
+
+use wmr_sim::{NullSink, Simulation};
 
 const BIN: &str = env!("CARGO_BIN_EXE_wmr-ros2");
 
@@ -68,7 +70,7 @@ fn lockstep_over_dds_ends_at_the_simulators_state() {
     let r = robot.wait_with_output().unwrap();
     let c = ctrl.wait_with_output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let s = load::from_str(wmr_sim::shipped::find("paper").unwrap().text, "paper", &["simulation.duration=0.5".into()])
+    let s = load::from_str(wmr_scenario::shipped::find("paper").unwrap().text, "paper", &["simulation.duration=0.5".into()])
         .unwrap()
         .scenario;
     let mut sim = Simulation::new(&s);

@@ -3,7 +3,8 @@
 //! Run: `cargo bench -p wmr-sim --bench paper`; `scripts/bench.sh` prints the figures.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use wmr_sim::{load, CsvSink, NullSink, Simulation};
+use wmr_scenario::load;
+use wmr_sim::{CsvSink, NullSink, Simulation};
 
 fn paper(c: &mut Criterion) {
     let s = load::from_shipped("paper").unwrap();

@@ -6,8 +6,9 @@
 //! Run: `cargo bench -p wmr-sim --bench worlds` (throughput is in ticks, "elem/s").
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use wmr_sim::scenario::ObstacleCfg;
-use wmr_sim::{load, NullSink, Scenario, Simulation};
+use wmr_scenario::scenario::ObstacleCfg;
+use wmr_scenario::{load, Scenario};
+use wmr_sim::{NullSink, Simulation};
 
 fn mixed(i: usize) -> ObstacleCfg {
     let (x, y) = (12.0 + 2.0 * (i % 16) as f64, -15.0 + 2.0 * (i / 16) as f64);
@@ -76,14 +77,14 @@ fn worlds(c: &mut Criterion) {
 }
 
 /// The controller's potential and the true-world contact through the grid of
-/// [`wmr_sim::world::World`], at a point in the paper obstacle's detection region.
+/// [`wmr_nav::ObstacleMap`], at a point in the paper obstacle's detection region.
 fn grid(c: &mut Criterion) {
     use wmr_core::PotentialField;
     let mut g = c.benchmark_group("world");
     let z = [3.0, 2.3];
     for n in [1usize, 10, 200] {
         let s = paper_with(n);
-        let w = wmr_sim::world::World::new(wmr_sim::sim::obstacles(&s), None, 0.25);
+        let w = wmr_nav::ObstacleMap::new(wmr_scenario::build::obstacles(&s), None, 0.25);
         g.bench_function(format!("potential_{n}_obstacles"), |b| {
             b.iter(|| std::hint::black_box(&w).potential(std::hint::black_box(z), [0.1, -0.05], 0.0))
         });

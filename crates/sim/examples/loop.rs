@@ -12,7 +12,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let name = args.next().unwrap_or_else(|| "paper".into());
     let repeats: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(1);
-    let mut scenario = match wmr_sim::load::from_shipped(&name) {
+    let mut scenario = match wmr_scenario::load::from_shipped(&name) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");
@@ -20,7 +20,7 @@ fn main() {
         }
     };
     if let Some(law) = args.next() {
-        if let Err(e) = wmr_sim::laws::apply_law(&mut scenario, &law) {
+        if let Err(e) = wmr_scenario::laws::apply_law(&mut scenario, &law) {
             eprintln!("{e}");
             std::process::exit(2);
         }

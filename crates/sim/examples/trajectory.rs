@@ -5,7 +5,7 @@ use std::io::Write;
 
 fn main() {
     let name = std::env::args().nth(1).unwrap_or_else(|| "paper".into());
-    let scenario = match wmr_sim::load::from_shipped(&name) {
+    let scenario = match wmr_scenario::load::from_shipped(&name) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");

@@ -14,7 +14,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wmr_core::Forcing;
 
-use crate::scenario::{DisturbanceCfg, DisturbanceTerm};
+use wmr_scenario::scenario::{DisturbanceCfg, DisturbanceTerm};
 
 /// One term, ready to evaluate.
 #[derive(Clone, Debug, PartialEq)]

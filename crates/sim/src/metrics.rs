@@ -81,7 +81,7 @@ impl Summary {
     /// Why a finished run counts as failed (the CLI's exit status 1), if it does: it diverged,
     /// or it entered an avoidance region while the scenario sets
     /// `simulation.fail_on_avoidance_violation`.
-    pub fn failure(&self, scenario: &crate::Scenario) -> Option<String> {
+    pub fn failure(&self, scenario: &wmr_scenario::Scenario) -> Option<String> {
         if self.status == Status::Diverged {
             return Some(format!(
                 "the run diverged at t = {:.3} s: {}",

@@ -1,6 +1,6 @@
 //! The scenario's robot as a simulated plant: the true dynamics, the disturbance, the sensors
 //! and the clock, integrated by RK4 under a zero-order hold (SPEC S2 steps 1 and 7). The
-//! simulator drives it with the [`Session`](crate::session::Session)'s command; the bindings
+//! simulator drives it with the control session's (`wmr_nav::Session`) command; the bindings
 //! give it to anyone who wants to close the loop through the controller from outside.
 //!
 //! Tick order: [`measure`](SimPlant::measure) at `t_k` (exactly once per tick: the sensors'
@@ -10,10 +10,11 @@
 use wmr_core::math::deg;
 use wmr_core::{Measurement, Plant, PlantState, Stage, Vec2};
 
+use wmr_scenario::build::plant;
+use wmr_scenario::Scenario;
+
 use crate::disturbance::Disturbance;
-use crate::scenario::Scenario;
 use crate::sensors::{Sensors, WheelGeometry};
-use crate::sim::plant;
 
 /// A scenario's plant, sensors, disturbance and clock.
 #[derive(Clone, Debug)]

@@ -18,14 +18,14 @@
 //!   at tick `k - d` (noise and quantization included), and the tick-0 measurement while
 //!   `k < d`. A preallocated ring of `d + 1` measurements, no allocation per tick.
 //!
-//! The detection range is a property of the world the controller knows, in [`crate::world`].
+//! The detection range is a property of the obstacles the controller knows (`wmr_nav::obstacles`).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use wmr_core::{Measurement, PlantState};
 
-use crate::scenario::SensorsCfg;
+use wmr_scenario::scenario::SensorsCfg;
 
 /// A Gaussian noise source for one channel; `None` when its standard deviation is zero.
 #[derive(Clone, Debug)]

@@ -18,15 +18,12 @@
 use std::time::Instant;
 
 use wmr_core::math::wrap_angle;
-use wmr_core::{
-    Avoidance, ControllerParams, EsoParams, Friction, HeadingMode, KinematicParams, LawParams, Measurement, Obstacle,
-    Plant, PlantState, RobotParams,
-};
+use wmr_core::{Measurement, PlantState};
+use wmr_nav::Session;
+use wmr_scenario::{build, Scenario};
 
 use crate::metrics::{Metrics, Status, Summary, TickFacts};
 use crate::plant::SimPlant;
-use crate::scenario::{HeadingCfg, LawKind, Scenario};
-use crate::session::Session;
 use crate::sink::{Row, Sink};
 use crate::world::World;
 
@@ -41,120 +38,20 @@ pub const STATE_BOUNDS: [(&str, f64); 3] = [("position", 1e6), ("forward speed",
 #[error("writing the trajectory failed: {0}")]
 pub struct SinkError(#[from] pub std::io::Error);
 
-/// One simulation: the scenario's plant (with its sensors, disturbance and clock), the
-/// control session (controller, reference, world), and the loop that joins them.
+/// One simulation: the scenario's plant (with its sensors, disturbance and clock), the true
+/// world, the control session (controller, reference, the obstacles it is told about), and the
+/// loop that joins them.
 #[derive(Clone, Debug)]
 pub struct Simulation {
     /// The resolved scenario this simulation was built from.
     pub scenario: Scenario,
     plant: SimPlant,
+    world: World,
     session: Session,
     footprint: f64,
     n: u64,
     dt: f64,
     log_every: u64,
-}
-
-/// The core's parameter structs for a scenario.
-pub fn controller_params(s: &Scenario) -> ControllerParams {
-    use crate::scenario::KinematicLawKind;
-    use wmr_core::controller::{
-        ComputedTorqueParams, EsoLawParams, KanayamaParams, KinematicLaw, LadrcParams, PdParams,
-    };
-    let r = &s.robot;
-    let n = &s.nominal;
-    let c = &s.controller;
-    let nominal = RobotParams {
-        mass: n.mass.unwrap_or(r.mass),
-        inertia: n.inertia.unwrap_or(r.inertia),
-        com_offset: n.com_offset.unwrap_or(r.com_offset),
-        half_track: n.half_track.unwrap_or(r.half_track),
-        wheel_radius: n.wheel_radius.unwrap_or(r.wheel_radius),
-    };
-    let k = &c.kinematic;
-    let kinematic = match c.kinematic_law {
-        KinematicLawKind::Potential => KinematicLaw::Potential(KinematicParams {
-            k1: k.k1,
-            k2: k.k2,
-            sigma: k.sigma,
-            potential_gain: k.potential_gain,
-            heading: match k.heading {
-                HeadingCfg::Reverse => HeadingMode::Reverse,
-                HeadingCfg::Forward => HeadingMode::Forward,
-            },
-            circulation_gain: k.circulation_gain,
-            heading_epsilon: k.heading_epsilon,
-            lead_speed_fraction: k.lead_speed_fraction,
-            circulation_speed: k.circulation_speed,
-            circulation_ramp: k.circulation_ramp,
-            heading_rate_limit: k.heading_rate_limit,
-        }),
-        KinematicLawKind::Dwa => KinematicLaw::Dwa(c.dwa.clone().unwrap_or_default().params()),
-        KinematicLawKind::Kanayama => KinematicLaw::Kanayama(KanayamaParams {
-            kx: c.kanayama.kx,
-            ky: c.kanayama.ky,
-            ktheta: c.kanayama.ktheta,
-            potential_gain: k.potential_gain,
-        }),
-    };
-    let law = match c.law {
-        LawKind::Eso => LawParams::Eso(EsoLawParams {
-            k3: c.eso.k3,
-            alpha: c.eso.alpha,
-            delta: c.eso.delta,
-            accel_feedforward: c.eso.accel_feedforward,
-        }),
-        LawKind::Pd => LawParams::Pd(PdParams { kp: c.pd.kp, kd: c.pd.kd, tf: c.pd.filter_time_constant }),
-        LawKind::Ladrc => LawParams::Ladrc(LadrcParams {
-            controller_bandwidth: c.ladrc.controller_bandwidth,
-            observer_bandwidth: c.ladrc.observer_bandwidth,
-        }),
-        LawKind::ComputedTorque => LawParams::ComputedTorque(ComputedTorqueParams { k4: c.computed_torque.k4 }),
-    };
-    let o = &s.observer;
-    ControllerParams {
-        nominal,
-        kinematic,
-        law,
-        observer: EsoParams { beta01: o.beta01, beta02: o.beta02, alpha: o.alpha, delta: o.delta },
-        torque_limit: r.torque_limit,
-        repulsion: k.repulsion_limit.map_or(wmr_core::safety::SAFEGUARD, wmr_core::safety::RepulsionBound::tanh),
-        safety: c.safety.as_ref().and_then(|s| s.params()),
-    }
-}
-
-/// The plant (true parameters) of a scenario.
-pub fn plant(s: &Scenario) -> Plant {
-    let r = &s.robot;
-    let f = &s.friction;
-    Plant {
-        robot: RobotParams {
-            mass: r.mass,
-            inertia: r.inertia,
-            com_offset: r.com_offset,
-            half_track: r.half_track,
-            wheel_radius: r.wheel_radius,
-        },
-        friction: Friction {
-            viscous_v: f.viscous_v,
-            coulomb_v: f.coulomb_v,
-            viscous_omega: f.viscous_omega,
-            coulomb_omega: f.coulomb_omega,
-            smoothing_v: f.smoothing_v,
-            smoothing_omega: f.smoothing_omega,
-        },
-    }
-}
-
-/// The obstacles of a scenario in the core's form.
-pub fn obstacles(s: &Scenario) -> Vec<Obstacle> {
-    s.obstacles
-        .iter()
-        .map(|o| {
-            let (d_s, d_d) = o.radii(&s.avoidance);
-            Obstacle { shape: o.shape(), avoidance: Avoidance { d_s, d_d }, velocity: o.velocity() }
-        })
-        .collect()
 }
 
 impl Simulation {
@@ -163,7 +60,8 @@ impl Simulation {
         let scenario = scenario.clone().resolve();
         Self {
             plant: SimPlant::new(&scenario),
-            session: Session::new(&scenario),
+            world: World::new(build::obstacles(&scenario), scenario.robot.footprint_radius),
+            session: build::session(&scenario),
             footprint: scenario.robot.footprint_radius,
             n: scenario.ticks(),
             dt: scenario.simulation.step,
@@ -173,7 +71,7 @@ impl Simulation {
     }
 
     /// The detour planner, if the controller has one (`[controller.detour]`).
-    pub fn navigator(&self) -> Option<&crate::navigator::Navigator> {
+    pub fn navigator(&self) -> Option<&wmr_nav::Navigator> {
         self.session.navigator()
     }
 
@@ -187,9 +85,9 @@ impl Simulation {
         self.plant.state()
     }
 
-    /// The true world and what the controller knows of it.
+    /// The true world (what the controller knows of it: [`session`](Self::session)`().world()`).
     pub fn world(&self) -> &World {
-        self.session.world()
+        &self.world
     }
 
     /// The current time, s.
@@ -227,7 +125,7 @@ impl Simulation {
         let tau_bar = self.plant.model().robot.wheels_to_generalized(cmd.wheels);
         let k1 = self.plant.derivative(sc, tau_bar);
         // true surface distances (collisions are judged against the true world)
-        let contact = self.session.world().contact([s.x, s.y], t, self.footprint);
+        let contact = self.world.contact([s.x, s.y], t, self.footprint);
         let distance = contact.distance;
         let mut facts = TickFacts { integrates: k < self.n, ..Default::default() };
         facts.collided = contact.collided;

@@ -6,7 +6,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use wmr_sim::{load, CsvSink, NullSink, Simulation};
+use wmr_scenario::load;
+
+use wmr_sim::{CsvSink, NullSink, Simulation};
 
 struct Counting;
 

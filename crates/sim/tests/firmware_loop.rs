@@ -7,7 +7,8 @@
 mod paper_loop;
 
 use wmr_core::{paper, ControllerParams, Plant};
-use wmr_sim::{load, Decimator, Simulation};
+use wmr_scenario::load;
+use wmr_sim::{Decimator, Simulation};
 
 #[test]
 fn firmware_loop_is_the_simulators_bit_for_bit() {

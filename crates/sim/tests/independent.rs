@@ -5,7 +5,9 @@
 
 use std::process::Command;
 
-use wmr_sim::{load, CsvSink, Simulation};
+use wmr_scenario::load;
+
+use wmr_sim::{CsvSink, Simulation};
 
 fn check(name: &str) {
     let s = load::from_shipped(name).unwrap();

@@ -1,8 +1,10 @@
-//! The control-law presets (`wmr_sim::laws`, issue "controllers beyond the paper"): what the
+//! The control-law presets (`wmr_scenario::laws`, issue "controllers beyond the paper"): what the
 //! `enhanced` law must show on the paper's world, under model mismatch, and on the `complex`
 //! and `corridor` worlds; and that every preset runs on every shipped world.
 
-use wmr_sim::{laws, load, shipped, NullSink, Simulation, Status, Summary};
+use wmr_scenario::{laws, load, shipped};
+
+use wmr_sim::{NullSink, Simulation, Status, Summary};
 
 fn run(world: &str, law: &str) -> Summary {
     let mut s = load::from_shipped(world).unwrap();

@@ -2,7 +2,8 @@
 //! the key numbers of Table I. These pin paper mode: rerun after every change to the core or loop.
 
 use wmr_sim::sink::{Row, Sink, COLUMNS};
-use wmr_sim::{load, CsvSink, Decimator, NullSink, Simulation, Summary};
+use wmr_scenario::load;
+use wmr_sim::{CsvSink, Decimator, NullSink, Simulation, Summary};
 
 fn run(name: &str) -> (Summary, Vec<Row>) {
     let s = load::from_shipped(name).unwrap();

@@ -5,9 +5,10 @@
 
 use wmr_core::{paper, ControllerParams, Plant};
 use wmr_sim::disturbance::Disturbance;
-use wmr_sim::reference::Reference;
-use wmr_sim::sim::{controller_params, obstacles, plant};
-use wmr_sim::{load, Simulation};
+use wmr_nav::reference::Reference;
+use wmr_scenario::build::{controller_params, obstacles, plant};
+use wmr_scenario::load;
+use wmr_sim::Simulation;
 
 /// Equal, and equal in their Debug text (which tells -0.0 from 0.0 and prints every f64 exactly).
 fn same<T: PartialEq + std::fmt::Debug>(what: &str, got: T, want: T) {
@@ -22,7 +23,7 @@ fn paper_toml_is_the_cores_defaults() {
     same("controller", controller_params(&s), ControllerParams::default());
     same("plant", plant(&s), Plant::default());
     same("obstacles", obstacles(&s), paper::obstacles().to_vec());
-    same("reference", Reference::from_cfg(&s.reference), Reference::Line(paper::reference()));
+    same("reference", wmr_scenario::build::reference(&s.reference), Reference::Line(paper::reference()));
     same("initial state", *Simulation::new(&s).state(), paper::initial_state());
     same("step", s.simulation.step, paper::STEP);
     same("duration", s.simulation.duration, paper::DURATION);

@@ -2,8 +2,8 @@
 //! survives `wmr show`'s round trip and a short simulation without panicking.
 
 use proptest::prelude::*;
-use wmr_sim::load;
-use wmr_sim::shipped::SHIPPED;
+use wmr_scenario::load;
+use wmr_scenario::shipped::SHIPPED;
 use wmr_sim::{NullSink, Simulation};
 
 /// One edit of a text; positions are fractions of its length, so any value applies.

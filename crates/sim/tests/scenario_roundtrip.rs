@@ -1,9 +1,10 @@
 //! `wmr show`'s contract: the resolved scenario printed as TOML, loaded again, is the same
 //! scenario, and running it gives byte-identical output.
 
-use wmr_sim::load;
-use wmr_sim::shipped::SHIPPED;
-use wmr_sim::{CsvSink, Scenario, Simulation};
+use wmr_scenario::load;
+use wmr_scenario::shipped::SHIPPED;
+use wmr_scenario::Scenario;
+use wmr_sim::{CsvSink, Simulation};
 
 fn csv(s: &Scenario) -> Vec<u8> {
     let mut sink = CsvSink::new(Vec::new()).expect("a Vec takes the header");

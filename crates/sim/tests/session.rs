@@ -8,8 +8,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use wmr_core::Measurement;
-use wmr_sim::session::{scenario_from_name, scenario_from_text, StepStatus};
-use wmr_sim::{NullSink, Session, SimPlant, Simulation};
+use wmr_nav::session::StepStatus;
+use wmr_scenario::build::{scenario_from_name, scenario_from_text};
+use wmr_sim::{NullSink, SimPlant, Simulation};
 
 struct Counting;
 
@@ -41,16 +42,16 @@ static GLOBAL: Counting = Counting;
 /// Close the loop of `scenario` outside the simulator; returns the final true state's bits
 /// and the number of allocations made inside the loop.
 fn close_loop(name: &str, sets: &[&str]) -> ([u64; 5], [u64; 5], usize) {
-    let text = wmr_sim::shipped::find(name).unwrap().text;
+    let text = wmr_scenario::shipped::find(name).unwrap().text;
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let s = wmr_sim::load::from_str(text, name, &sets).unwrap().scenario;
+    let s = wmr_scenario::load::from_str(text, name, &sets).unwrap().scenario;
     let mut sim = Simulation::new(&s);
     sim.run(&mut NullSink).unwrap();
     let bits = |p: &wmr_core::PlantState| [p.x, p.y, p.theta, p.v, p.omega].map(f64::to_bits);
     let want = bits(sim.state());
 
     let mut plant = SimPlant::new(&s);
-    let mut session = Session::new(&s);
+    let mut session = wmr_scenario::build::session(&s);
     let n = s.ticks();
     let before = allocs();
     for k in 0..=n {
@@ -84,7 +85,7 @@ fn an_outside_loop_ends_where_the_simulator_ends_without_allocating() {
 #[test]
 fn bad_inputs_get_zero_torque_and_a_status() {
     let s = scenario_from_name("paper", None).unwrap();
-    let mut c = Session::new(&s);
+    let mut c = wmr_scenario::build::session(&s);
     let dt = s.simulation.step;
     let m = Measurement { x: 1.0, y: 1.5, theta: 1.0, v: 0.3, omega: 0.1 };
     assert_eq!(c.status(), StepStatus::NotStarted);
@@ -125,7 +126,7 @@ fn bad_inputs_get_zero_torque_and_a_status() {
 #[test]
 fn diagnostics_report_reference_observer_and_clearance() {
     let s = scenario_from_name("complex", Some("pd")).unwrap();
-    let mut c = Session::new(&s);
+    let mut c = wmr_scenario::build::session(&s);
     let mut plant = SimPlant::new(&s);
     let m = plant.measure();
     c.step(0.0, &m);

@@ -3,14 +3,15 @@
 //! options do what they say inside the whole loop.
 
 use wmr_sim::sink::Decimator;
-use wmr_sim::{load, NullSink, Scenario, Simulation, Summary};
+use wmr_scenario::{load, Scenario};
+use wmr_sim::{NullSink, Simulation, Summary};
 
 fn run(s: &Scenario) -> Summary {
     Simulation::new(s).run(&mut NullSink).unwrap()
 }
 
 fn with(name: &str, sets: &[&str]) -> Scenario {
-    let text = wmr_sim::shipped::find(name).unwrap().text;
+    let text = wmr_scenario::shipped::find(name).unwrap().text;
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     load::from_str(text, name, &sets).unwrap_or_else(|e| panic!("{e}")).scenario
 }
@@ -43,7 +44,7 @@ fn complex_and_corridor_run_to_the_end() {
         assert!(s.obstacles.len() >= 3);
         let sim = Simulation::new(&s);
         let start = [s.robot.initial.x, s.robot.initial.y];
-        for o in sim.world().truth() {
+        for o in sim.world().obstacles() {
             assert!(o.distance(start, 0.0) > o.avoidance.d_s, "{name}: the robot starts in an avoidance region");
         }
         let summary = run(&s);
@@ -80,8 +81,8 @@ fn detection_range_is_honoured_in_the_loop() {
     while !sim.finished() {
         let t = sim.time();
         let z = [sim.state().x, sim.state().y];
-        let l = sim.world().truth()[0].distance(z, t);
-        let was_known = sim.world().is_known(0);
+        let l = sim.world().obstacles()[0].distance(z, t);
+        let was_known = sim.session().world().is_known(0);
         let (row, _) = sim.tick();
         if detected_at.is_none() && l <= range {
             detected_at = Some(t);
@@ -89,9 +90,9 @@ fn detection_range_is_honoured_in_the_loop() {
         }
         if detected_at.is_none() {
             assert_eq!(row.potential, 0.0, "t = {t}: unknown obstacle seen");
-            assert!(!sim.world().is_known(0));
+            assert!(!sim.session().world().is_known(0));
         } else {
-            assert!(sim.world().is_known(0), "t = {t}: a known obstacle was forgotten");
+            assert!(sim.session().world().is_known(0), "t = {t}: a known obstacle was forgotten");
         }
     }
     let t = detected_at.expect("the paper's robot comes within 0.9 m of the obstacle");
@@ -141,9 +142,9 @@ fn nominal_model_mismatch_is_used_by_the_controller_only() {
     assert_eq!(s.nominal.mass, Some(15.0), "resolve copies the robot into the nominal model");
     let mismatched =
         with("paper", &["robot.mass=15.0", "robot.inertia=1.125", "nominal.mass=10.0", "nominal.inertia=0.75"]);
-    let p = wmr_sim::sim::controller_params(&mismatched);
+    let p = wmr_scenario::build::controller_params(&mismatched);
     assert_eq!((p.nominal.mass, p.nominal.inertia), (10.0, 0.75));
-    assert_eq!(wmr_sim::sim::plant(&mismatched).robot.mass, 15.0);
+    assert_eq!(wmr_scenario::build::plant(&mismatched).robot.mass, 15.0);
     let a = run(&s);
     let b = run(&mismatched);
     print("mass +50 % known", &a);
@@ -174,7 +175,7 @@ fn torque_saturation_is_honoured() {
 fn random_disturbance_is_reproducible_in_the_loop() {
     let text = format!(
         "{}\n[[disturbance.omega]]\nkind = \"random\"\nstd = 0.2\nmin_angular_frequency = 0.5\nmax_angular_frequency = 5.0\n",
-        wmr_sim::shipped::find("paper").unwrap().text.replace(
+        wmr_scenario::shipped::find("paper").unwrap().text.replace(
             "[[disturbance.omega]]\nkind = \"sine\"\namplitude = 0.2\nangular_frequency = 0.8\nphase = 0.0\n",
             ""
         )

@@ -8,7 +8,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use wmr_sim::{load, NullSink, Simulation};
+use wmr_scenario::load;
+
+use wmr_sim::{NullSink, Simulation};
 
 struct Counting;
 
@@ -55,7 +57,7 @@ fn world_options_do_not_allocate_per_tick() {
         ("corridor", vec!["sensors.encoder_counts_per_rev=4096", "simulation.step=0.005"], random),
     ];
     for (name, sets, extra) in cases {
-        let text = format!("{}\n{extra}", wmr_sim::shipped::find(name).unwrap().text);
+        let text = format!("{}\n{extra}", wmr_scenario::shipped::find(name).unwrap().text);
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         let s = load::from_str(&text, name, &sets).unwrap_or_else(|e| panic!("{e}")).scenario;
         let mut sim = Simulation::new(&s);

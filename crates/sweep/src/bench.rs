@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
-use wmr_sim::{CsvSink, NullSink, Scenario, Simulation};
+use wmr_scenario::Scenario;
+use wmr_sim::{CsvSink, NullSink, Simulation};
 
 /// Timing of one configuration.
 #[derive(Clone, Debug, Serialize)]

@@ -5,8 +5,8 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use wmr_sim::scenario::ObstacleCfg;
-use wmr_sim::Scenario;
+use wmr_scenario::scenario::ObstacleCfg;
+use wmr_scenario::Scenario;
 
 use crate::spec::{Dist, SweepSpec, CLEAR_END_SECONDS, POLYGON_VERTICES, WALL_HALF_LENGTH, WALL_THICKNESS};
 
@@ -91,7 +91,7 @@ pub fn overrides(spec: &SweepSpec, sampled: &[(String, toml::Value)], episode: u
 /// and half the largest distance between consecutive samples (m), which the clearance is
 /// widened by so that the reference between two samples is covered too.
 pub fn clear_end_samples(s: &Scenario) -> (Vec<[f64; 2]>, f64) {
-    let reference = wmr_sim::reference::Reference::from_cfg(&s.reference);
+    let reference = wmr_scenario::build::reference(&s.reference);
     let t1 = s.simulation.duration;
     let t0 = (t1 - CLEAR_END_SECONDS).max(0.0);
     let n = ((t1 - t0) / 0.01).ceil().clamp(1.0, 1e7) as usize;
@@ -280,7 +280,7 @@ mod tests {
             "base='paper'\nepisodes=1\nseed=4\n[random_obstacles]\nkeep_base=false\n{extra}\n{}",
             if extra.contains("region") { "" } else { "region=[[0.0, 0.0], [12.0, 12.0]]\n" }
         ));
-        let mut s = wmr_sim::load::from_shipped("paper").unwrap();
+        let mut s = wmr_scenario::load::from_shipped("paper").unwrap();
         let n = add_random_obstacles(&sp, &mut s, episode);
         (s, n)
     }
@@ -353,7 +353,7 @@ mod tests {
         let (s, n) = world(extra, 3);
         assert_eq!(n, Ok(300));
         let foot = s.robot.footprint_radius;
-        let reference = wmr_sim::reference::Reference::from_cfg(&s.reference);
+        let reference = wmr_scenario::build::reference(&s.reference);
         let mut nearest = f64::INFINITY;
         for k in 0..=10_000 {
             // every millisecond of [50 s, 60 s], ten times finer than the draw checks

@@ -9,7 +9,8 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 use wmr_sim::metrics::Metrics;
-use wmr_sim::{NullSink, Scenario, Simulation, Status, Summary};
+use wmr_scenario::Scenario;
+use wmr_sim::{NullSink, Simulation, Status, Summary};
 
 use crate::episode::{add_random_obstacles, overrides, sample, value_text};
 use crate::spec::SweepSpec;
@@ -52,7 +53,7 @@ pub enum PlanError {
     /// A law of the sweep is not a preset: the preset function's message.
     Law(String),
     /// The base scenario does not load with the sweep's fixed overrides.
-    Scenario(wmr_sim::load::ScenarioError),
+    Scenario(wmr_scenario::load::ScenarioError),
 }
 
 impl<'a> Plan<'a> {
@@ -83,7 +84,7 @@ impl<'a> Plan<'a> {
                 .unwrap_or_else(|| toml::Value::String(v.to_string()));
             spec.set.insert(k.trim().to_string(), value);
         }
-        let (base_text, base_origin) = match wmr_sim::shipped::find(&spec.base) {
+        let (base_text, base_origin) = match wmr_scenario::shipped::find(&spec.base) {
             Some(s) => (s.text.to_string(), s.name.to_string()),
             None => {
                 let p = dir.join(&spec.base);
@@ -98,8 +99,8 @@ impl<'a> Plan<'a> {
             }
         };
         let fixed: Vec<String> = spec.set.iter().map(|(k, v)| format!("{k}={}", value_text(v))).collect();
-        wmr_sim::load::from_str(&base_text, &base_origin, &fixed).map_err(PlanError::Scenario)?;
-        let mut probe = wmr_sim::load::from_str(&base_text, &base_origin, &[]).map_err(PlanError::Scenario)?.scenario;
+        wmr_scenario::load::from_str(&base_text, &base_origin, &fixed).map_err(PlanError::Scenario)?;
+        let mut probe = wmr_scenario::load::from_str(&base_text, &base_origin, &[]).map_err(PlanError::Scenario)?.scenario;
         let laws = if spec.laws.is_empty() { vec![OWN_LAW.to_string()] } else { spec.laws.clone() };
         for l in &laws {
             if l != OWN_LAW {
@@ -180,26 +181,26 @@ impl Plan<'_> {
     /// applied first and the overrides (`set`, the sampled values) after it, so a sweep or a
     /// tuner can vary the gains of a preset.
     pub fn scenario(&self, episode: u64, law: &str) -> Result<(Scenario, usize), String> {
-        let messages = |e: wmr_sim::load::ScenarioError| {
+        let messages = |e: wmr_scenario::load::ScenarioError| {
             e.diagnostics.iter().map(|d| format!("{}: {}", d.key, d.message)).collect::<Vec<_>>().join("; ")
         };
         let law_text;
         let text = if law == OWN_LAW {
             self.base_text.as_str()
         } else {
-            let mut base = wmr_sim::load::from_str(&self.base_text, &self.base_origin, &[]).map_err(messages)?.scenario;
+            let mut base = wmr_scenario::load::from_str(&self.base_text, &self.base_origin, &[]).map_err(messages)?.scenario;
             (self.law_fn)(&mut base, law)?;
             law_text = base.to_toml();
             law_text.as_str()
         };
         let sampled = sample(&self.spec, episode);
         let o = overrides(&self.spec, &sampled, episode);
-        let mut s = wmr_sim::load::from_str(text, &self.base_origin, &o).map_err(messages)?.scenario;
+        let mut s = wmr_scenario::load::from_str(text, &self.base_origin, &o).map_err(messages)?.scenario;
         let n = add_random_obstacles(&self.spec, &mut s, episode)?;
         let s = s.resolve();
-        let errors: Vec<String> = wmr_sim::validate::validate(&s)
+        let errors: Vec<String> = wmr_scenario::validate::validate(&s)
             .into_iter()
-            .filter(|d| d.severity == wmr_sim::load::Severity::Error)
+            .filter(|d| d.severity == wmr_scenario::Severity::Error)
             .map(|d| format!("{}: {}", d.key, d.message))
             .collect();
         if !errors.is_empty() {

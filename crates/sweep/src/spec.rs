@@ -190,7 +190,7 @@ impl RandomObstacles {
         }
         for name in &self.shapes {
             if !SHAPES.contains(&name.as_str()) {
-                let hint = wmr_sim::load::did_you_mean(name, SHAPES)
+                let hint = wmr_scenario::load::did_you_mean(name, SHAPES)
                     .map(|m| format!(" (did you mean \"{m}\"?)"))
                     .unwrap_or_default();
                 return Err(format!(
@@ -258,7 +258,7 @@ impl SweepSpec {
             let at = e
                 .span()
                 .map(|s| {
-                    let (l, c) = wmr_sim::load::line_col(text, s.start);
+                    let (l, c) = wmr_scenario::load::line_col(text, s.start);
                     format!(" at line {l}, column {c}")
                 })
                 .unwrap_or_default();

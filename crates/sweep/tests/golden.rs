@@ -17,10 +17,10 @@ fn plan(file: &str) -> Plan<'static> {
     let laws = spec.laws.clone();
     Plan {
         spec,
-        base_text: wmr_sim::shipped::find("paper").unwrap().text.to_string(),
+        base_text: wmr_scenario::shipped::find("paper").unwrap().text.to_string(),
         base_origin: "paper".into(),
         laws,
-        law_fn: &wmr_sim::laws::apply_law,
+        law_fn: &wmr_scenario::laws::apply_law,
         shard: None,
     }
 }
@@ -30,7 +30,7 @@ fn obstacles(plan: &Plan) -> String {
     #[derive(serde::Serialize)]
     struct World<'a> {
         episode: u64,
-        obstacles: &'a [wmr_sim::scenario::ObstacleCfg],
+        obstacles: &'a [wmr_scenario::scenario::ObstacleCfg],
     }
     let mut out = String::new();
     for e in plan.episodes() {

@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use wmr_sim::scenario::LawKind;
-use wmr_sim::Scenario;
+use wmr_scenario::scenario::LawKind;
+use wmr_scenario::Scenario;
 use wmr_sweep::output::{merge, run_dir};
 use wmr_sweep::{Plan, SweepSpec};
 
@@ -47,7 +47,7 @@ radius = [0.1, 0.2]
 fn plan(shard: Option<(u64, u64)>) -> Plan<'static> {
     Plan {
         spec: SweepSpec::parse(SWEEP).unwrap(),
-        base_text: wmr_sim::shipped::find("paper").unwrap().text.to_string(),
+        base_text: wmr_scenario::shipped::find("paper").unwrap().text.to_string(),
         base_origin: "paper".into(),
         laws: vec!["paper".into(), "pd".into()],
         law_fn: &law,
@@ -143,7 +143,7 @@ fn overrides_apply_on_top_of_the_law_preset() {
     };
     let plan = Plan {
         spec,
-        base_text: wmr_sim::shipped::find("paper").unwrap().text.to_string(),
+        base_text: wmr_scenario::shipped::find("paper").unwrap().text.to_string(),
         base_origin: "paper".into(),
         laws: vec!["pd".into()],
         law_fn: &law,

@@ -336,7 +336,7 @@ mod tests {
         assert_eq!(last[0], 2.0);
         assert_eq!(wmr_export(), 0);
         let exported = output();
-        let s = wmr_sim::load::from_str(&exported, "x", &[]).unwrap().scenario;
+        let s = wmr_scenario::load::from_str(&exported, "x", &[]).unwrap().scenario;
         let mut keep = wmr_sim::Decimator::with_stride(u64::MAX);
         wmr_sim::Simulation::new(&s).run(&mut keep).unwrap();
         assert_eq!(keep.rows.last().unwrap().values(), last);

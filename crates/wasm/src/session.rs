@@ -3,19 +3,19 @@
 //! layer in `ffi` only moves bytes and numbers in and out of it.
 //!
 //! Every change of the set-up is validated exactly as `wmr run` validates a file
-//! ([`wmr_sim::validate::validate`]) and refused, with the message, when it is not valid; so
+//! ([`wmr_scenario::validate::validate`]) and refused, with the message, when it is not valid; so
 //! [`Session::export`] always writes a file that `wmr run` accepts and reproduces: the
 //! simulation here always runs the current set-up from `t = 0` (a change restarts it, and the
 //! page fast-forwards to where it was).
 
 use wmr_sim::disturbance::Disturbance;
-use wmr_sim::load::{self, Severity};
+use wmr_scenario::{load, Severity};
 use wmr_sim::metrics::Metrics;
-use wmr_sim::reference::Reference;
-use wmr_sim::scenario::{DisturbanceCfg, DisturbanceTerm, LawKind, ObstacleCfg, ReferenceCfg};
-use wmr_sim::session::render_errors;
+use wmr_scenario::scenario::{DisturbanceCfg, DisturbanceTerm, LawKind, ObstacleCfg, ReferenceCfg};
+use wmr_scenario::build::render_errors;
 use wmr_sim::sim::FINAL_WINDOW;
-use wmr_sim::{laws, shipped, Row, Scenario, Simulation, COLUMNS};
+use wmr_scenario::{laws, shipped, Scenario};
+use wmr_sim::{Row, Simulation, COLUMNS};
 
 /// Values per logged row: the columns of [`wmr_sim::COLUMNS`], in that order.
 pub const ROW_LEN: usize = COLUMNS.len();
@@ -61,7 +61,7 @@ pub struct Session {
 
 /// Validate a set-up; the first error's key and message when it is not valid.
 fn check(s: &Scenario) -> Result<(), String> {
-    let errors: Vec<String> = wmr_sim::validate::validate(s)
+    let errors: Vec<String> = wmr_scenario::validate::validate(s)
         .into_iter()
         .filter(|d| d.severity == Severity::Error)
         .map(|d| if d.key.is_empty() { d.message } else { format!("`{}`: {}", d.key, d.message) })
@@ -174,7 +174,7 @@ impl Session {
     }
 
     fn metrics_for(s: &Scenario) -> Metrics {
-        let uses_observer = wmr_sim::sim::controller_params(s).law.uses_observer();
+        let uses_observer = wmr_scenario::build::controller_params(s).law.uses_observer();
         Metrics::new(s.simulation.step, s.ticks(), FINAL_WINDOW, uses_observer)
     }
 
@@ -237,7 +237,7 @@ impl Session {
     /// Whether the current law reads the knob `name` (a PD law has no observer, so `beta01`
     /// does nothing; the Kanayama kinematic law has no `k1`, `k2`).
     pub fn param_used(&self, name: &str) -> bool {
-        use wmr_sim::scenario::KinematicLawKind;
+        use wmr_scenario::scenario::KinematicLawKind;
         let c = &self.scenario.controller;
         match name {
             "k1" | "k2" => c.kinematic_law == KinematicLawKind::Potential,
@@ -414,7 +414,7 @@ impl Session {
     /// reference path sampled at `samples` times over `[0, T]`.
     pub fn setup_json(&self, samples: usize) -> String {
         let s = &self.scenario;
-        let reference = Reference::from_cfg(&s.reference);
+        let reference = wmr_scenario::build::reference(&s.reference);
         let n = samples.clamp(2, 100_000);
         let t_end = s.simulation.duration;
         let mut path = String::from("[");

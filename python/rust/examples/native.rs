@@ -9,7 +9,7 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let name = args.first().cloned().unwrap_or_else(|| "paper".into());
     let repeats: usize = args.get(1).and_then(|r| r.parse().ok()).unwrap_or(5).max(1);
-    let scenario = match wmr_sim::load::load(&name, &[], None) {
+    let scenario = match wmr_scenario::load::load(&name, &[], None) {
         Ok(l) => l.scenario,
         Err(e) => {
             eprintln!("{e}");

@@ -11,9 +11,10 @@ use pyo3::types::PyDict;
 use wmr_core::math::wrap_angle;
 use wmr_sim::disturbance::Disturbance;
 use wmr_sim::metrics::{Metrics, TickFacts};
-use wmr_sim::reference::Reference;
-use wmr_sim::sim::{controller_params, obstacles, FINAL_WINDOW};
-use wmr_sim::world::World;
+use wmr_nav::reference::Reference;
+use wmr_scenario::build::{controller_params, obstacles};
+use wmr_sim::sim::FINAL_WINDOW;
+use wmr_nav::ObstacleMap;
 use wmr_sim::{Row, Sink, Status};
 
 use super::{make_result, scenario_arg, with_law, Columns, Outcome, PyRunResult};
@@ -112,8 +113,8 @@ fn _external_result(
     }
     let dt = s.simulation.step;
     let footprint = s.robot.footprint_radius;
-    let reference = Reference::from_cfg(&s.reference);
-    let world = World::new(obstacles(&s), s.sensors.detection_range, footprint);
+    let reference = wmr_scenario::build::reference(&s.reference);
+    let world = ObstacleMap::new(obstacles(&s), s.sensors.detection_range, footprint);
     let has_observer = controller_params(&s).law.uses_observer();
     let mut metrics = Metrics::new(dt, n, FINAL_WINDOW, has_observer);
     let log_every = s.simulation.log_every.max(1);
@@ -173,8 +174,8 @@ fn _external_result(
     make_result(py, Outcome { scenario: s, summary, columns: Some(cols) }, law.map(String::from))
 }
 
-fn apply_law(s: &mut wmr_sim::Scenario, l: &str) -> Result<(), String> {
-    wmr_sim::laws::apply_law(s, l)
+fn apply_law(s: &mut wmr_scenario::Scenario, l: &str) -> Result<(), String> {
+    wmr_scenario::laws::apply_law(s, l)
 }
 
 /// A sweep's plan, read with the CLI's own checks and messages (`wmr_sweep::Plan::from_text`).
@@ -199,7 +200,7 @@ fn _sweep_scenarios(py: Python<'_>, path_or_text: &Bound<'_, PyAny>, law: Option
     let plan = sweep_plan(py, path_or_text)?;
     let law = law.map_or_else(|| plan.laws[0].clone(), String::from);
     if !plan.laws.contains(&law) {
-        let mut probe = wmr_sim::Scenario::default();
+        let mut probe = wmr_scenario::Scenario::default();
         apply_law(&mut probe, &law).map_err(super::law_error)?;
     }
     plan.episodes()
@@ -253,7 +254,7 @@ fn _step_logged(
     omega: f64,
 ) -> [f64; 13] {
     let r = c.session.step(t, &wmr_core::Measurement { x, y, theta, v, omega });
-    let ok = r.status == wmr_sim::session::StepStatus::Ok;
+    let ok = r.status == wmr_nav::session::StepStatus::Ok;
     let d = c.session.diagnostics().command;
     [
         r.wheels[0],

@@ -1,9 +1,9 @@
 //! `wmr._wmr`: the Python extension module behind the `wmr` package.
 //!
 //! Everything here wraps the Rust crates; nothing is reimplemented. Scenarios are read by
-//! `wmr_sim::load` (the same parser, overrides and messages as the CLI's `--set`), runs are
+//! `wmr_scenario::load` (the same parser, overrides and messages as the CLI's `--set`), runs are
 //! `wmr_sim::Simulation::run` into a sink that keeps one `Vec<f64>` per column (handed to NumPy
-//! without a copy), comparisons and sweeps are `wmr_sim::laws` and `wmr_sweep::Plan`. Every run
+//! without a copy), comparisons and sweeps are `wmr_scenario::laws` and `wmr_sweep::Plan`. Every run
 //! releases the GIL (`Python::detach`), so Python threads run episodes in parallel.
 
 use std::collections::HashSet;
@@ -19,7 +19,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyMapping, PyString, PyTuple};
 use rayon::prelude::*;
 use wmr_sim::metrics::Metrics;
-use wmr_sim::{Row, Scenario, Simulation, Sink, Status, Summary, COLUMNS};
+use wmr_scenario::Scenario;
+use wmr_sim::{Row, Simulation, Sink, Status, Summary, COLUMNS};
 
 mod external;
 
@@ -42,7 +43,7 @@ pyo3::create_exception!(
 // ---------------------------------------------------------------------------------------------
 // Errors
 
-fn scenario_error(py: Python<'_>, e: &wmr_sim::load::ScenarioError) -> PyErr {
+fn scenario_error(py: Python<'_>, e: &wmr_scenario::load::ScenarioError) -> PyErr {
     let err = ScenarioError::new_err(e.to_string());
     let decorate = || -> PyResult<()> {
         let value = err.value(py);
@@ -51,8 +52,8 @@ fn scenario_error(py: Python<'_>, e: &wmr_sim::load::ScenarioError) -> PyErr {
         for d in &e.diagnostics {
             let item = PyDict::new(py);
             let severity = match d.severity {
-                wmr_sim::load::Severity::Error => "error",
-                wmr_sim::load::Severity::Warning => "warning",
+                wmr_scenario::Severity::Error => "error",
+                wmr_scenario::Severity::Warning => "warning",
             };
             item.set_item("severity", severity)?;
             item.set_item("key", &d.key)?;
@@ -195,15 +196,15 @@ struct PyScenario {
 }
 
 impl PyScenario {
-    /// Read `source` with `overrides`, exactly as `wmr_sim::load` does for the CLI.
+    /// Read `source` with `overrides`, exactly as `wmr_scenario::load` does for the CLI.
     fn build(py: Python<'_>, source: String, origin: String, overrides: Vec<String>) -> PyResult<Self> {
-        let loaded = wmr_sim::load::from_str(&source, &origin, &overrides).map_err(|e| scenario_error(py, &e))?;
+        let loaded = wmr_scenario::load::from_str(&source, &origin, &overrides).map_err(|e| scenario_error(py, &e))?;
         Ok(Self::from_loaded(loaded, overrides))
     }
 
-    fn from_loaded(loaded: wmr_sim::load::Loaded, overrides: Vec<String>) -> Self {
+    fn from_loaded(loaded: wmr_scenario::load::Loaded, overrides: Vec<String>) -> Self {
         let warnings =
-            loaded.warnings.iter().map(|w| wmr_sim::load::render(&loaded.origin, &loaded.source, w)).collect();
+            loaded.warnings.iter().map(|w| wmr_scenario::load::render(&loaded.origin, &loaded.source, w)).collect();
         Self { source: loaded.source, origin: loaded.origin, overrides, scenario: loaded.scenario, warnings }
     }
 
@@ -248,7 +249,7 @@ fn name_or_path(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 
 fn load_scenario(py: Python<'_>, obj: &Bound<'_, PyAny>, overrides: Vec<String>) -> PyResult<PyScenario> {
     let name = name_or_path(obj)?;
-    let loaded = wmr_sim::load::load(&name, &overrides, None).map_err(|e| scenario_error(py, &e))?;
+    let loaded = wmr_scenario::load::load(&name, &overrides, None).map_err(|e| scenario_error(py, &e))?;
     Ok(PyScenario::from_loaded(loaded, overrides))
 }
 
@@ -468,7 +469,7 @@ fn simulate(s: &Scenario, keep: bool) -> Result<Outcome, String> {
 
 fn with_law(mut s: Scenario, law: Option<&str>) -> PyResult<Scenario> {
     if let Some(l) = law {
-        wmr_sim::laws::apply_law(&mut s, l).map_err(law_error)?;
+        wmr_scenario::laws::apply_law(&mut s, l).map_err(law_error)?;
     }
     Ok(s)
 }
@@ -655,7 +656,7 @@ fn run(py: Python<'_>, scenario: &Bound<'_, PyAny>, law: Option<&str>, trajector
 #[pyfunction]
 fn scenarios(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    for s in wmr_sim::shipped::SHIPPED {
+    for s in wmr_scenario::shipped::SHIPPED {
         d.set_item(s.name, s.summary)?;
     }
     Ok(d)
@@ -666,7 +667,7 @@ fn scenarios(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 #[pyfunction]
 fn laws(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    for l in wmr_sim::laws::LAWS {
+    for l in wmr_scenario::laws::LAWS {
         d.set_item(l.name, l.description)?;
     }
     Ok(d)
@@ -831,7 +832,7 @@ fn compare<'py>(
         let names: Vec<String> = match (&laws, &base.scenario.compare) {
             (Some(l), _) if !l.is_empty() => l.clone(),
             (_, Some(c)) => c.laws.clone(),
-            _ => wmr_sim::laws::names().into_iter().map(String::from).collect(),
+            _ => wmr_scenario::laws::names().into_iter().map(String::from).collect(),
         };
         for law in names {
             let s = with_law(base.scenario.clone(), Some(&law))?;
@@ -925,7 +926,7 @@ fn sweep<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (text, dir, origin) = sweep_source(path_or_text)?;
     let set = collect_overrides(overrides, kwargs)?;
-    let law_fn = |s: &mut Scenario, l: &str| wmr_sim::laws::apply_law(s, l);
+    let law_fn = |s: &mut Scenario, l: &str| wmr_scenario::laws::apply_law(s, l);
     // the CLI's own checks (wmr_sweep::Plan::from_text), with the CLI's messages
     let (plan, warning) =
         wmr_sweep::Plan::from_text(&text, &origin, &dir, &set, &law_fn, None).map_err(|e| match e {
@@ -1015,7 +1016,7 @@ fn to_measurement(t: [f64; 5]) -> wmr_core::Measurement {
 
 /// The scenario's controller (every law, its reference and its obstacle world) as a component:
 /// call `step` once per control period with the time and the measurement, apply the returned
-/// wheel torques until the next step. Built exactly as `wmr run` builds it (`wmr_sim::Session`).
+/// wheel torques until the next step. Built exactly as `wmr run` builds it (`wmr_nav::Session`).
 ///
 /// Tick order: measure at `t_k`, `step(t_k, ...)`, apply the torques over `[t_k, t_k + Ts)`.
 /// The observer assumes the torques the previous step returned were applied (zero after a
@@ -1026,7 +1027,7 @@ fn to_measurement(t: [f64; 5]) -> wmr_core::Measurement {
 /// safe output), and `status` says why. A wrong-length array raises `ValueError`.
 #[pyclass(module = "wmr", name = "Controller")]
 struct PyController {
-    session: wmr_sim::Session,
+    session: wmr_nav::Session,
 }
 
 #[pymethods]
@@ -1035,7 +1036,7 @@ impl PyController {
     #[pyo3(signature = (scenario_or_name, law=None))]
     fn new(py: Python<'_>, scenario_or_name: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Self> {
         let s = session_scenario(py, scenario_or_name, law)?;
-        Ok(Self { session: wmr_sim::Session::new(&s) })
+        Ok(Self { session: wmr_scenario::build::session(&s) })
     }
 
     /// One control step at time `t` (s) with the measurement of P0 (`x`, `y` m, `theta` rad,

@@ -10,7 +10,8 @@
 //! `enhanced` law, so that the comparison is about the laws and not about who avoids.
 //!
 //! ```
-//! use wmr_sim::{laws, load, NullSink, Simulation};
+//! use wmr_scenario::{laws, load};
+//! use wmr_sim::{NullSink, Simulation};
 //! let mut s = load::from_shipped("paper").unwrap();
 //! laws::apply_law(&mut s, "enhanced").unwrap();
 //! let summary = Simulation::new(&s).run(&mut NullSink).unwrap();
@@ -18,10 +19,12 @@
 //! assert!(laws::apply_law(&mut s, "nope").unwrap_err().contains("enhanced"));
 //! ```
 
-use crate::scenario::{
-    ControllerCfg, DetourCfg, DwaCfg, HeadingCfg, KinematicCfg, KinematicLawKind, LawKind, ObserverCfg, SafetyCfg,
-    Scenario,
-};
+use wmr_core::dwa::DwaParams;
+use wmr_core::safety::SafetyParams;
+use wmr_core::{EsoParams, HeadingMode, KinematicParams};
+use wmr_nav::DetourParams;
+
+use crate::scenario::{ControllerCfg, KinematicLawKind, LawKind, Scenario};
 
 /// A named law: its name (as given to `--law`) and what it is, in one line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -67,17 +70,17 @@ pub fn names() -> Vec<&'static str> {
 }
 
 /// The kinematic gains of the `enhanced` law (also the kinematic law of `ladrc`).
-pub fn enhanced_kinematic() -> KinematicCfg {
-    KinematicCfg {
+pub fn enhanced_kinematic() -> KinematicParams {
+    KinematicParams {
         k1: 0.5,
-        heading: HeadingCfg::Forward,
+        heading: HeadingMode::Forward,
         sigma: 1.0,
         potential_gain: ENHANCED_POTENTIAL_GAIN,
         circulation_gain: 8.0,
         circulation_speed: Some(1.0),
         lead_speed_fraction: Some(0.8),
         heading_epsilon: 0.02,
-        ..KinematicCfg::default()
+        ..KinematicParams::default()
     }
 }
 
@@ -88,9 +91,9 @@ pub const ENHANCED_REPULSION_LIMIT: f64 = 1.0;
 pub const ENHANCED_POTENTIAL_GAIN: f64 = 0.1;
 
 /// The `[controller]` and `[observer]` tables of the preset `name`, if it exists.
-pub fn preset(name: &str) -> Option<(ControllerCfg, ObserverCfg)> {
+pub fn preset(name: &str) -> Option<(ControllerCfg, EsoParams)> {
     let paper = ControllerCfg::default();
-    let observer = ObserverCfg::default();
+    let observer = EsoParams::default();
     let with_feedforward = |mut c: ControllerCfg| {
         c.eso.accel_feedforward = true;
         c
@@ -99,27 +102,27 @@ pub fn preset(name: &str) -> Option<(ControllerCfg, ObserverCfg)> {
         "paper" => paper,
         "pd" => ControllerCfg { law: LawKind::Pd, ..paper },
         "enhanced" => with_feedforward(ControllerCfg {
-            kinematic: KinematicCfg { repulsion_limit: Some(ENHANCED_REPULSION_LIMIT), ..enhanced_kinematic() },
-            safety: Some(SafetyCfg::default()),
-            detour: Some(DetourCfg::default()),
+            kinematic: KinematicParams { repulsion_limit: Some(ENHANCED_REPULSION_LIMIT), ..enhanced_kinematic() },
+            safety: Some(SafetyParams::default()),
+            detour: Some(DetourParams::default()),
             ..paper
         }),
         "kanayama" => with_feedforward(ControllerCfg {
             kinematic_law: KinematicLawKind::Kanayama,
-            kinematic: KinematicCfg { potential_gain: ENHANCED_POTENTIAL_GAIN, ..KinematicCfg::default() },
+            kinematic: KinematicParams { potential_gain: ENHANCED_POTENTIAL_GAIN, ..KinematicParams::default() },
             ..paper
         }),
         "fierro-lewis" => ControllerCfg {
             law: LawKind::ComputedTorque,
             kinematic_law: KinematicLawKind::Kanayama,
-            kinematic: KinematicCfg { potential_gain: ENHANCED_POTENTIAL_GAIN, ..KinematicCfg::default() },
+            kinematic: KinematicParams { potential_gain: ENHANCED_POTENTIAL_GAIN, ..KinematicParams::default() },
             ..paper
         },
         "ladrc" => ControllerCfg { law: LawKind::Ladrc, kinematic: enhanced_kinematic(), ..paper },
         "dwa" => with_feedforward(ControllerCfg {
             kinematic_law: KinematicLawKind::Dwa,
-            dwa: Some(DwaCfg::default()),
-            detour: Some(DetourCfg::default()),
+            dwa: Some(DwaParams::default()),
+            detour: Some(DetourParams::default()),
             ..paper
         }),
         _ => return None,

@@ -1,12 +1,11 @@
-//! References the simulator can follow (SPEC S4), built from the scenario: the core's
-//! analytic references and the timed-waypoint spline, which needs storage for its
-//! coefficients.
+//! The references a controller can follow (SPEC S4): the core's analytic references and the
+//! timed-waypoint spline, which needs storage for its coefficients (allocated when built).
 
-use wmr_core::math::deg;
+use alloc::vec;
+use alloc::vec::Vec;
+
 use wmr_core::reference::{Circle, Goal, Lemniscate, Line, RefSample, Sinusoid};
 use wmr_core::Vec2;
-
-use crate::scenario::{ReferenceCfg, SplineEnd};
 
 /// A reference trajectory with analytic derivatives.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,54 +25,6 @@ pub enum Reference {
 }
 
 impl Reference {
-    /// Build from the scenario's description (validated: numbers finite, a spline with at
-    /// least two points and increasing times; anything else gives a reference that still
-    /// evaluates without panicking).
-    pub fn from_cfg(cfg: &ReferenceCfg) -> Self {
-        match cfg {
-            ReferenceCfg::Line { start, heading_deg, speed } => {
-                Reference::Line(Line::new(*start, deg(*heading_deg), *speed))
-            }
-            ReferenceCfg::Circle { center, radius, speed, start_angle_deg } => Reference::Circle(Circle {
-                center: *center,
-                radius: *radius,
-                speed: *speed,
-                start_angle: deg(*start_angle_deg),
-            }),
-            ReferenceCfg::Lemniscate { center, half_width, half_height, period, rotation_deg } => {
-                Reference::Lemniscate(Lemniscate {
-                    center: *center,
-                    half_width: *half_width,
-                    half_height: *half_height,
-                    period: *period,
-                    rotation: deg(*rotation_deg),
-                })
-            }
-            ReferenceCfg::Sinusoid { start, heading_deg, speed, amplitude, wavelength, phase_deg } => {
-                Reference::Sinusoid(Sinusoid {
-                    start: *start,
-                    heading: deg(*heading_deg),
-                    speed: *speed,
-                    amplitude: *amplitude,
-                    wavelength: *wavelength,
-                    phase: deg(*phase_deg),
-                })
-            }
-            ReferenceCfg::Waypoints { points, end_condition, start_velocity, end_velocity } => {
-                let ends = match end_condition {
-                    SplineEnd::Natural => Ends::Natural,
-                    SplineEnd::Clamped => {
-                        Ends::Clamped(start_velocity.unwrap_or([0.0; 2]), end_velocity.unwrap_or([0.0; 2]))
-                    }
-                };
-                Reference::Spline(Spline::new(points, ends))
-            }
-            ReferenceCfg::Goal { position, heading_deg } => {
-                Reference::Goal(Goal { position: *position, heading: deg(*heading_deg) })
-            }
-        }
-    }
-
     /// Position, velocity, acceleration and heading at time `t` (s).
     #[inline]
     pub fn sample(&self, t: f64) -> RefSample {
@@ -336,32 +287,5 @@ mod tests {
         let _ = Spline::new(&[], Ends::Natural).sample(1.0);
         let _ = Spline::new(&[[0.0, 1.0, 1.0]], Ends::Natural).sample(1.0);
         let _ = Spline::new(&[[0.0, 1.0, 1.0], [0.0, 2.0, 1.0], [-1.0, 0.0, 0.0]], Ends::Natural).sample(0.5);
-    }
-
-    #[test]
-    fn every_kind_builds_from_the_scenario() {
-        let cfgs: Vec<ReferenceCfg> = toml::from_str::<std::collections::BTreeMap<String, Vec<ReferenceCfg>>>(
-            r#"
-            r = [
-              { kind = "line", start = [1.2, 0.0], heading_deg = 45.0, speed = 0.2 },
-              { kind = "circle", center = [0.0, 0.0], radius = 2.0, speed = 0.3 },
-              { kind = "lemniscate", center = [0.0, 0.0], half_width = 2.0, half_height = 1.0, period = 60.0 },
-              { kind = "sinusoid", start = [0.0, 0.0], heading_deg = 0.0, speed = 0.2, amplitude = 0.5, wavelength = 4.0 },
-              { kind = "waypoints", points = [[0.0, 0.0, 0.0], [10.0, 1.0, 1.0]] },
-              { kind = "goal", position = [2.0, 3.0] },
-            ]"#,
-        )
-        .unwrap()
-        .remove("r")
-        .unwrap();
-        for c in &cfgs {
-            let r = Reference::from_cfg(c);
-            for k in 1..100 {
-                let t = 0.61 * k as f64;
-                let s = r.sample(t);
-                assert!(s.pos.iter().chain(&s.vel).chain(&s.acc).all(|v| v.is_finite()) && s.heading.is_finite());
-            }
-        }
-        assert_eq!(Reference::from_cfg(&cfgs[0]).sample(3.0), Line::default().sample(3.0));
     }
 }

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeSet;
 
-use wmr_sim::load;
+use wmr_scenario::load;
 
 fn docs() -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scenario.md");

@@ -26,57 +26,47 @@
 //! tick loop stays allocation-free. The planner sees only the obstacles the controller knows,
 //! from the measured position (it is part of the controller, not of the simulator).
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use alloc::collections::BinaryHeap;
+use alloc::vec;
+use alloc::vec::Vec;
+use core::cmp::Reverse;
 
-use wmr_core::safety::{Near, MAX_NEARBY};
+use wmr_core::potential::{Near, MAX_NEARBY};
 use wmr_core::{PotentialField, RefSample, Vec2};
 
+use wmr_core::params::Valid;
+
+use crate::math::{atan2, hypot};
 use crate::reference::Reference;
-use crate::world::World;
 
-/// The planner's parameters (`[controller.detour]`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DetourParams {
-    /// Grid cell size, m.
-    pub resolution: f64,
-    /// Growth of the planning box around robot and goal, m.
-    pub window_margin: f64,
-    /// Largest number of grid cells (the cell size grows to respect it).
-    pub max_cells: usize,
-    /// Clearance `L - d_s` a way must keep to count as clear, m.
-    pub clearance: f64,
-    /// Clearance below which a grid cell is blocked, m.
-    pub hard_clearance: f64,
-    /// Distance of the carrot ahead of the robot along the path, m.
-    pub lookahead: f64,
-    /// Speed of the carrot along the path, m/s.
-    pub speed: f64,
-    /// Replanning period while guided, s.
-    pub replan: f64,
-    /// Period of the line-of-sight check, s.
-    pub check: f64,
-    /// How long the way to the reference must stay clear before normal tracking resumes, s.
-    pub release: f64,
-    /// How far ahead on the reference a goal is looked for, s.
-    pub horizon: f64,
-}
-
-impl Default for DetourParams {
-    fn default() -> Self {
-        Self {
-            resolution: 0.1,
-            window_margin: 3.0,
-            max_cells: 40_000,
-            clearance: 0.4,
-            hard_clearance: 0.05,
-            lookahead: 0.6,
-            speed: 0.6,
-            replan: 0.5,
-            check: 0.1,
-            release: 0.5,
-            horizon: 30.0,
-        }
+wmr_core::params! {
+    /// The planner's parameters, the scenario's `[controller.detour]`. Defaults are the
+    /// `enhanced` law's.
+    pub struct DetourParams {
+        /// On or off: a table that is present is on unless this says otherwise.
+        enabled: bool = true; "", Valid::ANY;
+        /// The grid cell size.
+        resolution: f64 = 0.1; "m", Valid::POSITIVE;
+        /// The growth of the planning box around the robot and the goal.
+        window_margin: f64 = 3.0; "m", Valid::POSITIVE;
+        /// The largest number of grid cells (the cell size grows to respect it).
+        max_cells: usize = 40_000; "", Valid::at_least(16.0);
+        /// The clearance `L - d_s` a way must keep to count as clear.
+        clearance: f64 = 0.4; "m", Valid::POSITIVE;
+        /// The clearance below which a grid cell is blocked.
+        hard_clearance: f64 = 0.05; "m", Valid::POSITIVE;
+        /// The distance of the followed point (the carrot) ahead of the robot along the path.
+        lookahead: f64 = 0.6; "m", Valid::POSITIVE;
+        /// The speed of the carrot along the path.
+        speed: f64 = 0.6; "m/s", Valid::POSITIVE;
+        /// The replanning period while on a detour.
+        replan: f64 = 0.5; "s", Valid::POSITIVE;
+        /// The period of the line-of-sight check.
+        check: f64 = 0.1; "s", Valid::POSITIVE;
+        /// How long the way to the reference must stay clear before tracking resumes.
+        release: f64 = 0.5; "s", Valid::POSITIVE;
+        /// How far ahead on the reference a goal is looked for.
+        horizon: f64 = 30.0; "s", Valid::POSITIVE;
     }
 }
 
@@ -166,7 +156,7 @@ impl Navigator {
 
     /// Clearance `min_i (L_i - d_s,i)` at `z` over the known obstacles, capped at the range, m.
     #[inline]
-    fn clearance(&self, world: &World, z: Vec2, t: f64) -> f64 {
+    fn clearance<W: PotentialField + ?Sized>(&self, world: &W, z: Vec2, t: f64) -> f64 {
         let mut near = [Near::default(); MAX_NEARBY];
         let n = world.nearby(z, t, self.range, &mut near);
         if n == 0 {
@@ -177,9 +167,9 @@ impl Navigator {
     }
 
     /// True if the segment `a -> b` keeps clearance `need` all along (sphere tracing).
-    fn segment_clear(&self, world: &World, a: Vec2, b: Vec2, t: f64, need: f64) -> bool {
+    fn segment_clear<W: PotentialField + ?Sized>(&self, world: &W, a: Vec2, b: Vec2, t: f64, need: f64) -> bool {
         let d = [b[0] - a[0], b[1] - a[1]];
-        let len = d[0].hypot(d[1]);
+        let len = hypot(d[0], d[1]);
         if !len.is_finite() {
             return false;
         }
@@ -201,7 +191,13 @@ impl Navigator {
 
     /// The carrot's guidance, or `None` for normal tracking, at time `t` (s) for the measured
     /// position `z` (m); `reference` is the true reference the robot tracks.
-    pub fn update(&mut self, t: f64, z: Vec2, reference: &Reference, world: &World) -> Option<Guidance> {
+    pub fn update<W: PotentialField + ?Sized>(
+        &mut self,
+        t: f64,
+        z: Vec2,
+        reference: &Reference,
+        world: &W,
+    ) -> Option<Guidance> {
         let p = self.params;
         if t >= self.next_check {
             self.next_check = t + p.check;
@@ -251,7 +247,7 @@ impl Navigator {
             let dist = q[0] * q[0] + q[1] * q[1];
             if dist < best {
                 best = dist;
-                best_s = self.arc[i] + f * l2.sqrt();
+                best_s = self.arc[i] + f * libm::sqrt(l2);
             }
         }
         let total = *self.arc.last().unwrap_or(&0.0);
@@ -268,17 +264,17 @@ impl Navigator {
                 pos,
                 vel: [speed * dir[0], speed * dir[1]],
                 acc: [0.0; 2],
-                heading: dir[1].atan2(dir[0]),
+                heading: atan2(dir[1], dir[0]),
             },
             across: [-dir[1], dir[0]],
         }
     }
 
     /// Plan from `z` to the first clear reference point; false if there is none or no path.
-    fn plan(&mut self, t: f64, z: Vec2, reference: &Reference, world: &World) -> bool {
+    fn plan<W: PotentialField + ?Sized>(&mut self, t: f64, z: Vec2, reference: &Reference, world: &W) -> bool {
         let p = self.params;
         self.plans += 1;
-        let steps = (p.horizon / 0.25).ceil() as usize;
+        let steps = libm::ceil(p.horizon / 0.25) as usize;
         let goal = (0..=steps)
             .map(|k| reference.sample(t + 0.25 * k as f64).pos)
             .find(|&g| self.clearance(world, g, t) >= p.clearance);
@@ -294,10 +290,10 @@ impl Navigator {
         let mut h = p.resolution;
         let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
         if area / (h * h) > cap {
-            h = (area / cap).sqrt() * 1.01;
+            h = libm::sqrt(area / cap) * 1.01;
         }
-        let nx = (((hi[0] - lo[0]) / h).ceil() as usize).max(1);
-        let ny = (((hi[1] - lo[1]) / h).ceil() as usize).max(1);
+        let nx = (libm::ceil((hi[0] - lo[0]) / h) as usize).max(1);
+        let ny = (libm::ceil((hi[1] - lo[1]) / h) as usize).max(1);
         if nx * ny > self.blocked.len() {
             return false;
         }
@@ -331,7 +327,7 @@ impl Navigator {
         let gen = self.generation;
         self.heap.clear();
         let (tx, ty) = ((target % nx) as f64, (target / nx) as f64);
-        let heur = |k: usize| ((k % nx) as f64 - tx).hypot((k / nx) as f64 - ty) * h;
+        let heur = |k: usize| hypot((k % nx) as f64 - tx, (k / nx) as f64 - ty) * h;
         self.g[start] = 0.0;
         self.stamp[start] = gen;
         self.parent[start] = start as u32;
@@ -366,7 +362,7 @@ impl Navigator {
                 }
                 let c = self.clear[j] as f64;
                 let pen = if c < p.clearance { 1.0 + 4.0 * (1.0 - c / p.clearance) } else { 1.0 };
-                let step = if dx != 0 && dy != 0 { std::f64::consts::SQRT_2 } else { 1.0 } * h * pen;
+                let step = if dx != 0 && dy != 0 { core::f64::consts::SQRT_2 } else { 1.0 } * h * pen;
                 let ng = self.g[k] + step;
                 if self.stamp[j] != gen || ng < self.g[j] {
                     self.stamp[j] = gen;
@@ -425,7 +421,7 @@ impl Navigator {
         let mut s = 0.0;
         self.arc.push(0.0);
         for w in self.path.windows(2) {
-            s += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+            s += hypot(w[1][0] - w[0][0], w[1][1] - w[0][1]);
             self.arc.push(s);
         }
         true
@@ -440,10 +436,11 @@ impl Navigator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::ReferenceCfg;
+    use crate::obstacles::ObstacleMap;
+    use wmr_core::reference::Line;
     use wmr_core::{Avoidance, Obstacle, Shape};
 
-    fn wall_world() -> World {
+    fn wall_world() -> ObstacleMap {
         // a wall of discs across the line y = x between (3, 1) and (1, 3), with no gap
         let obs: Vec<Obstacle> = (0..9)
             .map(|i| {
@@ -454,13 +451,13 @@ mod tests {
                 )
             })
             .collect();
-        World::new(obs, None, 0.25).with_safety_range(1.0)
+        ObstacleMap::new(obs, None, 0.25).with_safety_range(1.0)
     }
 
     #[test]
     fn plans_around_a_wall_with_clearance() {
         let world = wall_world();
-        let reference = Reference::from_cfg(&ReferenceCfg::default());
+        let reference = Reference::Line(Line::default());
         let mut nav = Navigator::new(DetourParams::default(), 0.3);
         // the time at which the paper's line reference is beyond the wall
         let t = (0..2000).map(|k| 0.1 * k as f64).find(|&t| reference.sample(t).pos[0] > 3.2).unwrap();

@@ -2,12 +2,13 @@
 //! control period (measurements in, wheel torques out), with the reference and the obstacle
 //! world it knows.
 //!
-//! Layering: `wmr-core` has the laws, the observer and the plant model (`no_std`); this module
-//! puts a scenario's controller, reference and world together into one [`Session`]; the
-//! simulator ([`crate::Simulation`]) owns the plant, the clock and the integrator
-//! ([`crate::plant::SimPlant`]) and calls the session for the command at every tick; the
-//! bindings (the C ABI in `wmr-ffi`, the Python package, the wasm playground) are thin layers
-//! over the session and the plant. No rule lives in two places.
+//! Layering (`docs/architecture.md`): `wmr-core` has the laws, the observer and the plant model
+//! (`no_std`, no heap); this module puts a controller, its reference and the obstacles it knows
+//! together into one [`Session`] (`wmr-scenario` builds one from a scenario file); the simulator
+//! (`wmr-sim`) owns the plant, the clock and the integrator and calls the session for the
+//! command at every tick; the bindings (the C ABI in `wmr-ffi`, the Python package, the wasm
+//! playground, the ROS 2 node) are thin layers over the session and the plant. No rule lives in
+//! two places.
 //!
 //! # Tick order
 //!
@@ -22,23 +23,21 @@
 //!    - samples the reference at `t_k`, runs the kinematic and dynamic laws, saturates;
 //! 3. applies the returned wheel torques (N m, right then left) until `t_k+1 = t_k + Ts`.
 //!
-//! The controller is a discrete-time one designed for the scenario's period `Ts`
-//! (`simulation.step`): it always integrates its observer over `Ts`, whatever the spacing of the
+//! The controller is a discrete-time one designed for its period `Ts` (the scenario's
+//! `simulation.step`): it always integrates its observer over `Ts`, whatever the spacing of the
 //! times it is given; the times are checked (increasing, no more than 1.5 `Ts` apart) and used
 //! to sample the reference and the moving obstacles.
 //!
-//! `step` makes no heap allocation (tested in `tests/session.rs`).
+//! `step` makes no heap allocation (tested in `wmr-sim`'s `tests/session.rs`).
 
-use wmr_core::math::deg;
+use alloc::vec::Vec;
+
 use wmr_core::reference::RefSample;
 use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, Vec2};
 
-use crate::load::{self, Severity};
-use crate::navigator::Navigator;
+use crate::detour::Navigator;
+use crate::obstacles::ObstacleMap;
 use crate::reference::Reference;
-use crate::scenario::Scenario;
-use crate::sim::{controller_params, obstacles};
-use crate::world::World;
 
 /// Largest accepted spacing of two consecutive step times, in control periods `Ts`.
 pub const MAX_GAP_PERIODS: f64 = 1.5;
@@ -121,8 +120,8 @@ pub struct Diagnostics {
     /// the observer's estimates (`x1` = `[v, omega]` estimate, `x2` = lumped disturbance
     /// estimate, m/s^2 and rad/s^2), the potential and whether the torque saturated.
     pub command: Command,
-    /// Smallest surface distance from the measured position to an obstacle of the world the
-    /// session was given, minus the footprint radius, m (`inf` without obstacles).
+    /// Smallest surface distance from the measured position to an obstacle the session was
+    /// given (known yet or not), minus the footprint radius, m (`inf` without obstacles).
     pub clearance: f64,
     /// The number of obstacles the controller knows (all of them without a detection range).
     pub known_obstacles: usize,
@@ -135,9 +134,9 @@ pub struct Session {
     params: ControllerParams,
     controller: Controller,
     reference: Reference,
-    world: World,
-    /// The world as built, for [`reset`](Self::reset) (detection marks forgotten).
-    world0: World,
+    world: ObstacleMap,
+    /// The map as built, for [`reset`](Self::reset) (detection marks forgotten).
+    world0: ObstacleMap,
     footprint: f64,
     dt: f64,
     started: bool,
@@ -154,71 +153,9 @@ pub struct Session {
     navigator0: Option<Navigator>,
 }
 
-/// The errors of a scenario text, one per line, rendered as the CLI renders them.
-pub fn render_errors(e: &load::ScenarioError) -> String {
-    e.diagnostics
-        .iter()
-        .filter(|d| d.severity == Severity::Error)
-        .map(|d| load::render(&e.origin, &e.source, d))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
-/// Load and validate a scenario text (TOML) as `wmr run` does, then apply the law preset `law`
-/// (`wmr laws`; `None`, `""` or `"scenario"` keep the scenario's own controller).
-pub fn scenario_from_text(text: &str, origin: &str, law: Option<&str>) -> Result<Scenario, String> {
-    let mut s = load::from_str(text, origin, &[]).map_err(|e| render_errors(&e))?.scenario;
-    apply_law(&mut s, law)?;
-    Ok(s)
-}
-
-/// Apply the law preset `law` (`wmr laws`); `None`, `""` and `"scenario"` keep the scenario's
-/// own controller. The error names the presets.
-pub fn apply_law(s: &mut Scenario, law: Option<&str>) -> Result<(), String> {
-    match law.filter(|l| !l.is_empty() && *l != "scenario") {
-        Some(l) => crate::laws::apply_law(s, l),
-        None => Ok(()),
-    }
-}
-
-/// The shipped scenario `name` (`wmr scenarios`), with the law preset `law` as in
-/// [`scenario_from_text`].
-pub fn scenario_from_name(name: &str, law: Option<&str>) -> Result<Scenario, String> {
-    let s = crate::shipped::find(name).ok_or_else(|| {
-        format!("no shipped scenario named `{name}`; shipped: {}", crate::shipped::names().join(", "))
-    })?;
-    scenario_from_text(s.text, s.name, law)
-}
-
 impl Session {
-    /// The session of a (validated) scenario: its controller exactly as the simulator builds
-    /// it ([`controller_params`]), its reference, its obstacles and detection range, its period.
-    pub fn new(scenario: &Scenario) -> Self {
-        let s = scenario.clone().resolve();
-        let params = controller_params(&s);
-        let navigator = s.controller.detour.as_ref().and_then(|d| d.params()).map(|p| {
-            let max_d_s = obstacles(&s).iter().map(|o| o.avoidance.d_s).fold(0.0, f64::max);
-            Navigator::new(p, max_d_s)
-        });
-        // the grid lists what the safety layer and the planner look at
-        let range = params.safety.map_or(0.0, |p| p.range).max(navigator.as_ref().map_or(0.0, |n| n.range()));
-        let world =
-            World::new(obstacles(&s), s.sensors.detection_range, s.robot.footprint_radius).with_safety_range(range);
-        let session = Self::from_params(
-            params,
-            Reference::from_cfg(&s.reference),
-            world,
-            s.robot.footprint_radius,
-            s.simulation.step,
-        );
-        match navigator {
-            Some(n) => session.with_navigator(n),
-            None => session,
-        }
-    }
-
-    /// The same session with a detour planner ([`crate::navigator`]); the world is grown to the
-    /// planner's range ([`World::with_safety_range`]).
+    /// The same session with a detour planner ([`crate::detour`]); the map is grown to the
+    /// planner's range ([`ObstacleMap::with_safety_range`]).
     pub fn with_navigator(mut self, navigator: Navigator) -> Self {
         self.world = self.world.with_safety_range(navigator.range());
         self.world0 = self.world.clone();
@@ -233,9 +170,15 @@ impl Session {
     }
 
     /// A session built from parameters, without a scenario file: the controller's parameters,
-    /// the reference, the world (see [`World::new`]), the footprint radius (m) and the control
-    /// period `Ts` (s).
-    pub fn from_params(params: ControllerParams, reference: Reference, world: World, footprint: f64, dt: f64) -> Self {
+    /// the reference, the obstacles it is told about (see [`ObstacleMap::new`]), the footprint
+    /// radius (m) and the control period `Ts` (s).
+    pub fn from_params(
+        params: ControllerParams,
+        reference: Reference,
+        world: ObstacleMap,
+        footprint: f64,
+        dt: f64,
+    ) -> Self {
         let m0 = Measurement::default();
         Self {
             params,
@@ -265,7 +208,7 @@ impl Session {
         footprint: f64,
         dt: f64,
     ) -> Self {
-        Self::from_params(params, reference, World::new(obstacles, None, footprint), footprint, dt)
+        Self::from_params(params, reference, ObstacleMap::new(obstacles, None, footprint), footprint, dt)
     }
 
     /// The controller's parameters.
@@ -278,8 +221,8 @@ impl Session {
         &self.controller
     }
 
-    /// The world the controller knows (and, in the simulator, the true one).
-    pub fn world(&self) -> &World {
+    /// The obstacles the controller was told about, and which of them it knows so far.
+    pub fn world(&self) -> &ObstacleMap {
         &self.world
     }
 
@@ -346,7 +289,7 @@ impl Session {
     /// The step without input checks, as the simulator calls it: `sincos` is that of
     /// `m.theta`, and obstacles are detected from `sense_at` (the simulator's true position).
     #[inline(always)]
-    pub(crate) fn step_sincos(&mut self, t: f64, m: &Measurement, sincos: (f64, f64), sense_at: Vec2) -> Command {
+    pub fn step_sincos(&mut self, t: f64, m: &Measurement, sincos: (f64, f64), sense_at: Vec2) -> Command {
         self.world.sense(sense_at, t);
         let r = self.reference.sample(t);
         if !self.started {
@@ -414,11 +357,4 @@ impl Session {
             known_obstacles: self.world.known_count(),
         }
     }
-}
-
-/// The initial measurement of a scenario's robot without sensor noise (its initial state),
-/// m, rad, m/s, rad/s.
-pub fn initial_measurement(s: &Scenario) -> Measurement {
-    let i = &s.robot.initial;
-    Measurement { x: i.x, y: i.y, theta: deg(i.heading_deg), v: i.v, omega: i.omega }
 }

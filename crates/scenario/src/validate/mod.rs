@@ -7,11 +7,43 @@
 //! checks live beside their definitions. Finiteness is checked generically: every number of the
 //! scenario, whatever table it is in, must be finite.
 
-use crate::load::Diagnostic;
+use wmr_core::params::{Field, Params};
+
+use crate::diagnostic::Diagnostic;
 use crate::scenario::{ObstacleCfg, Scenario};
 
-/// Largest number of obstacles accepted when `simulation.max_obstacles` is not given.
-pub const MAX_OBSTACLES: usize = 10_000;
+mod laws;
+mod world;
+
+/// Report every value of the parameter table `p` (the scenario's table at the dotted path
+/// `table`) that is outside its range, in the table's order.
+pub fn check_table<P: Params>(table: &str, p: &P, out: &mut Vec<Diagnostic>) {
+    p.check(&mut |f, x| out.push(Diagnostic::error(format!("{table}.{}", f.key), out_of_range(f, x))));
+}
+
+/// "the position gain k1 of eq. 12 (1/s) must be > 0, got 0": the field's doc comment up to its
+/// first clause, its unit, its range.
+fn out_of_range(f: &Field, x: f64) -> String {
+    let doc = f.meaning().to_string();
+    let mut end = doc.len();
+    for stop in [": ", " (", ", ", "; "] {
+        if let Some(i) = doc.find(stop) {
+            end = end.min(i);
+        }
+    }
+    // a sentence ends at ". " before a capital letter (not in "eq. 12")
+    for (i, _) in doc.match_indices(". ") {
+        if doc[i + 2..].starts_with(|c: char| c.is_uppercase()) {
+            end = end.min(i);
+        }
+    }
+    let what = doc[..end].trim_end_matches('.');
+    let mut what: String = what.chars().take(1).flat_map(char::to_lowercase).chain(what.chars().skip(1)).collect();
+    if !f.unit.is_empty() {
+        what.push_str(&format!(" ({})", f.unit));
+    }
+    format!("{what} must be {}, got {x}", f.valid)
+}
 
 /// Relative tolerance of "the step divides the duration".
 const DIVIDES_TOL: f64 = 1e-9;
@@ -23,9 +55,9 @@ pub fn validate(s: &Scenario) -> Vec<Diagnostic> {
     clock(s, &mut v);
     robot(s, &mut v);
     control(s, &mut v);
-    world(s, &mut v);
-    crate::validate_world::validate_world(s, &mut v.d);
-    crate::validate_laws::validate_laws(s, &mut v.d);
+    avoidance_and_start(s, &mut v);
+    world::validate_world(s, &mut v.d);
+    laws::validate_laws(s, &mut v.d);
     v.d
 }
 
@@ -53,14 +85,6 @@ impl Checks {
             self.error(key, format!("{what} must not be negative, got {value}"));
         }
     }
-    /// `lo < value <= hi` or `lo <= value <= hi`.
-    fn within(&mut self, key: &str, value: f64, lo: f64, hi: f64, open_lo: bool, what: &str) {
-        let ok = if open_lo { value > lo } else { value >= lo } && value <= hi;
-        if value.is_finite() && !ok {
-            let l = if open_lo { "(" } else { "[" };
-            self.error(key, format!("{what} must be in {l}{lo}, {hi}], got {value}"));
-        }
-    }
 }
 
 /// Every non-finite number anywhere in the scenario (TOML accepts `nan` and `inf`).
@@ -70,7 +94,7 @@ fn non_finite(s: &Scenario, d: &mut Vec<Diagnostic>) {
             toml::Value::Float(f) if !f.is_finite() => {
                 d.push(Diagnostic::error(
                     path,
-                    format!("must be a finite number, got {}", crate::load::toml_float(*f)),
+                    format!("must be a finite number, got {}", crate::diagnostic::toml_float(*f)),
                 ));
             }
             toml::Value::Array(a) => {
@@ -177,17 +201,7 @@ fn robot(s: &Scenario, v: &mut Checks) {
             ),
         );
     }
-    let f = &s.friction;
-    for (key, x) in [
-        ("friction.viscous_v", f.viscous_v),
-        ("friction.coulomb_v", f.coulomb_v),
-        ("friction.viscous_omega", f.viscous_omega),
-        ("friction.coulomb_omega", f.coulomb_omega),
-    ] {
-        v.non_negative(key, x, "a friction coefficient");
-    }
-    v.positive("friction.smoothing_v", f.smoothing_v, "the smoothing speed (m/s)");
-    v.positive("friction.smoothing_omega", f.smoothing_omega, "the smoothing turning rate (rad/s)");
+    check_table("friction", &s.friction, &mut v.d);
 
     // The nominal model: only where it differs from the robot (else the robot's key says it).
     let n = &s.nominal;
@@ -224,31 +238,17 @@ fn robot(s: &Scenario, v: &mut Checks) {
     }
 }
 
+/// The warnings about the controller that concern the rest of the scenario (the law tables'
+/// own checks are in `laws.rs`).
 fn control(s: &Scenario, v: &mut Checks) {
     let k = &s.controller.kinematic;
-    v.positive("controller.kinematic.k1", k.k1, "k1 (1/s), the position gain of eq. 12,");
-    v.positive("controller.kinematic.k2", k.k2, "k2 (1/s), the heading gain of eq. 12,");
-    v.within("controller.kinematic.sigma", k.sigma, 0.0, 1.0, false, "the feed-forward weight sigma");
-    v.non_negative("controller.kinematic.potential_gain", k.potential_gain, "the potential gain");
     if k.potential_gain == 0.0 && !s.obstacles.is_empty() {
         v.warning(
             "controller.kinematic.potential_gain",
             "the potential gain is 0: obstacles are ignored by the controller (avoidance is off)",
         );
     }
-    let e = &s.controller.eso;
-    v.positive("controller.eso.k3", e.k3, "k3 (1/s), the gain of the dynamic law (eq. 15),");
-    v.within("controller.eso.alpha", e.alpha, 0.0, 1.0, true, "the fal exponent");
-    v.positive("controller.eso.delta", e.delta, "the fal linear band delta");
-    let p = &s.controller.pd;
-    v.positive("controller.pd.kp", p.kp, "the proportional gain Kp (1/s)");
-    v.non_negative("controller.pd.kd", p.kd, "the derivative gain Kd");
-    v.positive("controller.pd.filter_time_constant", p.filter_time_constant, "the filter time constant Tf (s)");
     let o = &s.observer;
-    v.positive("observer.beta01", o.beta01, "the observer gain beta01 (1/s)");
-    v.positive("observer.beta02", o.beta02, "the observer gain beta02");
-    v.within("observer.alpha", o.alpha, 0.0, 1.0, true, "the fal exponent");
-    v.positive("observer.delta", o.delta, "the fal linear band delta");
     let h = o.beta01 * s.simulation.step;
     if h.is_finite() && h >= 1.0 && s.simulation.step > 0.0 {
         v.warning(
@@ -262,7 +262,7 @@ fn control(s: &Scenario, v: &mut Checks) {
     }
 }
 
-fn world(s: &Scenario, v: &mut Checks) {
+fn avoidance_and_start(s: &Scenario, v: &mut Checks) {
     let a = &s.avoidance;
     let r = &s.robot;
     v.positive("avoidance.safe_distance", a.safe_distance, "d_s (m)");

@@ -5,7 +5,7 @@
 
 use wmr_core::geometry::{PolygonError, MAX_VERTICES};
 
-use crate::load::Diagnostic;
+use crate::diagnostic::Diagnostic;
 use crate::scenario::{DisturbanceTerm, ObstacleCfg, ReferenceCfg, Scenario, SplineEnd};
 
 /// Largest accepted `sensors.delay_ticks` (the delay ring holds this many measurements).
@@ -316,6 +316,6 @@ mod tests {
         // coarse encoders and a short range are warnings
         let d = diags("[sensors]\nencoder_counts_per_rev = 1024\ndetection_range = 0.4");
         assert_eq!(d.len(), 2);
-        assert!(d.iter().all(|d| d.severity == crate::load::Severity::Warning));
+        assert!(d.iter().all(|d| d.severity == crate::diagnostic::Severity::Warning));
     }
 }

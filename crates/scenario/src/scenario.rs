@@ -6,6 +6,14 @@
 //! [`crate::validate`] checks physical validity.
 
 use serde::{Deserialize, Serialize};
+use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, LadrcParams, PdParams};
+use wmr_core::dwa::DwaParams;
+use wmr_core::safety::SafetyParams;
+use wmr_core::{EsoParams, Friction, KanayamaParams, KinematicParams};
+use wmr_nav::DetourParams;
+
+/// The default of `simulation.max_obstacles`: a guard against a runaway generated world.
+pub const MAX_OBSTACLES: usize = 10_000;
 
 /// One experiment: robot, world, controller and simulation settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -20,7 +28,7 @@ pub struct Scenario {
     /// The physical robot (the plant).
     pub robot: RobotCfg,
     /// Friction of the plant.
-    pub friction: FrictionCfg,
+    pub friction: Friction,
     /// External disturbance `tau_d` per channel.
     pub disturbance: DisturbanceCfg,
     /// The controller's nominal model; each absent field equals the robot's.
@@ -36,7 +44,7 @@ pub struct Scenario {
     /// Control laws and their gains.
     pub controller: ControllerCfg,
     /// Extended state observer gains.
-    pub observer: ObserverCfg,
+    pub observer: EsoParams,
     /// For `wmr compare`: the laws this scenario is meant to be compared under.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub compare: Option<CompareCfg>,
@@ -49,7 +57,7 @@ impl Default for Scenario {
             description: "The paper's simulation: straight-line reference, one round obstacle, ESO-based law".into(),
             simulation: SimulationCfg::default(),
             robot: RobotCfg::default(),
-            friction: FrictionCfg::default(),
+            friction: Friction::default(),
             disturbance: DisturbanceCfg::default(),
             nominal: NominalCfg::default(),
             sensors: SensorsCfg::default(),
@@ -57,7 +65,7 @@ impl Default for Scenario {
             avoidance: AvoidanceCfg::default(),
             obstacles: vec![ObstacleCfg::default()],
             controller: ControllerCfg::default(),
-            observer: ObserverCfg::default(),
+            observer: EsoParams::default(),
             compare: None,
         }
     }
@@ -91,7 +99,7 @@ impl Default for SimulationCfg {
             seed: 0,
             log_every: 1,
             max_ticks: 20_000_000,
-            max_obstacles: crate::validate::MAX_OBSTACLES as u64,
+            max_obstacles: MAX_OBSTACLES as u64,
             fail_on_avoidance_violation: false,
         }
     }
@@ -160,38 +168,6 @@ pub struct InitialCfg {
 impl Default for InitialCfg {
     fn default() -> Self {
         Self { x: 1.0, y: 1.5, heading_deg: 60.0, v: 0.35, omega: 0.2 }
-    }
-}
-
-/// Friction of the plant (SPEC S1).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FrictionCfg {
-    /// Viscous coefficient, forward channel, N s/m. Paper: 0.5.
-    pub viscous_v: f64,
-    /// Coulomb level, forward channel, N. Paper: 0.3.
-    pub coulomb_v: f64,
-    /// Viscous coefficient, turning channel, N m s. Paper: 0.05.
-    pub viscous_omega: f64,
-    /// Coulomb level, turning channel, N m. Paper: 0.03.
-    pub coulomb_omega: f64,
-    /// Speed scale of the smoothed sign `tanh(v / s)`, m/s. Paper: 0.01.
-    pub smoothing_v: f64,
-    /// Turning-rate scale of `tanh(omega / s)`, rad/s. Paper: 0.01.
-    pub smoothing_omega: f64,
-}
-
-impl Default for FrictionCfg {
-    fn default() -> Self {
-        let f = wmr_core::Friction::default();
-        Self {
-            viscous_v: f.viscous_v,
-            coulomb_v: f.coulomb_v,
-            viscous_omega: f.viscous_omega,
-            coulomb_omega: f.coulomb_omega,
-            smoothing_v: f.smoothing_v,
-            smoothing_omega: f.smoothing_omega,
-        }
     }
 }
 
@@ -637,245 +613,29 @@ pub struct ControllerCfg {
     /// The kinematic law: `"potential"` (SPEC S6, the paper's eq. 12 and its enhanced
     /// options) or `"kanayama"` (Kanayama et al. 1990 with the S6 potential). Paper: `"potential"`.
     pub kinematic_law: KinematicLawKind,
-    /// Kinematic law (SPEC S6).
-    pub kinematic: KinematicCfg,
+    /// Kinematic law (SPEC S6); its potential gain and bound serve every kinematic law.
+    pub kinematic: KinematicParams,
     /// Kanayama kinematic law gains (used with `kinematic_law = "kanayama"`).
-    pub kanayama: KanayamaCfg,
+    pub kanayama: KanayamaParams,
     /// ESO-based dynamic law (SPEC S8).
-    pub eso: EsoLawCfg,
+    pub eso: EsoLawParams,
     /// PD baseline (SPEC S8).
-    pub pd: PdCfg,
+    pub pd: PdParams,
     /// Linear ADRC (used with `law = "ladrc"`).
-    pub ladrc: LadrcCfg,
+    pub ladrc: LadrcParams,
     /// Computed torque (used with `law = "computed_torque"`).
-    pub computed_torque: ComputedTorqueCfg,
+    pub computed_torque: ComputedTorqueParams,
     /// The safety layer (issue 11, `docs/laws.md`): barrier conditions that know the torque
     /// limit. Absent: off (paper); on in the `enhanced` preset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub safety: Option<SafetyCfg>,
+    pub safety: Option<SafetyParams>,
     /// The detour planner (issue 11, `docs/laws.md`): plans around obstacles when the straight
     /// way to the reference is blocked. Absent: off (paper); on in the `enhanced` preset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub detour: Option<DetourCfg>,
+    pub detour: Option<DetourParams>,
     /// The dynamic window approach's gains (used with `kinematic_law = "dwa"`; absent: defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dwa: Option<DwaCfg>,
-}
-
-/// The DWA law's keys (`[controller.dwa]`); see [`wmr_core::dwa`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DwaCfg {
-    /// Time between two choices, s. Default 0.05.
-    pub period: f64,
-    /// Dynamic window: the time over which reachable velocities are counted, s. Default 0.25.
-    pub window: f64,
-    /// Rollout horizon, s. Default 1.5.
-    pub horizon: f64,
-    /// Rollout step, s. Default 0.1.
-    pub rollout_step: f64,
-    /// Largest forward speed, m/s. Default 1.
-    pub max_speed: f64,
-    /// Largest turning rate, rad/s. Default 3.
-    pub max_turn_rate: f64,
-    /// Forward acceleration of the window without a torque limit, m/s^2. Default 2.
-    pub accel: f64,
-    /// Angular acceleration of the window without a torque limit, rad/s^2. Default 6.
-    pub angular_accel: f64,
-    /// Braking deceleration counted on by the admissibility test, m/s^2. Default 1.
-    pub brake_decel: f64,
-    /// Clearance `L - d_s` below which an arc counts as hitting, m. Default 0.05.
-    pub margin: f64,
-    /// Clearance at which the obstacle critic vanishes, m. Default 0.3.
-    pub clear_ref: f64,
-    /// Samples of `v` in the window. Default 9.
-    pub n_v: usize,
-    /// Samples of `omega` in the window. Default 15.
-    pub n_w: usize,
-    /// Weight of the goal distance, 1/m. Default 4.
-    pub w_goal: f64,
-    /// Weight of the heading difference, 1/rad. Default 0.2.
-    pub w_heading: f64,
-    /// Weight of the obstacle critic. Default 1.
-    pub w_clear: f64,
-    /// Weight of the speed critic. Default 0.1.
-    pub w_speed: f64,
-}
-
-impl Default for DwaCfg {
-    fn default() -> Self {
-        let p = wmr_core::dwa::DwaParams::default();
-        Self {
-            period: p.period,
-            window: p.window,
-            horizon: p.horizon,
-            rollout_step: p.rollout_step,
-            max_speed: p.max_speed,
-            max_turn_rate: p.max_turn_rate,
-            accel: p.accel,
-            angular_accel: p.angular_accel,
-            brake_decel: p.brake_decel,
-            margin: p.margin,
-            clear_ref: p.clear_ref,
-            n_v: p.n_v,
-            n_w: p.n_w,
-            w_goal: p.w_goal,
-            w_heading: p.w_heading,
-            w_clear: p.w_clear,
-            w_speed: p.w_speed,
-        }
-    }
-}
-
-impl DwaCfg {
-    /// The core's parameters.
-    pub fn params(&self) -> wmr_core::dwa::DwaParams {
-        wmr_core::dwa::DwaParams {
-            period: self.period,
-            window: self.window,
-            horizon: self.horizon,
-            rollout_step: self.rollout_step,
-            max_speed: self.max_speed,
-            max_turn_rate: self.max_turn_rate,
-            accel: self.accel,
-            angular_accel: self.angular_accel,
-            brake_decel: self.brake_decel,
-            margin: self.margin,
-            clear_ref: self.clear_ref,
-            n_v: self.n_v,
-            n_w: self.n_w,
-            w_goal: self.w_goal,
-            w_heading: self.w_heading,
-            w_clear: self.w_clear,
-            w_speed: self.w_speed,
-        }
-    }
-}
-
-/// The detour planner's keys (`[controller.detour]`); see [`crate::navigator`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DetourCfg {
-    /// On or off (a table that is present is on unless this says otherwise).
-    pub enabled: bool,
-    /// Grid cell size, m. Default 0.1.
-    pub resolution: f64,
-    /// Growth of the planning box around robot and goal, m. Default 3.
-    pub window_margin: f64,
-    /// Largest number of grid cells (the cell size grows to respect it). Default 40000.
-    pub max_cells: usize,
-    /// Clearance `L - d_s` a way must keep to count as clear, m. Default 0.4.
-    pub clearance: f64,
-    /// Clearance below which a grid cell is blocked, m. Default 0.05.
-    pub hard_clearance: f64,
-    /// Distance of the followed point ahead of the robot along the path, m. Default 0.6.
-    pub lookahead: f64,
-    /// Speed of the followed point along the path, m/s. Default 0.6.
-    pub speed: f64,
-    /// Replanning period while on a detour, s. Default 0.5.
-    pub replan: f64,
-    /// Period of the line-of-sight check, s. Default 0.1.
-    pub check: f64,
-    /// How long the way to the reference must stay clear before tracking resumes, s. Default 0.5.
-    pub release: f64,
-    /// How far ahead on the reference a goal is looked for, s. Default 30.
-    pub horizon: f64,
-}
-
-impl Default for DetourCfg {
-    fn default() -> Self {
-        let p = crate::navigator::DetourParams::default();
-        Self {
-            enabled: true,
-            resolution: p.resolution,
-            window_margin: p.window_margin,
-            max_cells: p.max_cells,
-            clearance: p.clearance,
-            hard_clearance: p.hard_clearance,
-            lookahead: p.lookahead,
-            speed: p.speed,
-            replan: p.replan,
-            check: p.check,
-            release: p.release,
-            horizon: p.horizon,
-        }
-    }
-}
-
-impl DetourCfg {
-    /// The planner's parameters, if enabled.
-    pub fn params(&self) -> Option<crate::navigator::DetourParams> {
-        self.enabled.then_some(crate::navigator::DetourParams {
-            resolution: self.resolution,
-            window_margin: self.window_margin,
-            max_cells: self.max_cells,
-            clearance: self.clearance,
-            hard_clearance: self.hard_clearance,
-            lookahead: self.lookahead,
-            speed: self.speed,
-            replan: self.replan,
-            check: self.check,
-            release: self.release,
-            horizon: self.horizon,
-        })
-    }
-}
-
-/// The safety layer's keys (`[controller.safety]`); see [`wmr_core::safety`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SafetyCfg {
-    /// On or off (a table that is present is on unless this says otherwise).
-    pub enabled: bool,
-    /// Margin added to `d_s` in the clearance `h = L - d_s - margin`, m. Default 0.05.
-    pub margin: f64,
-    /// Class-K gain `alpha` of the barrier, 1/s. Default 2.
-    pub alpha: f64,
-    /// Largest deceleration the barrier counts on, m/s^2. Default 2.
-    pub brake_decel: f64,
-    /// Fraction (0..1] of the deceleration the torque limit allows that the barrier counts on. Default 0.5.
-    pub brake_fraction: f64,
-    /// Largest reference speed, m/s. Default 1.
-    pub speed_limit: f64,
-    /// Largest reference turning rate, rad/s. Default 3.
-    pub turn_rate_limit: f64,
-    /// Fraction [0, 1) of the wheel torque limit kept for turning while braking. Default 0.3.
-    pub turn_reserve: f64,
-    /// Obstacles nearer than this surface distance are looked at, m. Default 1.
-    pub range: f64,
-}
-
-impl Default for SafetyCfg {
-    fn default() -> Self {
-        let p = wmr_core::safety::SafetyParams::default();
-        Self {
-            enabled: true,
-            margin: p.margin,
-            alpha: p.alpha,
-            brake_decel: p.brake_decel,
-            brake_fraction: p.brake_fraction,
-            speed_limit: p.speed_limit,
-            turn_rate_limit: p.turn_rate_limit,
-            turn_reserve: p.turn_reserve,
-            range: p.range,
-        }
-    }
-}
-
-impl SafetyCfg {
-    /// The core's parameters, if enabled.
-    pub fn params(&self) -> Option<wmr_core::safety::SafetyParams> {
-        self.enabled.then_some(wmr_core::safety::SafetyParams {
-            margin: self.margin,
-            alpha: self.alpha,
-            brake_decel: self.brake_decel,
-            brake_fraction: self.brake_fraction,
-            speed_limit: self.speed_limit,
-            turn_rate_limit: self.turn_rate_limit,
-            turn_reserve: self.turn_reserve,
-            range: self.range,
-        })
-    }
+    pub dwa: Option<DwaParams>,
 }
 
 impl Default for ControllerCfg {
@@ -883,12 +643,12 @@ impl Default for ControllerCfg {
         Self {
             law: LawKind::Eso,
             kinematic_law: KinematicLawKind::Potential,
-            kinematic: KinematicCfg::default(),
-            kanayama: KanayamaCfg::default(),
-            eso: EsoLawCfg::default(),
-            pd: PdCfg::default(),
-            ladrc: LadrcCfg::default(),
-            computed_torque: ComputedTorqueCfg::default(),
+            kinematic: KinematicParams::default(),
+            kanayama: KanayamaParams::default(),
+            eso: EsoLawParams::default(),
+            pd: PdParams::default(),
+            ladrc: LadrcParams::default(),
+            computed_torque: ComputedTorqueParams::default(),
             safety: None,
             detour: None,
             dwa: None,
@@ -920,193 +680,6 @@ pub enum KinematicLawKind {
     Kanayama,
     /// The dynamic window approach (Fox, Burgard and Thrun 1997), gains in `[controller.dwa]`.
     Dwa,
-}
-
-/// Kinematic-law gains (SPEC S6).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct KinematicCfg {
-    /// Position gain `k1`, 1/s. Paper: sqrt(2)/4.
-    pub k1: f64,
-    /// Heading gain `k2`, 1/s. Paper: 2.
-    pub k2: f64,
-    /// Reference-velocity feed-forward weight `sigma`, 0..1. Paper: 0.
-    pub sigma: f64,
-    /// Gain `g_V` on the avoidance potential's gradient, m^2 (also used by the Kanayama law).
-    /// Paper: 1.
-    pub potential_gain: f64,
-    /// `"reverse"` (the literal eq. 12, paper) or `"forward"`.
-    pub heading: HeadingCfg,
-    /// Circulation gain `gamma` (dimensionless): tangential avoidance speed around an obstacle
-    /// as a multiple of the normal (repulsive) one, side chosen on entering the detection
-    /// region and held. Paper: 0 (none).
-    pub circulation_gain: f64,
-    /// Speed `eps` of the regularised heading law, m/s: the heading reference blends to the
-    /// reference heading when `|u_d|` falls below about `eps`. Paper: 0 (SPEC S6's hold rule).
-    pub heading_epsilon: f64,
-    /// Lead limit `kappa`, dimensionless: when the robot is ahead of its moving reference, its
-    /// pull-back speed along the reference's direction is limited (smoothly) to `kappa` times
-    /// the reference's speed, so it slows down instead of turning back. Absent: no limit (paper).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lead_speed_fraction: Option<f64>,
-    /// Cap on the circulation's tangential speed, m/s (smooth, `v_c tanh(q / v_c)`). Absent: no cap.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub circulation_speed: Option<f64>,
-    /// Ramp of the circulation, a value `V_r` of the potential (dimensionless): the tangential
-    /// term is scaled by `V / (V + V_r)` so it starts smoothly at the detection boundary. Absent: none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub circulation_ramp: Option<f64>,
-    /// Limit on the heading-rate feed-forward `|theta_a'|` of the regularised heading law, rad/s.
-    /// Absent: none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub heading_rate_limit: Option<f64>,
-    /// Bound on the avoidance term's speed `k g_V |grad V|`, m/s, applied as `c tanh(q / c)`
-    /// (also by the Kanayama law, with `k = Kx`). Absent: the safeguard every law carries
-    /// (untouched up to 5 m/s, never above 10 m/s; paper mode never reaches it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub repulsion_limit: Option<f64>,
-}
-
-impl Default for KinematicCfg {
-    fn default() -> Self {
-        let k = wmr_core::KinematicParams::default();
-        Self {
-            k1: k.k1,
-            k2: k.k2,
-            sigma: k.sigma,
-            potential_gain: k.potential_gain,
-            heading: HeadingCfg::Reverse,
-            circulation_gain: k.circulation_gain,
-            heading_epsilon: k.heading_epsilon,
-            lead_speed_fraction: k.lead_speed_fraction,
-            circulation_speed: k.circulation_speed,
-            circulation_ramp: k.circulation_ramp,
-            heading_rate_limit: k.heading_rate_limit,
-            repulsion_limit: None,
-        }
-    }
-}
-
-/// Kanayama et al. (1990) kinematic law gains.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct KanayamaCfg {
-    /// Longitudinal gain `Kx`, 1/s. Default: 1.
-    pub kx: f64,
-    /// Lateral gain `Ky`, 1/m^2. Default: 25.
-    pub ky: f64,
-    /// Heading gain `Ktheta`, 1/m. Default: 10.
-    pub ktheta: f64,
-}
-
-impl Default for KanayamaCfg {
-    fn default() -> Self {
-        let k = wmr_core::KanayamaParams::default();
-        Self { kx: k.kx, ky: k.ky, ktheta: k.ktheta }
-    }
-}
-
-/// Linear ADRC gains (Gao's bandwidth parameterisation): the two knobs.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct LadrcCfg {
-    /// Controller bandwidth `w_c`, rad/s (proportional gain on `nu_r - x1_hat`). Default: 10.
-    pub controller_bandwidth: f64,
-    /// Observer bandwidth `w_o`, rad/s (`beta01 = 2 w_o`, `beta02 = w_o^2`, linear ESO; the
-    /// `[observer]` table is not used by this law). Default: 40.
-    pub observer_bandwidth: f64,
-}
-
-impl Default for LadrcCfg {
-    fn default() -> Self {
-        let p = wmr_core::controller::LadrcParams::default();
-        Self { controller_bandwidth: p.controller_bandwidth, observer_bandwidth: p.observer_bandwidth }
-    }
-}
-
-/// Computed-torque gains (Fierro and Lewis).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ComputedTorqueCfg {
-    /// Velocity-error gain `K4`, 1/s. Default: 10.
-    pub k4: f64,
-}
-
-impl Default for ComputedTorqueCfg {
-    fn default() -> Self {
-        Self { k4: wmr_core::controller::ComputedTorqueParams::default().k4 }
-    }
-}
-
-/// Heading convention of the kinematic law.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum HeadingCfg {
-    /// Heading reference along `+E`: drives backwards (paper).
-    Reverse,
-    /// Heading reference along the desired velocity: drives nose first.
-    Forward,
-}
-
-/// ESO-based law gains (SPEC S8).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EsoLawCfg {
-    /// Gain `k3`, 1/s. Paper: 5.
-    pub k3: f64,
-    /// `fal` exponent. Paper: 0.5.
-    pub alpha: f64,
-    /// `fal` linear band, m/s or rad/s. Paper: 0.05.
-    pub delta: f64,
-    /// Feed the reference acceleration forward. Paper: false.
-    pub accel_feedforward: bool,
-}
-
-impl Default for EsoLawCfg {
-    fn default() -> Self {
-        let p = wmr_core::controller::EsoLawParams::default();
-        Self { k3: p.k3, alpha: p.alpha, delta: p.delta, accel_feedforward: p.accel_feedforward }
-    }
-}
-
-/// PD baseline gains (SPEC S8).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PdCfg {
-    /// Proportional gain `Kp`, 1/s. SPEC: 6.
-    pub kp: f64,
-    /// Derivative gain `Kd`, dimensionless. SPEC: 0.05.
-    pub kd: f64,
-    /// Derivative filter time constant `Tf`, s. SPEC: 0.01.
-    pub filter_time_constant: f64,
-}
-
-impl Default for PdCfg {
-    fn default() -> Self {
-        let p = wmr_core::controller::PdParams::default();
-        Self { kp: p.kp, kd: p.kd, filter_time_constant: p.tf }
-    }
-}
-
-/// Extended state observer gains (SPEC S7).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ObserverCfg {
-    /// `beta01`, 1/s. Paper: 50.
-    pub beta01: f64,
-    /// `beta02`. Paper: 135.
-    pub beta02: f64,
-    /// `fal` exponent. SPEC: 0.5.
-    pub alpha: f64,
-    /// `fal` linear band, m/s or rad/s. SPEC: 0.01.
-    pub delta: f64,
-}
-
-impl Default for ObserverCfg {
-    fn default() -> Self {
-        let p = wmr_core::EsoParams::default();
-        Self { beta01: p.beta01, beta02: p.beta02, alpha: p.alpha, delta: p.delta }
-    }
 }
 
 /// Settings for `wmr compare`.
