@@ -5,8 +5,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use wmr_sim::output::write_atomic;
 use wmr_scenario::Scenario;
+use wmr_sim::output::write_atomic;
 use wmr_sim::Summary;
 
 use crate::fail::Fail;
@@ -17,11 +17,6 @@ use crate::run::{run_to_dir, RunOutput};
 #[allow(clippy::approx_constant)]
 pub const PAPER_TABLE1: [(&str, f64, f64, f64, &str); 2] =
     [("PD", 0.447, 0.446, 3.1400, "Yes"), ("This paper", 0.400, 0.400, 3.1400, "No")];
-
-/// Replace the scenario's controller with the law preset called `name` (`wmr laws`).
-pub fn apply_law(s: &mut Scenario, name: &str) -> Result<(), String> {
-    wmr_scenario::laws::apply_law(s, name)
-}
 
 /// One finished run of the comparison.
 struct Entry {
@@ -132,10 +127,10 @@ pub fn compare_command(names: &[String], laws: &[String], out: Option<PathBuf>, 
     let names: Vec<String> = if names.is_empty() { vec!["table1".into()] } else { names.to_vec() };
     let dir =
         out.unwrap_or_else(|| Path::new("out").join(format!("compare-{}", names.join("-").replace(['/', '.'], "_"))));
-    crate::run::create_dir(&dir)?;
+    crate::places::create_dir(&dir)?;
     let mut entries = Vec::new();
     for (group, name) in names.iter().enumerate() {
-        let loaded = crate::load(name, set, false)?;
+        let loaded = crate::input::load(name, set, false)?;
         let base = loaded.scenario;
         let laws: Vec<String> = if !laws.is_empty() {
             laws.to_vec()
@@ -146,7 +141,7 @@ pub fn compare_command(names: &[String], laws: &[String], out: Option<PathBuf>, 
         };
         for law in &laws {
             let mut s = base.clone();
-            apply_law(&mut s, law).map_err(Fail::Usage)?;
+            wmr_scenario::laws::apply_law(&mut s, law).map_err(Fail::Usage)?;
             let run_dir = dir.join(format!("{}-{}", base.name, law));
             let out = run_to_dir(&s, &run_dir)?;
             eprintln!("  {} under {}: done ({})", base.name, law, run_dir.display());

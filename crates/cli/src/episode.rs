@@ -6,33 +6,8 @@ use std::path::{Path, PathBuf};
 use wmr_sweep::Plan;
 
 use crate::fail::Fail;
-
-/// A word for a POSIX shell: as it is when it holds nothing the shell would read, else in
-/// single quotes.
-pub fn shell_word(s: &str) -> String {
-    let plain = |c: char| c.is_ascii_alphanumeric() || "_./=:,+-@%".contains(c);
-    if !s.is_empty() && s.chars().all(plain) {
-        s.to_string()
-    } else {
-        format!("'{}'", s.replace('\'', "'\\''"))
-    }
-}
-
-/// `wmr sweep FILE [--set K=V]...`: the start of the command that replays one episode of a
-/// sweep (the report appends `--episode N --law L --out DIR`).
-pub fn replay_prefix(file: &Path, set: &[String]) -> String {
-    let mut c = format!("wmr sweep {}", shell_word(&file.display().to_string()));
-    for s in set {
-        c.push_str(" --set ");
-        c.push_str(&shell_word(s));
-    }
-    c
-}
-
-/// The folder an episode's replay goes to beside a sweep's folder `dir`.
-pub fn episode_dir(dir: &Path, episode: u64, law: &str) -> PathBuf {
-    dir.join(format!("episode-{episode}-{law}"))
-}
+use crate::input::plan;
+use crate::places::{default_dir, episode_dir, shell_word};
 
 /// The law an episode runs under: `law` if the sweep has it, else its first law.
 fn pick_law<'p>(plan: &'p Plan, file: &Path, law: Option<&str>) -> Result<&'p str, Fail> {
@@ -56,8 +31,8 @@ pub fn episode_command(
     out: Option<PathBuf>,
     set: &[String],
 ) -> Result<(), Fail> {
-    let law_fn = crate::compare::apply_law;
-    let plan = crate::many::plan(file, set, &law_fn, None)?;
+    let law_fn = wmr_scenario::laws::apply_law;
+    let plan = plan(file, set, &law_fn, None)?;
     let episodes = plan.spec.episodes;
     if episode >= episodes {
         return Err(Fail::Usage(format!(
@@ -74,7 +49,7 @@ pub fn episode_command(
     scenario.name = format!("{}-episode-{episode}-{law}", scenario.name);
     scenario.description =
         format!("Episode {episode} of the sweep {} under law {law}. {}", file.display(), scenario.description);
-    let dir = out.unwrap_or_else(|| episode_dir(&crate::many::default_dir(file, None), episode, law));
+    let dir = out.unwrap_or_else(|| episode_dir(&default_dir(file, None), episode, law));
     let result = crate::run::run_to_dir(&scenario, &dir)?;
     let what = format!("{} --episode {episode} --law {law}", file.display());
     println!("{}", crate::run::describe(&what, &dir, &result.summary).replacen("wmr run ", "wmr sweep ", 1));
@@ -86,24 +61,5 @@ pub fn episode_command(
     match result.summary.failure(&scenario) {
         Some(m) => Err(Fail::Run(m)),
         None => Ok(()),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn shell_words() {
-        assert_eq!(shell_word("sweeps/random-field.toml"), "sweeps/random-field.toml");
-        assert_eq!(shell_word("robot.torque_limit=1.5"), "robot.torque_limit=1.5");
-        assert_eq!(shell_word("a b"), "'a b'");
-        assert_eq!(shell_word("it's"), "'it'\\''s'");
-        assert_eq!(shell_word("x=\"s\""), "'x=\"s\"'");
-        assert_eq!(shell_word(""), "''");
-        assert_eq!(
-            replay_prefix(Path::new("my sweeps/f.toml"), &["robot.mass=12.0".into()]),
-            "wmr sweep 'my sweeps/f.toml' --set robot.mass=12.0"
-        );
     }
 }

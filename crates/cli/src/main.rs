@@ -5,12 +5,14 @@
 mod compare;
 mod episode;
 mod fail;
+mod input;
 mod many;
+mod places;
 mod run;
 mod slurm;
 mod study;
+mod workers;
 
-use std::io::Read;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -187,45 +189,6 @@ enum Command {
     },
 }
 
-/// Read standard input if a scenario argument is `-`.
-fn stdin_if(names: &[&str]) -> Result<Option<String>, Fail> {
-    if names.contains(&"-") {
-        let mut s = String::new();
-        std::io::stdin().read_to_string(&mut s).map_err(|e| Fail::Usage(format!("cannot read standard input: {e}")))?;
-        Ok(Some(s))
-    } else {
-        Ok(None)
-    }
-}
-
-/// Load a scenario, printing its warnings to stderr.
-pub(crate) fn load(name: &str, set: &[String], quiet: bool) -> Result<wmr_scenario::load::Loaded, Fail> {
-    let stdin = stdin_if(&[name])?;
-    let loaded = wmr_scenario::load::load(name, set, stdin.as_deref()).map_err(Fail::Scenario)?;
-    if !quiet {
-        for w in &loaded.warnings {
-            eprintln!("{}", wmr_scenario::load::render(&loaded.origin, &loaded.source, w));
-        }
-    }
-    Ok(loaded)
-}
-
-/// [`load`], then the law preset `law` replaces the scenario's `[controller]` and `[observer]`
-/// (as `wmr run --law` always has: the overrides apply to the scenario, the preset to its
-/// controller).
-pub(crate) fn load_with_law(
-    name: &str,
-    law: Option<&str>,
-    set: &[String],
-    quiet: bool,
-) -> Result<wmr_scenario::load::Loaded, Fail> {
-    let mut loaded = load(name, set, quiet)?;
-    if let Some(law) = law {
-        crate::compare::apply_law(&mut loaded.scenario, law).map_err(Fail::Usage)?;
-    }
-    Ok(loaded)
-}
-
 fn real_main() -> Result<(), Fail> {
     let cli = Cli::try_parse().map_err(Fail::Clap)?;
     match cli.command.unwrap_or(Command::Run {
@@ -273,20 +236,20 @@ fn real_main() -> Result<(), Fail> {
         }
         Command::Playground { out } => {
             let dir = out.unwrap_or_else(|| std::path::PathBuf::from("out/playground"));
-            run::create_dir(&dir)?;
+            places::create_dir(&dir)?;
             let page = wmr_playground::write_playground(&dir).map_err(|e| Fail::Run(e.to_string()))?;
             println!("open {}", page.display());
             Ok(())
         }
         Command::Show { scenario, args } => {
-            let loaded = load(&scenario, &args.set, false)?;
+            let loaded = input::load(&scenario, &args.set, false)?;
             print!("{}", loaded.scenario.to_toml());
             Ok(())
         }
         Command::Check { files, args } => {
             let mut failed = 0;
             for f in &files {
-                match load(f, &args.set, false) {
+                match input::load(f, &args.set, false) {
                     Ok(l) => println!(
                         "ok: {} ({} warning{})",
                         f,

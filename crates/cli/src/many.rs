@@ -2,52 +2,17 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::Duration;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use wmr_sim::output::write_atomic;
-use wmr_sweep::output::{merge, run_dir, shard_dir_name, SweepOutput};
-use wmr_sweep::run::PlanError;
+use wmr_sweep::output::{merge, run_dir, SweepOutput};
 use wmr_sweep::run::OWN_LAW;
 use wmr_sweep::tune::{Evaluation, Problem, TuneSpec};
 use wmr_sweep::Plan;
 
 use crate::fail::Fail;
-
-/// A progress bar on standard error.
-pub fn bar(total: u64, what: &str) -> ProgressBar {
-    let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(5));
-    pb.set_style(
-        ProgressStyle::with_template(&format!(
-            "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {what} ({{per_sec}}, {{eta}} left)"
-        ))
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    pb.enable_steady_tick(Duration::from_millis(500));
-    pb
-}
-
-/// Read a sweep file and its base scenario into a plan.
-pub fn plan<'a>(
-    path: &Path,
-    set: &[String],
-    law_fn: &'a wmr_sweep::run::LawFn,
-    shard: Option<(u64, u64)>,
-) -> Result<Plan<'a>, Fail> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Fail::Usage(format!("cannot read the sweep file {}: {e}", path.display())))?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let (plan, warning) =
-        Plan::from_text(&text, &path.display().to_string(), dir, set, law_fn, shard).map_err(|e| match e {
-            PlanError::Usage(m) | PlanError::Law(m) => Fail::Usage(m),
-            PlanError::Scenario(e) => Fail::Scenario(e),
-        })?;
-    // every varied key must exist: episode 0 says what is wrong
-    if let Some(w) = warning {
-        eprintln!("warning: {w}");
-    }
-    Ok(plan)
-}
+use crate::input::plan;
+use crate::places::{create_dir, default_dir, episode_dir, replay_prefix, shell_word};
+use crate::workers::{bar, pool};
 
 fn parse_shard(s: &str) -> Result<(u64, u64), Fail> {
     let bad = || Fail::Usage(format!("--shard {s}: expected I/N with 0 <= I < N"));
@@ -57,14 +22,6 @@ fn parse_shard(s: &str) -> Result<(u64, u64), Fail> {
         return Err(bad());
     }
     Ok((i, n))
-}
-
-/// A rayon pool of `threads` workers (default: all cores).
-pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Fail> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| Fail::Run(format!("cannot start worker threads: {e}")))
 }
 
 fn report(out: &SweepOutput, dir: &Path) {
@@ -85,10 +42,10 @@ fn report(out: &SweepOutput, dir: &Path) {
 }
 
 /// The sweep's figures and report; `replay` starts the command that replays an episode
-/// ([`crate::episode::replay_prefix`]).
+/// ([`replay_prefix`]).
 pub fn sweep_figures(plan: &Plan, out: &SweepOutput, dir: &Path, replay: &str) -> Result<(), Fail> {
     let command = |n: u64, law: &str| {
-        let out = crate::episode::shell_word(&crate::episode::episode_dir(dir, n, law).display().to_string());
+        let out = shell_word(&episode_dir(dir, n, law).display().to_string());
         format!("{replay} --episode {n} --law {law} --out {out}")
     };
     let sweep = wmr_report::SweepReport {
@@ -102,16 +59,6 @@ pub fn sweep_figures(plan: &Plan, out: &SweepOutput, dir: &Path, replay: &str) -
     wmr_report::write_sweep_report_with(dir, &sweep).map(|_| ()).map_err(|e| Fail::Run(e.to_string()))
 }
 
-/// A sweep's default folder: `out/sweep-<file stem>`, or its `shard-I-of-N` subfolder.
-pub fn default_dir(file: &Path, shard: Option<(u64, u64)>) -> PathBuf {
-    let stem = file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().to_string());
-    let d = Path::new("out").join(format!("sweep-{stem}"));
-    match shard {
-        Some((i, n)) => d.join(shard_dir_name(i, n)),
-        None => d,
-    }
-}
-
 /// `wmr sweep SWEEP.toml [--out DIR] [--threads N] [--shard I/N]`
 pub fn sweep_command(
     file: &Path,
@@ -121,11 +68,11 @@ pub fn sweep_command(
     set: &[String],
 ) -> Result<(), Fail> {
     let shard = shard.as_deref().map(parse_shard).transpose()?;
-    let law_fn = crate::compare::apply_law;
+    let law_fn = wmr_scenario::laws::apply_law;
     let plan = plan(file, set, &law_fn, shard)?;
     let dir = out.unwrap_or_else(|| default_dir(file, shard));
     let pool = pool(threads)?;
-    let pb = Mutex::new(None::<ProgressBar>);
+    let pb = Mutex::new(None::<indicatif::ProgressBar>);
     let result = pool.install(|| {
         run_dir(
             &plan,
@@ -150,7 +97,7 @@ pub fn sweep_command(
     }
     let out = result.map_err(|e| Fail::Run(e.to_string()))?;
     if shard.is_none() {
-        sweep_figures(&plan, &out, &dir, &crate::episode::replay_prefix(file, set))?;
+        sweep_figures(&plan, &out, &dir, &replay_prefix(file, set))?;
     }
     report(&out, &dir);
     Ok(())
@@ -158,11 +105,11 @@ pub fn sweep_command(
 
 /// `wmr merge SWEEP.toml SHARD_DIR... --out DIR`
 pub fn merge_command(file: &Path, dirs: &[PathBuf], out: Option<PathBuf>) -> Result<(), Fail> {
-    let law_fn = crate::compare::apply_law;
+    let law_fn = wmr_scenario::laws::apply_law;
     let plan = plan(file, &[], &law_fn, None)?;
     let dir = out.unwrap_or_else(|| default_dir(file, None));
     let out = merge(&plan, dirs, &dir).map_err(|e| crate::slurm::merge_failure(file, &dir, e))?;
-    sweep_figures(&plan, &out, &dir, &crate::episode::replay_prefix(file, &[]))?;
+    sweep_figures(&plan, &out, &dir, &replay_prefix(file, &[]))?;
     report(&out, &dir);
     Ok(())
 }
@@ -173,7 +120,7 @@ pub fn tune_command(file: &Path, out: Option<PathBuf>, threads: Option<usize>) -
         std::fs::read_to_string(file).map_err(|e| Fail::Usage(format!("cannot read {}: {e}", file.display())))?;
     let spec = TuneSpec::parse(&text).map_err(|m| Fail::Usage(format!("{}: {m}", file.display())))?;
     let sweep_path = file.parent().unwrap_or(Path::new(".")).join(&spec.sweep);
-    let law_fn = crate::compare::apply_law;
+    let law_fn = wmr_scenario::laws::apply_law;
     let plan = plan(&sweep_path, &[], &law_fn, None)?;
     for p in &spec.param {
         let o = vec![format!("{}={}", p.key, p.low)];
@@ -181,7 +128,7 @@ pub fn tune_command(file: &Path, out: Option<PathBuf>, threads: Option<usize>) -
     }
     let stem = file.file_stem().map_or("tune".into(), |s| s.to_string_lossy().to_string());
     let dir = out.unwrap_or_else(|| Path::new("out").join(format!("tune-{stem}")));
-    crate::run::create_dir(&dir)?;
+    create_dir(&dir)?;
     let pool = pool(threads)?;
     let expected = match spec.method.as_str() {
         "particle-swarm" => spec.iterations * spec.particles as u64 + spec.particles as u64 + 1,
@@ -200,7 +147,8 @@ pub fn tune_command(file: &Path, out: Option<PathBuf>, threads: Option<usize>) -
     let mut o: Vec<String> =
         plan.spec.set.iter().map(|(k, v)| format!("{k}={}", wmr_sweep::episode::value_text(v))).collect();
     o.extend(spec.param.iter().zip(&result.best).map(|(p, x)| format!("{}={x:?}", p.key)));
-    let mut tuned = wmr_scenario::load::from_str(&plan.base_text, &plan.base_origin, &o).map_err(Fail::Scenario)?.scenario;
+    let mut tuned =
+        wmr_scenario::load::from_str(&plan.base_text, &plan.base_origin, &o).map_err(Fail::Scenario)?.scenario;
     if plan.laws[0] != OWN_LAW {
         law_fn(&mut tuned, &plan.laws[0]).map_err(Fail::Usage)?;
         // re-apply the tuned gains on top of the preset
@@ -249,7 +197,7 @@ pub fn bench_command(
     law: Option<&str>,
     set: &[String],
 ) -> Result<(), Fail> {
-    let loaded = crate::load_with_law(name, law, set, json)?;
+    let loaded = crate::input::load_with_law(name, law, set, json)?;
     let r = wmr_sweep::bench::bench(name, &loaded.scenario, repeats, episodes, &std::env::temp_dir())
         .map_err(|e| Fail::Run(format!("benchmark failed: {e}")))?;
     if json {

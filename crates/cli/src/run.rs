@@ -3,12 +3,13 @@
 use std::path::{Path, PathBuf};
 
 use wmr_record::{McapOptions, McapSink};
+use wmr_scenario::Scenario;
 use wmr_sim::output::{write_atomic, AtomicFile};
 use wmr_sim::sink::Tee;
-use wmr_scenario::Scenario;
 use wmr_sim::{CsvSink, Decimator, NullSink, Row, Simulation, Sink, Status, Summary};
 
 use crate::fail::Fail;
+use crate::places::create_dir;
 
 /// Most rows kept in memory for the figures, however long the run.
 pub const FIGURE_ROWS: u64 = 20_000;
@@ -19,16 +20,6 @@ pub struct RunOutput {
     pub summary: Summary,
     /// The decimated trajectory used for the figures.
     pub rows: Vec<Row>,
-}
-
-/// Create `dir` (and its parents) or say why it cannot be.
-pub fn create_dir(dir: &Path) -> Result<(), Fail> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Fail::Run(format!("cannot create the output folder {}: {e}", dir.display())))?;
-    if !dir.is_dir() {
-        return Err(Fail::Run(format!("the output path {} is not a folder", dir.display())));
-    }
-    Ok(())
 }
 
 /// `summary.json`: the S9 metrics under their names, then the resolved scenario.
@@ -138,7 +129,7 @@ pub fn run_command(
     quiet: bool,
     mcap: Option<McapOptions>,
 ) -> Result<(), Fail> {
-    let loaded = crate::load_with_law(name, law, set, quiet)?;
+    let loaded = crate::input::load_with_law(name, law, set, quiet)?;
     let scenario = loaded.scenario;
     let default_dir = match law {
         Some(l) => Path::new("out").join(format!("{}-{l}", scenario.name)),

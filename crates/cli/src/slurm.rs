@@ -227,8 +227,8 @@ pub fn sweep_command(
     let partition = args.partition.as_deref().map(|p| sbatch_value("--partition", p)).transpose()?;
     let time = args.time.as_deref().map(|t| sbatch_value("--time", t)).transpose()?;
     // the sweep file must be valid before anything is written or submitted
-    let law_fn = crate::compare::apply_law;
-    let plan = crate::many::plan(file, &[], &law_fn, None)?;
+    let law_fn = wmr_scenario::laws::apply_law;
+    let plan = crate::input::plan(file, &[], &law_fn, None)?;
     if tasks > plan.spec.episodes {
         eprintln!(
             "warning: {tasks} tasks for {} episodes: {} of the shards will be empty",
@@ -251,7 +251,7 @@ pub fn sweep_command(
     };
     let dir = out.unwrap_or_else(|| default_dir(file));
     let slurm_dir = dir.join("slurm");
-    crate::run::create_dir(&slurm_dir)?;
+    crate::places::create_dir(&slurm_dir)?;
     let dir = std::fs::canonicalize(&dir)
         .map_err(|e| Fail::Run(format!("cannot find the output folder {}: {e}", dir.display())))?;
     let stem: String = sweep

@@ -34,8 +34,8 @@ pub fn study_command(
     set: &[String],
 ) -> Result<(), Fail> {
     check_densities(densities).map_err(|m| Fail::Usage(format!("--densities: {m}")))?;
-    let law_fn = crate::compare::apply_law;
-    let base = crate::many::plan(file, set, &law_fn, None)?;
+    let law_fn = wmr_scenario::laws::apply_law;
+    let base = crate::input::plan(file, set, &law_fn, None)?;
     if base.spec.random_obstacles.is_none() {
         return Err(Fail::Usage(format!(
             "{}: a density study varies the density of [random_obstacles], and this sweep has none",
@@ -44,8 +44,8 @@ pub fn study_command(
     }
     let stem = file.file_stem().map_or("study".into(), |s| s.to_string_lossy().to_string());
     let dir = out.unwrap_or_else(|| Path::new("out").join(format!("study-{stem}")));
-    crate::run::create_dir(&dir)?;
-    let pool = crate::many::pool(threads)?;
+    crate::places::create_dir(&dir)?;
+    let pool = crate::workers::pool(threads)?;
     let mut all = Vec::new();
     for &d in densities {
         let spec = at_density(&base.spec, d).map_err(|m| Fail::Usage(format!("{}: {m}", file.display())))?;
@@ -62,7 +62,7 @@ pub fn study_command(
         }
         let folder = folder_name(d);
         let sub = dir.join(&folder);
-        crate::run::create_dir(&sub)?;
+        crate::places::create_dir(&sub)?;
         let toml_path = sub.join("sweep.toml");
         write_atomic(&toml_path, sweep_file(&plan.spec, &plan.base_origin)?.as_bytes())
             .map_err(|e| Fail::Run(format!("cannot write {}: {e}", toml_path.display())))?;
@@ -77,7 +77,7 @@ pub fn study_command(
                     }
                 },
                 &|done, total| {
-                    let b = crate::many::bar(total as u64, &format!("runs at density {d}"));
+                    let b = crate::workers::bar(total as u64, &format!("runs at density {d}"));
                     b.set_position(done as u64);
                     *pb.lock().unwrap_or_else(|e| e.into_inner()) = Some(b);
                 },
@@ -87,7 +87,7 @@ pub fn study_command(
             p.finish_and_clear();
         }
         let swept = result.map_err(|e| Fail::Run(e.to_string()))?;
-        crate::many::sweep_figures(&plan, &swept, &sub, &crate::episode::replay_prefix(&toml_path, &[]))?;
+        crate::many::sweep_figures(&plan, &swept, &sub, &crate::places::replay_prefix(&toml_path, &[]))?;
         for a in &swept.aggregates {
             eprintln!(
                 "  density {d:<6} {:<14} success {:5.1} % ({} collided, {} violated, {} diverged, {} stuck, {} invalid)",

@@ -118,7 +118,8 @@ mod tests {
         let r =
             RefSample { pos: [1.0, 2.0], vel: [0.0, 0.3], acc: [-0.09, 0.0], heading: core::f64::consts::FRAC_PI_2 };
         let m = Measurement { x: 1.0, y: 2.0, theta: core::f64::consts::FRAC_PI_2, v: 0.3, omega: 0.3 };
-        let out = kanayama_law(&KanayamaParams::default(), 1.0, &m, libm::sincos(m.theta), &r, &PotentialEval::default());
+        let out =
+            kanayama_law(&KanayamaParams::default(), 1.0, &m, libm::sincos(m.theta), &r, &PotentialEval::default());
         assert!((out.v_r - 0.3).abs() < 1e-15);
         // omega_ref = (z' x z'') / |z'|^2 = (0 * 0 - 0.3 * -0.09) / 0.09 = 0.3
         assert!((out.omega_r - 0.3).abs() < 1e-15);

@@ -92,7 +92,7 @@ crate::params! {
         /// normal one, `|u_c| = gamma k1 g_V |grad V|`, side chosen on entering the detection
         /// region and held (paper: 0, none).
         circulation_gain: f64 = 0.0; "", Valid::NON_NEGATIVE;
-        /// The speed `eps` of the regularised heading law (module docs): the heading reference
+        /// The speed `eps` of the regularised heading law (`docs/laws.md`): the heading reference
         /// blends to the reference heading when `|u_d|` falls below about `eps` (paper: 0, S6's
         /// rule: hold the direction when `|u_d|^2 <= 1e-12`).
         heading_epsilon: f64 = 0.0; "m/s", Valid::NON_NEGATIVE;
@@ -116,7 +116,7 @@ crate::params! {
         /// faster than the robot can, and the unlimited feed-forward only excites it. Absent: none.
         heading_rate_limit: Option<f64> = None; "rad/s", Valid::POSITIVE;
         /// The bound `c` on the avoidance term's speed `q = k g_V |grad V|` (`k = k1`, or `Kx`
-        /// for the Kanayama law), applied as `c tanh(q / c)` (`crate::safety`). Absent: the
+        /// for the Kanayama law), applied as `c tanh(q / c)` (`docs/laws.md`). Absent: the
         /// safeguard every law carries (untouched up to 5 m/s, never above 10 m/s; paper mode
         /// never reaches it).
         repulsion_limit: Option<f64> = None; "m/s", Valid::POSITIVE;

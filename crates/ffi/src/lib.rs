@@ -24,8 +24,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use wmr_core::Measurement;
 use wmr_nav::session::StepStatus;
-use wmr_scenario::build;
 use wmr_nav::Session;
+use wmr_scenario::build;
 use wmr_scenario::Scenario;
 use wmr_sim::SimPlant;
 
@@ -259,7 +259,10 @@ fn scenario_from_name(name: &str, law: Option<&str>) -> Result<Scenario, Fail> {
     let shipped = wmr_scenario::shipped::find(name).ok_or_else(|| {
         (
             wmr_status::WMR_ERR_SCENARIO,
-            owned(format!("no shipped scenario named `{name}`; shipped: {}", wmr_scenario::shipped::names().join(", "))),
+            owned(format!(
+                "no shipped scenario named `{name}`; shipped: {}",
+                wmr_scenario::shipped::names().join(", ")
+            )),
         )
     })?;
     let mut s = wmr_scenario::load::from_str(shipped.text, shipped.name, &[])

@@ -66,8 +66,8 @@ impl Common {
     /// The scenario, loaded and validated like `wmr run` does, with the law applied.
     pub fn scenario(&self, law: Option<&str>) -> anyhow::Result<wmr_scenario::Scenario> {
         let stdin = if self.scenario == "-" { Some(std::io::read_to_string(std::io::stdin())?) } else { None };
-        let loaded =
-            wmr_scenario::load::load(&self.scenario, &self.set, stdin.as_deref()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let loaded = wmr_scenario::load::load(&self.scenario, &self.set, stdin.as_deref())
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
         let mut s = loaded.scenario;
         if let Some(l) = law {
             wmr_scenario::laws::apply_law(&mut s, l).map_err(|e| anyhow::anyhow!("--law: {e}"))?;

@@ -9,13 +9,13 @@
 
 use wmr_core::math::deg;
 use wmr_core::{Command, Measurement, Plant, PlantState, Stage, Vec2};
-use wmr_sim::disturbance::Disturbance;
 use wmr_nav::reference::Reference;
-use wmr_sim::sensors::{Sensors, WheelGeometry};
 use wmr_nav::session::{Session, StepStatus};
-use wmr_scenario::build::plant;
 use wmr_nav::ObstacleMap;
+use wmr_scenario::build::plant;
 use wmr_scenario::Scenario;
+use wmr_sim::disturbance::Disturbance;
+use wmr_sim::sensors::{Sensors, WheelGeometry};
 
 /// The controller's side of the loop: the control session of `wmr_nav::session` (reference,
 /// world, controller with its safety layer and detour planner), with the node's two extra

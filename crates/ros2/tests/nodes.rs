@@ -70,9 +70,13 @@ fn lockstep_over_dds_ends_at_the_simulators_state() {
     let r = robot.wait_with_output().unwrap();
     let c = ctrl.wait_with_output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let s = load::from_str(wmr_scenario::shipped::find("paper").unwrap().text, "paper", &["simulation.duration=0.5".into()])
-        .unwrap()
-        .scenario;
+    let s = load::from_str(
+        wmr_scenario::shipped::find("paper").unwrap().text,
+        "paper",
+        &["simulation.duration=0.5".into()],
+    )
+    .unwrap()
+    .scenario;
     let mut sim = Simulation::new(&s);
     sim.run(&mut NullSink).unwrap();
     let st = sim.state();

@@ -83,7 +83,9 @@ pub fn obstacles(s: &Scenario) -> Vec<Obstacle> {
 /// panicking).
 pub fn reference(cfg: &ReferenceCfg) -> Reference {
     match cfg {
-        ReferenceCfg::Line { start, heading_deg, speed } => Reference::Line(Line::new(*start, deg(*heading_deg), *speed)),
+        ReferenceCfg::Line { start, heading_deg, speed } => {
+            Reference::Line(Line::new(*start, deg(*heading_deg), *speed))
+        }
         ReferenceCfg::Circle { center, radius, speed, start_angle_deg } => Reference::Circle(Circle {
             center: *center,
             radius: *radius,
@@ -112,7 +114,9 @@ pub fn reference(cfg: &ReferenceCfg) -> Reference {
         ReferenceCfg::Waypoints { points, end_condition, start_velocity, end_velocity } => {
             let ends = match end_condition {
                 SplineEnd::Natural => Ends::Natural,
-                SplineEnd::Clamped => Ends::Clamped(start_velocity.unwrap_or([0.0; 2]), end_velocity.unwrap_or([0.0; 2])),
+                SplineEnd::Clamped => {
+                    Ends::Clamped(start_velocity.unwrap_or([0.0; 2]), end_velocity.unwrap_or([0.0; 2]))
+                }
             };
             Reference::Spline(Spline::new(points, ends))
         }
@@ -133,13 +137,11 @@ pub fn session(scenario: &Scenario) -> Session {
         Navigator::new(p, max_d_s)
     });
     // the map's grid lists what the safety layer and the planner look at
-    let range = params
-        .safety
-        .filter(|p| p.enabled)
-        .map_or(0.0, |p| p.range)
-        .max(navigator.as_ref().map_or(0.0, |n| n.range()));
+    let range =
+        params.safety.filter(|p| p.enabled).map_or(0.0, |p| p.range).max(navigator.as_ref().map_or(0.0, |n| n.range()));
     let map = ObstacleMap::new(obstacles, s.sensors.detection_range, s.robot.footprint_radius).with_safety_range(range);
-    let session = Session::from_params(params, reference(&s.reference), map, s.robot.footprint_radius, s.simulation.step);
+    let session =
+        Session::from_params(params, reference(&s.reference), map, s.robot.footprint_radius, s.simulation.step);
     match navigator {
         Some(n) => session.with_navigator(n),
         None => session,

@@ -56,4 +56,3 @@ pub fn toml_float(f: f64) -> String {
         f.to_string()
     }
 }
-

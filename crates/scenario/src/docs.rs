@@ -53,6 +53,7 @@ fn default_text(v: Option<&toml::Value>) -> String {
         Some(toml::Value::Float(x)) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{}", *x as i64),
         Some(toml::Value::Float(x)) => format!("{x}"),
         Some(toml::Value::String(s)) => format!("`\"{s}\"`"),
+        Some(toml::Value::Integer(i)) => format!("{i}"),
         Some(v) => format!("`{v}`"),
     }
 }

@@ -90,3 +90,37 @@ fn the_worked_example_in_the_docs_loads() {
     let l = load::from_str(example, "docs/scenario.md", &[]).unwrap_or_else(|e| panic!("{e}"));
     assert!(l.warnings.is_empty(), "{:?}", l.warnings);
 }
+
+/// The rows of every parameter table in `docs/scenario.md` are what the table's declaration
+/// says (`wmr_scenario::docs`): key, unit, default, valid range, meaning. After adding or
+/// changing a key, regenerate them with `WMR_BLESS=1 cargo test -p wmr-scenario --test
+/// scenario_docs`.
+#[test]
+fn parameter_tables_in_docs_are_current() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scenario.md");
+    let mut text = docs();
+    let mut stale = Vec::new();
+    for (table, rows) in wmr_scenario::docs::tables() {
+        let start = format!(
+            "<!-- generated from the table `{table}`: WMR_BLESS=1 cargo test -p wmr-scenario --test scenario_docs -->\n"
+        );
+        let end = format!("<!-- end of `{table}` -->");
+        let Some(a) = text.find(&start).map(|i| i + start.len()) else {
+            panic!("docs/scenario.md has no block for `{table}`: add the lines\n{start}{end}\nin its section");
+        };
+        let b = a + text[a..].find(&end).unwrap_or_else(|| panic!("docs/scenario.md: `{end}` is missing"));
+        if text[a..b] != rows {
+            stale.push(table);
+            text.replace_range(a..b, &rows);
+        }
+    }
+    if std::env::var_os("WMR_BLESS").is_some() {
+        std::fs::write(path, &text).expect("docs/scenario.md is writable");
+        return;
+    }
+    assert!(
+        stale.is_empty(),
+        "docs/scenario.md: the rows of {stale:?} differ from the tables' declarations; regenerate them with \
+         `WMR_BLESS=1 cargo test -p wmr-scenario --test scenario_docs`"
+    );
+}

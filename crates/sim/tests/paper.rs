@@ -1,8 +1,8 @@
 //! Paper mode (SPEC S10): the first ticks against the independent implementation's vectors, and
 //! the key numbers of Table I. These pin paper mode: rerun after every change to the core or loop.
 
-use wmr_sim::sink::{Row, Sink, COLUMNS};
 use wmr_scenario::load;
+use wmr_sim::sink::{Row, Sink, COLUMNS};
 use wmr_sim::{CsvSink, Decimator, NullSink, Simulation, Summary};
 
 fn run(name: &str) -> (Summary, Vec<Row>) {

@@ -4,10 +4,10 @@
 //! for bit, so that the firmware runs exactly the shipped scenario.
 
 use wmr_core::{paper, ControllerParams, Plant};
-use wmr_sim::disturbance::Disturbance;
 use wmr_nav::reference::Reference;
 use wmr_scenario::build::{controller_params, obstacles, plant};
 use wmr_scenario::load;
+use wmr_sim::disturbance::Disturbance;
 use wmr_sim::Simulation;
 
 /// Equal, and equal in their Debug text (which tells -0.0 from 0.0 and prints every f64 exactly).

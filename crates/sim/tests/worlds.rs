@@ -2,8 +2,8 @@
 //! to the end under the paper's law, and the sensors, disturbances, mismatch and saturation
 //! options do what they say inside the whole loop.
 
-use wmr_sim::sink::Decimator;
 use wmr_scenario::{load, Scenario};
+use wmr_sim::sink::Decimator;
 use wmr_sim::{NullSink, Simulation, Summary};
 
 fn run(s: &Scenario) -> Summary {

@@ -8,8 +8,8 @@ use std::io::Write;
 use std::sync::Mutex;
 
 use rayon::prelude::*;
-use wmr_sim::metrics::Metrics;
 use wmr_scenario::Scenario;
+use wmr_sim::metrics::Metrics;
 use wmr_sim::{NullSink, Simulation, Status, Summary};
 
 use crate::episode::{add_random_obstacles, overrides, sample, value_text};
@@ -100,7 +100,8 @@ impl<'a> Plan<'a> {
         };
         let fixed: Vec<String> = spec.set.iter().map(|(k, v)| format!("{k}={}", value_text(v))).collect();
         wmr_scenario::load::from_str(&base_text, &base_origin, &fixed).map_err(PlanError::Scenario)?;
-        let mut probe = wmr_scenario::load::from_str(&base_text, &base_origin, &[]).map_err(PlanError::Scenario)?.scenario;
+        let mut probe =
+            wmr_scenario::load::from_str(&base_text, &base_origin, &[]).map_err(PlanError::Scenario)?.scenario;
         let laws = if spec.laws.is_empty() { vec![OWN_LAW.to_string()] } else { spec.laws.clone() };
         for l in &laws {
             if l != OWN_LAW {
@@ -188,7 +189,8 @@ impl Plan<'_> {
         let text = if law == OWN_LAW {
             self.base_text.as_str()
         } else {
-            let mut base = wmr_scenario::load::from_str(&self.base_text, &self.base_origin, &[]).map_err(messages)?.scenario;
+            let mut base =
+                wmr_scenario::load::from_str(&self.base_text, &self.base_origin, &[]).map_err(messages)?.scenario;
             (self.law_fn)(&mut base, law)?;
             law_text = base.to_toml();
             law_text.as_str()

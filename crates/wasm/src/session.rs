@@ -8,13 +8,13 @@
 //! simulation here always runs the current set-up from `t = 0` (a change restarts it, and the
 //! page fast-forwards to where it was).
 
-use wmr_sim::disturbance::Disturbance;
-use wmr_scenario::{load, Severity};
-use wmr_sim::metrics::Metrics;
-use wmr_scenario::scenario::{DisturbanceCfg, DisturbanceTerm, LawKind, ObstacleCfg, ReferenceCfg};
 use wmr_scenario::build::render_errors;
-use wmr_sim::sim::FINAL_WINDOW;
+use wmr_scenario::scenario::{DisturbanceCfg, DisturbanceTerm, LawKind, ObstacleCfg, ReferenceCfg};
 use wmr_scenario::{laws, shipped, Scenario};
+use wmr_scenario::{load, Severity};
+use wmr_sim::disturbance::Disturbance;
+use wmr_sim::metrics::Metrics;
+use wmr_sim::sim::FINAL_WINDOW;
 use wmr_sim::{Row, Simulation, COLUMNS};
 
 /// Values per logged row: the columns of [`wmr_sim::COLUMNS`], in that order.

@@ -23,8 +23,20 @@ pub fn validate_laws(s: &Scenario, out: &mut Vec<Diagnostic>) {
     if c.law == LawKind::Ladrc {
         check_table("controller.ladrc", &c.ladrc, out);
         let l = &c.ladrc;
-        rate(out, ts, "controller.ladrc.observer_bandwidth", l.observer_bandwidth, "the observer bandwidth w_o (rad/s)");
-        rate(out, ts, "controller.ladrc.controller_bandwidth", l.controller_bandwidth, "the controller bandwidth w_c (rad/s)");
+        rate(
+            out,
+            ts,
+            "controller.ladrc.observer_bandwidth",
+            l.observer_bandwidth,
+            "the observer bandwidth w_o (rad/s)",
+        );
+        rate(
+            out,
+            ts,
+            "controller.ladrc.controller_bandwidth",
+            l.controller_bandwidth,
+            "the controller bandwidth w_c (rad/s)",
+        );
         let (wo, wc) = (c.ladrc.observer_bandwidth, c.ladrc.controller_bandwidth);
         if wo > 0.0 && wc > 0.0 && wo < wc {
             out.push(Diagnostic::warning(

@@ -7,7 +7,7 @@
 //! checks live beside their definitions. Finiteness is checked generically: every number of the
 //! scenario, whatever table it is in, must be finite.
 
-use wmr_core::params::{Field, Params};
+use wmr_core::params::{Bound, Field, Params, Valid};
 
 use crate::diagnostic::Diagnostic;
 use crate::scenario::{ObstacleCfg, Scenario};
@@ -42,7 +42,18 @@ fn out_of_range(f: &Field, x: f64) -> String {
     if !f.unit.is_empty() {
         what.push_str(&format!(" ({})", f.unit));
     }
-    format!("{what} must be {}, got {x}", f.valid)
+    format!("{what} {}, got {x}", requirement(&f.valid))
+}
+
+/// "must be positive", "must not be negative", "must be in (0, 1]", "must be at least 16".
+fn requirement(v: &Valid) -> String {
+    match (v.lo, v.hi) {
+        (Bound::Open(a), Bound::Unbounded) if a == 0.0 => "must be positive".into(),
+        (Bound::Closed(a), Bound::Unbounded) if a == 0.0 => "must not be negative".into(),
+        (Bound::Closed(a), Bound::Unbounded) => format!("must be at least {a}"),
+        (Bound::Open(a), Bound::Unbounded) => format!("must be more than {a}"),
+        _ => format!("must be in {v}"),
+    }
 }
 
 /// Relative tolerance of "the step divides the duration".
