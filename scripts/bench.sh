@@ -9,7 +9,7 @@ for s in paper complex corridor; do
   target/release/wmr bench "$s" --episodes 40
 done
 quick=(-- --warm-up-time 1 --measurement-time 3)
-for b in "wmr-core pieces" "wmr-core potential" "wmr-sim paper" "wmr-sim worlds"; do
+for b in "wmr-bench core_pieces" "wmr-bench potential" "wmr-bench paper" "wmr-bench worlds"; do
   set -- $b
   echo "== cargo bench -p $1 --bench $2"
   cargo bench -q -p "$1" --bench "$2" "${quick[@]}" 2>/dev/null | grep -E "time:|thrpt:" -B0 | sed 's/^/  /' || true

@@ -43,7 +43,7 @@
 //! by this crate's own writer, which lays out the records exactly as `mcap::Writer` does (the
 //! tests compare the bytes) at a tenth of its cost per message (`file.rs` says why). Chunks and
 //! the data section carry no CRC (0: "not computed", which MCAP readers accept); the summary
-//! keeps its CRC. `cargo bench -p wmr-record --bench write` and `examples/write_once.rs`
+//! keeps its CRC. `cargo bench -p wmr-bench --bench record_write` and `examples/write_once.rs`
 //! compare the cost with writing `trajectory.csv`; `docs/recordings.md` has the numbers.
 
 use std::collections::BTreeMap;

@@ -11,13 +11,16 @@
 //!
 //! ```
 //! use wmr_scenario::{laws, load};
-//! use wmr_sim::{NullSink, Simulation};
-//! let mut s = load::from_shipped("paper").unwrap();
+//! let mut s = load::from_shipped("paper-mismatch").unwrap();
+//! let (mass, obstacles) = (s.robot.mass, s.obstacles.clone());
 //! laws::apply_law(&mut s, "enhanced").unwrap();
-//! let summary = Simulation::new(&s).run(&mut NullSink).unwrap();
-//! assert!(summary.final_e_x.hypot(summary.final_e_y) < 1e-3);
+//! assert_eq!(s.controller.kinematic.heading, wmr_core::HeadingMode::Forward);
+//! assert!(s.controller.safety.is_some() && s.controller.detour.is_some());
+//! assert_eq!((s.robot.mass, &s.obstacles), (mass, &obstacles));
 //! assert!(laws::apply_law(&mut s, "nope").unwrap_err().contains("enhanced"));
 //! ```
+//!
+//! (What each preset achieves on the shipped worlds: `crates/sim/tests/laws.rs`.)
 
 use wmr_core::dwa::DwaParams;
 use wmr_core::safety::SafetyParams;

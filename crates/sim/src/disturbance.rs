@@ -194,12 +194,13 @@ mod tests {
     #[test]
     fn random_noise_stays_in_its_band() {
         // a sine outside the band has (almost) no correlation with the noise over a long window
+        // (2000 s, sampled every 20 ms: far above the band's 10 rad/s)
         let d = Disturbance::from_cfg(&random(1.0, 5.0, 10.0, 32), 3);
         let corr = |w: f64| {
-            let n = 400_000;
+            let n = 100_000;
             let (mut a, mut b) = (0.0, 0.0);
             for k in 0..n {
-                let t = 0.005 * k as f64;
+                let t = 0.02 * k as f64;
                 let x = d.eval(t)[0];
                 a += x * (w * t).sin();
                 b += x * (w * t).cos();

@@ -4,13 +4,13 @@
 //! controller's state, in a function of its own that is never inlined, so that
 //!
 //! ```text
-//! cargo bench -p wmr-core --bench step_pieces --no-run
+//! cargo bench -p wmr-bench --bench step_pieces --no-run
 //! valgrind --tool=callgrind --callgrind-out-file=cg.out target/release/deps/step_pieces-<hash>
 //! callgrind_annotate --inclusive=yes cg.out | grep piece_
 //! ```
 //!
 //! gives each piece's instructions over the 60 001 ticks (divide by 60 001 for the mean).
-//! Run plainly (`cargo bench -p wmr-core --bench step_pieces`) it prints each piece's mean time
+//! Run plainly (`cargo bench -p wmr-bench --bench step_pieces`) it prints each piece's mean time
 //! per tick, from timing the pieces over the inputs of all ticks.
 
 use std::hint::black_box;

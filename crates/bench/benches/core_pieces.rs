@@ -1,6 +1,6 @@
 //! The core pieces one tick is made of: the plant derivative (one RK4 stage), the ESO update,
 //! and a whole controller step (observer, kinematic law, dynamic law, mapping) on the paper's
-//! world. `cargo bench -p wmr-core --bench pieces`.
+//! world. `cargo bench -p wmr-bench --bench core_pieces`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;

@@ -3,7 +3,7 @@
 //! pentagons and walls on a 2 m grid away from the robot's path, which the bounding-circle
 //! test skips; and the shipped `complex` and `corridor` worlds.
 //! Also the grid's potential and contact query alone.
-//! Run: `cargo bench -p wmr-sim --bench worlds` (throughput is in ticks, "elem/s").
+//! Run: `cargo bench -p wmr-bench --bench worlds` (throughput is in ticks, "elem/s").
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use wmr_scenario::scenario::ObstacleCfg;

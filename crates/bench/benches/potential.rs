@@ -2,7 +2,7 @@
 //! 200 obstacles of mixed shapes, at a point inside one obstacle's detection region, the rest
 //! farther away (a realistic tick: the robot is near one or two obstacles at a time), and the
 //! cost of one evaluation per shape kind.
-//! Run: `cargo bench -p wmr-core --bench potential`.
+//! Run: `cargo bench -p wmr-bench --bench potential`.
 
 use std::hint::black_box;
 

@@ -1,7 +1,7 @@
 //! The cost of writing `run.mcap` against writing `trajectory.csv` for the same rows: the
 //! `paper` run (60 001 rows) simulated once, then written by `CsvSink` and by `McapSink` (every
 //! row, and every 10th). The sizes are printed first. Run:
-//! `cargo bench -p wmr-record --bench write`.
+//! `cargo bench -p wmr-bench --bench record_write`.
 //!
 //! Two groups:
 //! - `write_paper`: into `io::sink()`, which drops the bytes: what the writers themselves cost

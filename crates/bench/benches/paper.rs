@@ -1,6 +1,6 @@
 //! Ticks per second of the closed loop on the `paper` scenario, without logging and with
 //! every tick logged to CSV (into `io::sink`, so the disk is not measured).
-//! Run: `cargo bench -p wmr-sim --bench paper`; `scripts/bench.sh` prints the figures.
+//! Run: `cargo bench -p wmr-bench --bench paper`; `scripts/bench.sh` prints the figures.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use wmr_scenario::load;

@@ -1,6 +1,6 @@
 //! The cost of one control step: the Rust session against the C ABI (`wmr_controller_step`
 //! called through its `extern "C"` symbol), on the measurements of the paper's first second.
-//! `cargo bench -p wmr-ffi --bench step`.
+//! `cargo bench -p wmr-bench --bench ffi_step`.
 
 use std::hint::black_box;
 
