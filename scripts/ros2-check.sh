@@ -43,8 +43,8 @@ fi
 PY="$VENV/bin/python"
 ROS2="$TARGET/release/wmr-ros2"
 WMR="$TARGET/release/wmr"
-# ROS2_CHECK_PREBUILT=1 (CI): use the binaries earlier steps built (`cargo test --release
-# --workspace` builds wmr-ros2 for its tests) instead of building them in another feature set
+# ROS2_CHECK_PREBUILT=1 (CI): use the binaries earlier steps built (`cargo test --release -p
+# wmr-ros2` builds the node for its tests) instead of building them in another feature set
 if [[ "${ROS2_CHECK_PREBUILT:-0}" != 1 || ! -x "$ROS2" || ! -x "$WMR" ]]; then
   cargo build --release -q -p wmr-ros2 -p wmr-cli
 fi

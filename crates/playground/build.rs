@@ -2,7 +2,7 @@
 //! `OUT_DIR/wmr_wasm.wasm`, which `src/lib.rs` embeds with `include_bytes!`.
 //!
 //! How: a nested `cargo build --release --target wasm32-unknown-unknown -p wmr-wasm` on this
-//! workspace, with a target directory of its own (`<target>/wmr-playground-wasm`, shared by
+//! workspace (`--profile tests` when the outer build is the README's test build), with a target directory of its own (`<target>/wmr-playground-wasm`, shared by
 //! every profile of the outer build), so it never waits on the lock of the build that runs
 //! this script. The environment cargo gives build scripts is cleaned first (host RUSTFLAGS,
 //! clippy's wrapper, the outer target settings must not leak into the wasm build); the
@@ -84,7 +84,9 @@ fn main() {
     let root = manifest.join("../..");
     // what the module is built from: a change in any of these rebuilds it (the nested cargo
     // is incremental, so a rerun without a change costs a second)
-    for p in ["crates/wasm", "crates/sim", "crates/core", "scenarios", "Cargo.lock", "Cargo.toml"] {
+    for p in
+        ["crates/wasm", "crates/sim", "crates/scenario", "crates/nav", "crates/core", "scenarios", "Cargo.lock", "Cargo.toml"]
+    {
         println!("cargo:rerun-if-changed={}", root.join(p).display());
     }
     let cargo = env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
@@ -103,6 +105,15 @@ fn main() {
         .map(|t| t.join("wmr-playground-wasm"))
         .unwrap_or_else(|| out.join("wasm-target"));
 
+    // the outer build's profile (`<target>/<profile>/build/...`): the README's test build (`tests`)
+    // gets a module built like it (no LTO, parallel code generation: half the build time, the
+    // same results); every other build gets the release module
+    let profile = match out.ancestors().nth(3).and_then(Path::file_name).and_then(|n| n.to_str()) {
+        Some("tests") => "tests",
+        _ => "release",
+    };
+    let key = profile.to_uppercase();
+
     let mut cmd = Command::new(&cargo);
     for (key, _) in env::vars_os() {
         if let Some(k) = key.to_str() {
@@ -112,14 +123,14 @@ fn main() {
         }
     }
     cmd.current_dir(&root)
-        .args(["build", "--release", "--locked", "--target", TARGET, "-p", "wmr-wasm", "--target-dir"])
+        .args(["build", "--profile", profile, "--locked", "--target", TARGET, "-p", "wmr-wasm", "--target-dir"])
         .arg(&target_dir)
         .arg("--manifest-path")
         .arg(root.join("Cargo.toml"))
         .env("RUSTC", &rustc)
         // a lean module: no debug info, no symbol names (the exports keep theirs)
-        .env("CARGO_PROFILE_RELEASE_DEBUG", "false")
-        .env("CARGO_PROFILE_RELEASE_STRIP", "true");
+        .env(format!("CARGO_PROFILE_{key}_DEBUG"), "false")
+        .env(format!("CARGO_PROFILE_{key}_STRIP"), "true");
     let output = match cmd.output() {
         Ok(o) => o,
         Err(e) => return without_wasm(&dest, &format!("cannot run cargo ({}): {e}", Path::new(&cargo).display())),
@@ -133,7 +144,7 @@ fn main() {
             &format!("building wmr-wasm for {TARGET} failed: {}", tail.join(" | ").replace('\n', " ")),
         );
     }
-    let built = target_dir.join(TARGET).join("release").join("wmr_wasm.wasm");
+    let built = target_dir.join(TARGET).join(profile).join("wmr_wasm.wasm");
     match fs::read(&built) {
         Ok(bytes) => fs::write(&dest, bytes).expect("OUT_DIR is writable"),
         Err(e) => without_wasm(&dest, &format!("the build left no {}: {e}", built.display())),

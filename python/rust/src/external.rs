@@ -11,7 +11,6 @@ use pyo3::types::PyDict;
 use wmr_core::math::wrap_angle;
 use wmr_sim::disturbance::Disturbance;
 use wmr_sim::metrics::{Metrics, TickFacts};
-use wmr_nav::reference::Reference;
 use wmr_scenario::build::{controller_params, obstacles};
 use wmr_sim::sim::FINAL_WINDOW;
 use wmr_nav::ObstacleMap;
