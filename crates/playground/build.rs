@@ -2,7 +2,7 @@
 //! `OUT_DIR/wmr_wasm.wasm`, which `src/lib.rs` embeds with `include_bytes!`.
 //!
 //! How: a nested `cargo build --release --target wasm32-unknown-unknown -p wmr-wasm` on this
-//! workspace (`--profile tests` when the outer build is the README's test build), with a target directory of its own (`<target>/wmr-playground-wasm`, shared by
+//! workspace (not in the README's test build, profile `tests`: no test needs the module), with a target directory of its own (`<target>/wmr-playground-wasm`, shared by
 //! every profile of the outer build), so it never waits on the lock of the build that runs
 //! this script. The environment cargo gives build scripts is cleaned first (host RUSTFLAGS,
 //! clippy's wrapper, the outer target settings must not leak into the wasm build); the
@@ -105,14 +105,13 @@ fn main() {
         .map(|t| t.join("wmr-playground-wasm"))
         .unwrap_or_else(|| out.join("wasm-target"));
 
-    // the outer build's profile (`<target>/<profile>/build/...`): the README's test build (`tests`)
-    // gets a module built like it (no LTO, parallel code generation: half the build time, the
-    // same results); every other build gets the release module
-    let profile = match out.ancestors().nth(3).and_then(Path::file_name).and_then(|n| n.to_str()) {
-        Some("tests") => "tests",
-        _ => "release",
-    };
-    let key = profile.to_uppercase();
+    // the README's test build (profile `tests`, `<target>/tests/build/...`) embeds no module: no
+    // test needs one (the simulator's wasm session is tested natively, the page with its module
+    // by the browser tests on the release build), and building it costs a third of that build
+    if out.ancestors().nth(3).and_then(Path::file_name).is_some_and(|n| n == "tests") {
+        fs::write(&dest, b"").expect("OUT_DIR is writable");
+        return;
+    }
 
     let mut cmd = Command::new(&cargo);
     for (key, _) in env::vars_os() {
@@ -123,14 +122,14 @@ fn main() {
         }
     }
     cmd.current_dir(&root)
-        .args(["build", "--profile", profile, "--locked", "--target", TARGET, "-p", "wmr-wasm", "--target-dir"])
+        .args(["build", "--release", "--locked", "--target", TARGET, "-p", "wmr-wasm", "--target-dir"])
         .arg(&target_dir)
         .arg("--manifest-path")
         .arg(root.join("Cargo.toml"))
         .env("RUSTC", &rustc)
         // a lean module: no debug info, no symbol names (the exports keep theirs)
-        .env(format!("CARGO_PROFILE_{key}_DEBUG"), "false")
-        .env(format!("CARGO_PROFILE_{key}_STRIP"), "true");
+        .env("CARGO_PROFILE_RELEASE_DEBUG", "false")
+        .env("CARGO_PROFILE_RELEASE_STRIP", "true");
     let output = match cmd.output() {
         Ok(o) => o,
         Err(e) => return without_wasm(&dest, &format!("cannot run cargo ({}): {e}", Path::new(&cargo).display())),
@@ -144,7 +143,7 @@ fn main() {
             &format!("building wmr-wasm for {TARGET} failed: {}", tail.join(" | ").replace('\n', " ")),
         );
     }
-    let built = target_dir.join(TARGET).join(profile).join("wmr_wasm.wasm");
+    let built = target_dir.join(TARGET).join("release").join("wmr_wasm.wasm");
     match fs::read(&built) {
         Ok(bytes) => fs::write(&dest, bytes).expect("OUT_DIR is writable"),
         Err(e) => without_wasm(&dest, &format!("the build left no {}: {e}", built.display())),

@@ -50,7 +50,7 @@ wmr_core::params! {
         /// The growth of the planning box around the robot and the goal.
         window_margin: f64 = 3.0; "m", Valid::POSITIVE;
         /// The largest number of grid cells (the cell size grows to respect it).
-        max_cells: usize = 40_000; "", Valid::at_least(16.0);
+        max_cells: usize = 40_000; "", Valid::between(16.0, 1_000_000.0);
         /// The clearance `L - d_s` a way must keep to count as clear.
         clearance: f64 = 0.4; "m", Valid::POSITIVE;
         /// The clearance below which a grid cell is blocked.
