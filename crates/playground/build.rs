@@ -2,8 +2,9 @@
 //! `OUT_DIR/wmr_wasm.wasm`, which `src/lib.rs` embeds with `include_bytes!`.
 //!
 //! How: a nested `cargo build --release --target wasm32-unknown-unknown -p wmr-wasm` on this
-//! workspace (not in the README's test build, profile `tests`: no test needs the module), with a target directory of its own (`<target>/wmr-playground-wasm`, shared by
-//! every profile of the outer build), so it never waits on the lock of the build that runs
+//! workspace (not in the README's test build, profile `tests`: no test needs the module), with a
+//! target directory of its own (`<target>/wmr-playground-wasm`, shared by every profile of the
+//! outer build), so it never waits on the lock of the build that runs
 //! this script. The environment cargo gives build scripts is cleaned first (host RUSTFLAGS,
 //! clippy's wrapper, the outer target settings must not leak into the wasm build); the
 //! jobserver is inherited, so the nested build shares the outer one's job slots.
