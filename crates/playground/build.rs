@@ -85,9 +85,16 @@ fn main() {
     let root = manifest.join("../..");
     // what the module is built from: a change in any of these rebuilds it (the nested cargo
     // is incremental, so a rerun without a change costs a second)
-    for p in
-        ["crates/wasm", "crates/sim", "crates/scenario", "crates/nav", "crates/core", "scenarios", "Cargo.lock", "Cargo.toml"]
-    {
+    for p in [
+        "crates/wasm",
+        "crates/sim",
+        "crates/scenario",
+        "crates/nav",
+        "crates/core",
+        "scenarios",
+        "Cargo.lock",
+        "Cargo.toml",
+    ] {
         println!("cargo:rerun-if-changed={}", root.join(p).display());
     }
     let cargo = env::var_os("CARGO").unwrap_or_else(|| "cargo".into());

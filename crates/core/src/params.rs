@@ -199,11 +199,27 @@ impl Value for bool {
     }
 }
 
+/// A point or pose (`[x, y]`, `[x, y, yaw]`): not range-checked as one number.
+impl<const N: usize> Value for [f64; N] {
+    fn number(&self) -> Option<f64> {
+        None
+    }
+}
+
 /// Declare a parameter table (module docs): per field its doc comment, then
-/// `name: type = default; "unit", valid;`.
+/// `name: type = default; "unit", valid;`. The serde derives are behind the invoking crate's
+/// `serde` feature; a crate whose tables always derive them (the scenario's own) starts the
+/// body with `#![serde]`.
 #[macro_export]
 macro_rules! params {
     (
+        #![serde]
+        $($rest:tt)*
+    ) => {
+        $crate::params!(@table [all()] $($rest)*);
+    };
+    (
+        @table [$cond:meta]
         $(#[$smeta:meta])*
         pub struct $name:ident {
             $(
@@ -214,13 +230,13 @@ macro_rules! params {
     ) => {
         $(#[$smeta])*
         #[derive(Clone, Copy, Debug, PartialEq)]
-        #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields, default))]
+        #[cfg_attr($cond, derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields, default))]
         pub struct $name {
             $(
                 $(#[doc = $doc])*
                 #[doc = ""]
                 #[doc = concat!("Unit: `", $unit, "`. Default: `", stringify!($default), "`. Valid: `", stringify!($valid), "`.")]
-                #[cfg_attr(feature = "serde", serde(skip_serializing_if = "wmr_core::params::Value::absent"))]
+                #[cfg_attr($cond, serde(skip_serializing_if = "wmr_core::params::Value::absent"))]
                 pub $field: $ty,
             )*
         }
@@ -255,6 +271,11 @@ macro_rules! params {
                 )*
             }
         }
+    };
+    (
+        $($rest:tt)*
+    ) => {
+        $crate::params!(@table [feature = "serde"] $($rest)*);
     };
 }
 

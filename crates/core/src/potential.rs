@@ -92,16 +92,21 @@ impl Avoidance {
     }
 }
 
-/// An obstacle: its shape (at `t = 0`), its avoidance/detection radii, and its constant
-/// velocity (zero for a static obstacle).
+/// An obstacle: its shape (at `t = 0`), its avoidance/detection radii, and its motion: a
+/// constant velocity (zero for a static obstacle), straight on or back and forth.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Obstacle {
     /// Geometry at `t = 0`.
     pub shape: Shape,
     /// Avoidance (`d_s`) and detection (`d_d`) radii.
     pub avoidance: Avoidance,
-    /// Constant velocity `c'` of the whole shape, m/s: at time `t` the shape is moved by `c' t`.
+    /// Velocity `c'` of the whole shape, m/s: at time `t` the shape is moved by `c' t` (or, going
+    /// back and forth, by `c' s(t)`, see [`turn_back_every`](Self::turn_back_every)).
     pub velocity: Vec2,
+    /// Back and forth: the obstacle turns back every `T` seconds, so that it is moved by
+    /// `c' s(t)` with `s` the triangle wave of slope `+-1` between 0 and `T` (period `2 T`), s.
+    /// `0`: it goes straight on for ever.
+    pub turn_back_every: f64,
 }
 
 /// One evaluation of the total potential at a point.
@@ -124,7 +129,31 @@ pub struct PotentialEval {
 impl Obstacle {
     /// A static obstacle.
     pub fn new(shape: Shape, avoidance: Avoidance) -> Self {
-        Self { shape, avoidance, velocity: [0.0; 2] }
+        Self { shape, avoidance, velocity: [0.0; 2], turn_back_every: 0.0 }
+    }
+
+    /// How far along its velocity the obstacle has gone at time `t` (s), and which way it goes
+    /// now: `(t, 1)` straight on; `(s(t), +-1)` back and forth (the field's docs).
+    #[inline]
+    fn travel(&self, t: f64) -> (f64, f64) {
+        let period = self.turn_back_every;
+        if period <= 0.0 {
+            return (t, 1.0);
+        }
+        let u = libm::fmod(t, 2.0 * period);
+        let u = if u < 0.0 { u + 2.0 * period } else { u };
+        if u <= period {
+            (u, 1.0)
+        } else {
+            (2.0 * period - u, -1.0)
+        }
+    }
+
+    /// The obstacle's velocity at time `t`, m/s.
+    #[inline]
+    pub fn velocity_at(&self, t: f64) -> Vec2 {
+        let (_, dir) = self.travel(t);
+        [dir * self.velocity[0], dir * self.velocity[1]]
     }
 
     /// True if the obstacle's velocity is `+0.0` in both components (a static obstacle), tested
@@ -134,14 +163,15 @@ impl Obstacle {
         (self.velocity[0].to_bits() | self.velocity[1].to_bits()) == 0
     }
 
-    /// The point `z` in the frame of the shape at `t = 0`: `z - c' t`.
+    /// The point `z` in the frame of the shape at `t = 0`: `z - c' t` (or `z - c' s(t)`).
     #[inline]
     fn local(&self, z: Vec2, t: f64) -> Vec2 {
         // for a static obstacle and a finite t >= +0, c' t = +0.0 and z - (+0.0) = z
         if self.is_static() && t.to_bits() < f64::INFINITY.to_bits() {
             return z;
         }
-        [z[0] - self.velocity[0] * t, z[1] - self.velocity[1] * t]
+        let (s, _) = self.travel(t);
+        [z[0] - self.velocity[0] * s, z[1] - self.velocity[1] * s]
     }
 
     /// The shape where it is at time `t` (s).
@@ -149,7 +179,8 @@ impl Obstacle {
         if self.velocity == [0.0; 2] {
             self.shape
         } else {
-            self.shape.translated([self.velocity[0] * t, self.velocity[1] * t])
+            let (s, _) = self.travel(t);
+            self.shape.translated([self.velocity[0] * s, self.velocity[1] * s])
         }
     }
 
@@ -173,7 +204,12 @@ impl Obstacle {
             return None;
         }
         let sd = self.shape.surface_distance(zl, [0.0; 2]);
-        (sd.l < range).then_some(Near { l: sd.l, normal: sd.grad, d_s: self.avoidance.d_s, velocity: self.velocity })
+        (sd.l < range).then_some(Near {
+            l: sd.l,
+            normal: sd.grad,
+            d_s: self.avoidance.d_s,
+            velocity: self.velocity_at(t),
+        })
     }
 
     /// Add this obstacle's contribution to `acc` at point `z` and time `t`, the Hessian
@@ -185,7 +221,12 @@ impl Obstacle {
         if self.shape.surely_beyond(zl, self.avoidance.d_d) {
             return;
         }
-        let wl = if self.is_static() { w } else { [w[0] - self.velocity[0], w[1] - self.velocity[1]] };
+        let wl = if self.is_static() {
+            w
+        } else {
+            let c = self.velocity_at(t);
+            [w[0] - c[0], w[1] - c[1]]
+        };
         let sd = self.shape.surface_distance(zl, wl);
         if sd.l >= self.avoidance.d_d {
             return;

@@ -9,6 +9,7 @@
 //!   else's loop (measurement in, wheel torques out);
 //! - [`obstacles`]: the obstacles the controller is told about, indexed, and which it knows;
 //! - [`detour`]: the detour planner that gets the robot out of the potential's local minima;
+//! - [`local_map`]: the controller's own map when it sees only scans ([`scan`]);
 //! - [`reference`]: the references, with the waypoint spline's storage.
 //!
 //! The crate is `no_std` with `alloc` when built without its `std` feature: every buffer is
@@ -21,12 +22,15 @@
 extern crate alloc;
 
 pub mod detour;
+pub mod local_map;
 mod math;
 pub mod obstacles;
 pub mod reference;
+pub mod scan;
 pub mod session;
 
 pub use detour::{DetourParams, Navigator};
+pub use local_map::{LocalMap, LocalMapParams};
 pub use obstacles::ObstacleMap;
 pub use reference::Reference;
 pub use session::Session;

@@ -33,11 +33,13 @@
 use alloc::vec::Vec;
 
 use wmr_core::reference::RefSample;
-use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, Vec2};
+use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, PotentialField, Vec2};
 
 use crate::detour::Navigator;
+use crate::local_map::LocalMap;
 use crate::obstacles::ObstacleMap;
 use crate::reference::Reference;
+use crate::scan::{Scan, ScanError};
 
 /// Largest accepted spacing of two consecutive step times, in control periods `Ts`.
 pub const MAX_GAP_PERIODS: f64 = 1.5;
@@ -151,6 +153,40 @@ pub struct Session {
     navigator: Option<Navigator>,
     /// The planner as built, for [`reset`](Self::reset).
     navigator0: Option<Navigator>,
+    /// The local map from scans (`sensors.perception = "lidar"`): then the controller sees it
+    /// instead of [`world`](Self::world), which is empty.
+    local: Option<LocalMap>,
+    /// The map as built, for [`reset`](Self::reset).
+    local0: Option<LocalMap>,
+    /// The latest scan handed in, folded into the local map at the next step.
+    pending: PendingScan,
+}
+
+/// A scan's geometry and ranges, copied into a buffer made when the session was built.
+#[derive(Clone, Debug, Default)]
+struct PendingScan {
+    fresh: bool,
+    time: f64,
+    angle_min: f64,
+    angle_increment: f64,
+    range_min: f64,
+    range_max: f64,
+    mount: [f64; 3],
+    ranges: Vec<f32>,
+}
+
+impl PendingScan {
+    fn view(&self) -> Scan<'_> {
+        Scan {
+            time: self.time,
+            angle_min: self.angle_min,
+            angle_increment: self.angle_increment,
+            range_min: self.range_min,
+            range_max: self.range_max,
+            mount: self.mount,
+            ranges: &self.ranges,
+        }
+    }
 }
 
 impl Session {
@@ -162,6 +198,37 @@ impl Session {
         self.navigator0 = Some(navigator.clone());
         self.navigator = Some(navigator);
         self
+    }
+
+    /// The same session seeing the world through scans only: the controller's potential, safety
+    /// layer and planner run on `map` ([`Session::scan`] feeds it), never on the obstacle list.
+    pub fn with_local_map(mut self, map: LocalMap) -> Self {
+        self.pending.ranges = Vec::with_capacity(map.params().max_beams);
+        self.local0 = Some(map.clone());
+        self.local = Some(map);
+        self
+    }
+
+    /// The local map from scans, if the controller sees through a lidar.
+    pub fn local_map(&self) -> Option<&LocalMap> {
+        self.local.as_ref()
+    }
+
+    /// Hand the session a scan (REP 117 conventions, [`Scan`]); it is folded into the local map
+    /// at the next [`step`](Self::step), with that step's measured pose. A scan the check refuses
+    /// changes nothing. A session that knows the obstacles (no local map) accepts and ignores
+    /// scans. No allocation: the ranges are copied into a buffer made when the session was built.
+    pub fn scan(&mut self, scan: &Scan<'_>) -> Result<(), ScanError> {
+        let Some(map) = &self.local else { return Ok(()) };
+        let now = if self.started { self.t_prev + MAX_GAP_PERIODS * self.dt } else { f64::INFINITY };
+        scan.check(map.params().max_beams, now)?;
+        let p = &mut self.pending;
+        p.ranges.clear();
+        p.ranges.extend_from_slice(scan.ranges);
+        (p.time, p.angle_min, p.angle_increment) = (scan.time, scan.angle_min, scan.angle_increment);
+        (p.range_min, p.range_max, p.mount) = (scan.range_min, scan.range_max, scan.mount);
+        p.fresh = true;
+        Ok(())
     }
 
     /// The detour planner, if the session has one.
@@ -197,6 +264,9 @@ impl Session {
             last_cmd: Command::default(),
             navigator: None,
             navigator0: None,
+            local: None,
+            local0: None,
+            pending: PendingScan::default(),
         }
     }
 
@@ -255,6 +325,8 @@ impl Session {
         self.last_r = RefSample::default();
         self.last_cmd = Command::default();
         self.navigator = self.navigator0.clone();
+        self.local = self.local0.clone();
+        self.pending.fresh = false;
     }
 
     /// One control step at time `t` (s) with measurement `m`: the wheel torques to apply until
@@ -297,16 +369,26 @@ impl Session {
             self.controller = Controller::new(self.params, m);
             self.started = true;
         }
-        // the detour planner hands the controller a point of its path instead of the reference
-        let mut r_ctrl = r;
-        if let Some(nav) = &mut self.navigator {
-            let g = nav.update(t, [m.x, m.y], &self.reference, &self.world);
-            self.controller.set_guided(g.map(|g| g.across));
-            if let Some(g) = g {
-                r_ctrl = g.sample;
+        let cmd = match &mut self.local {
+            Some(map) => {
+                if self.pending.fresh {
+                    self.pending.fresh = false;
+                    map.integrate(&self.pending.view(), [m.x, m.y, m.theta]);
+                }
+                control(&mut self.controller, &mut self.navigator, &self.reference, &*map, m, sincos, r, t, self.dt)
             }
-        }
-        let cmd = self.controller.step_sincos(m, sincos, &r_ctrl, &self.world, t, self.dt);
+            None => control(
+                &mut self.controller,
+                &mut self.navigator,
+                &self.reference,
+                &self.world,
+                m,
+                sincos,
+                r,
+                t,
+                self.dt,
+            ),
+        };
         self.t_prev = t;
         self.steps += 1;
         self.last_m = *m;
@@ -357,4 +439,30 @@ impl Session {
             known_obstacles: self.world.known_count(),
         }
     }
+}
+
+/// The controller's step on what it sees (`world`): the detour planner hands the controller a
+/// point of its path instead of the reference `r` when the way is blocked.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn control<W: PotentialField + ?Sized>(
+    controller: &mut Controller,
+    navigator: &mut Option<Navigator>,
+    reference: &Reference,
+    world: &W,
+    m: &Measurement,
+    sincos: (f64, f64),
+    r: RefSample,
+    t: f64,
+    dt: f64,
+) -> Command {
+    let mut r_ctrl = r;
+    if let Some(nav) = navigator {
+        let g = nav.update(t, [m.x, m.y], reference, world);
+        controller.set_guided(g.map(|g| g.across));
+        if let Some(g) = g {
+            r_ctrl = g.sample;
+        }
+    }
+    controller.step_sincos(m, sincos, &r_ctrl, world, t, dt)
 }

@@ -605,6 +605,7 @@ fn over_grid(n: usize, corner: [f64; 2], spacing: f64, radius: f64, d: (f64, f64
             center: [corner[0] + spacing * (k % side) as f64, corner[1] + spacing * (k / side) as f64],
             radius,
             velocity: None,
+            turn_back_every: None,
             safe_distance: Some(d.0),
             detection_distance: Some(d.1),
         })

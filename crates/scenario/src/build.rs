@@ -9,11 +9,11 @@ use wmr_core::math::deg;
 use wmr_core::reference::{Circle, Goal, Lemniscate, Line, Sinusoid};
 use wmr_core::{Avoidance, ControllerParams, LawParams, Measurement, Obstacle, Plant, RobotParams};
 use wmr_nav::reference::{Ends, Spline};
-use wmr_nav::{Navigator, ObstacleMap, Reference, Session};
+use wmr_nav::{LocalMap, Navigator, ObstacleMap, Reference, Session};
 
 use crate::diagnostic::Severity;
 use crate::load;
-use crate::scenario::{KinematicLawKind, LawKind, ReferenceCfg, Scenario, SplineEnd};
+use crate::scenario::{KinematicLawKind, LawKind, Perception, ReferenceCfg, Scenario, SplineEnd};
 
 /// The controller's nominal model: the `[nominal]` table, each absent key the robot's.
 pub fn nominal(s: &Scenario) -> RobotParams {
@@ -73,7 +73,12 @@ pub fn obstacles(s: &Scenario) -> Vec<Obstacle> {
         .iter()
         .map(|o| {
             let (d_s, d_d) = o.radii(&s.avoidance);
-            Obstacle { shape: o.shape(), avoidance: Avoidance { d_s, d_d }, velocity: o.velocity() }
+            Obstacle {
+                shape: o.shape(),
+                avoidance: Avoidance { d_s, d_d },
+                velocity: o.velocity(),
+                turn_back_every: o.turn_back_every().unwrap_or(0.0),
+            }
         })
         .collect()
 }
@@ -120,8 +125,8 @@ pub fn reference(cfg: &ReferenceCfg) -> Reference {
             };
             Reference::Spline(Spline::new(points, ends))
         }
-        ReferenceCfg::Goal { position, heading_deg } => {
-            Reference::Goal(Goal { position: *position, heading: deg(*heading_deg) })
+        ReferenceCfg::Goal { goal, heading_deg, .. } => {
+            Reference::Goal(Goal { position: *goal, heading: deg(heading_deg.unwrap_or(0.0)) })
         }
     }
 }
@@ -139,9 +144,17 @@ pub fn session(scenario: &Scenario) -> Session {
     // the map's grid lists what the safety layer and the planner look at
     let range =
         params.safety.filter(|p| p.enabled).map_or(0.0, |p| p.range).max(navigator.as_ref().map_or(0.0, |n| n.range()));
-    let map = ObstacleMap::new(obstacles, s.sensors.detection_range, s.robot.footprint_radius).with_safety_range(range);
-    let session =
+    let lidar = s.sensors.perception == Perception::Lidar;
+    // seeing through a lidar, the controller is told of no obstacle at all
+    let told = if lidar { Vec::new() } else { obstacles };
+    let map = ObstacleMap::new(told, s.sensors.detection_range, s.robot.footprint_radius).with_safety_range(range);
+    let mut session =
         Session::from_params(params, reference(&s.reference), map, s.robot.footprint_radius, s.simulation.step);
+    if lidar {
+        let a = &s.avoidance;
+        let avoidance = Avoidance { d_s: a.safe_distance, d_d: a.detection_distance };
+        session = session.with_local_map(LocalMap::new(s.controller.local_map.unwrap_or_default(), avoidance));
+    }
     match navigator {
         Some(n) => session.with_navigator(n),
         None => session,

@@ -9,7 +9,9 @@ use wmr_core::dwa::DwaParams;
 use wmr_core::params::{Field, Params};
 use wmr_core::safety::SafetyParams;
 use wmr_core::{EsoParams, Friction, KanayamaParams, KinematicParams};
-use wmr_nav::DetourParams;
+use wmr_nav::{DetourParams, LocalMapParams};
+
+use crate::scenario::LidarParams;
 
 /// Every parameter table of a scenario: its dotted path and its rows.
 pub fn tables() -> Vec<(&'static str, String)> {
@@ -25,6 +27,8 @@ pub fn tables() -> Vec<(&'static str, String)> {
         ("controller.safety", rows::<SafetyParams>("controller.safety")),
         ("controller.detour", rows::<DetourParams>("controller.detour")),
         ("controller.dwa", rows::<DwaParams>("controller.dwa")),
+        ("controller.local_map", rows::<LocalMapParams>("controller.local_map")),
+        ("sensors.lidar", rows::<LidarParams>("sensors.lidar")),
     ]
 }
 

@@ -8,9 +8,10 @@
 use serde::{Deserialize, Serialize};
 use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, LadrcParams, PdParams};
 use wmr_core::dwa::DwaParams;
+use wmr_core::params::{Bound, Valid};
 use wmr_core::safety::SafetyParams;
 use wmr_core::{EsoParams, Friction, KanayamaParams, KinematicParams};
-use wmr_nav::DetourParams;
+use wmr_nav::{DetourParams, LocalMapParams};
 
 /// The default of `simulation.max_obstacles`: a guard against a runaway generated world.
 pub const MAX_OBSTACLES: usize = 10_000;
@@ -121,6 +122,11 @@ pub struct RobotCfg {
     pub wheel_radius: f64,
     /// Radius of the robot's footprint around P0, m; a collision is `L < footprint_radius`. Paper: 0.25.
     pub footprint_radius: f64,
+    /// The footprint as a convex polygon `[[x, y], ...]` in the robot's frame about P0 (x
+    /// forward, y to the left), m: collisions, clearances and the avoidance and detection radii
+    /// then count from its edge (absent: the circle of `footprint_radius`, the paper's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub footprint: Option<Vec<[f64; 2]>>,
     /// Per-wheel torque limit, N m (absent: no limit, as in the paper).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub torque_limit: Option<f64>,
@@ -142,6 +148,7 @@ impl Default for RobotCfg {
             half_track: 0.22,
             wheel_radius: 0.05,
             footprint_radius: 0.25,
+            footprint: None,
             torque_limit: None,
             ground_friction: None,
             initial: InitialCfg::default(),
@@ -239,6 +246,14 @@ fn default_components() -> u32 {
     32
 }
 
+fn default_goal_tolerance() -> f64 {
+    0.1
+}
+
+fn default_goal_speed() -> f64 {
+    1.0
+}
+
 /// The controller's nominal model (mismatch between plant and controller). Absent fields equal the robot's.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -285,6 +300,60 @@ pub struct SensorsCfg {
     /// obstacle is known from the start, as in the paper).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detection_range: Option<f64>,
+    /// What the controller knows of the obstacles: `"known"` (the obstacle list, cut by
+    /// `detection_range`; the paper's) or `"lidar"` (no list at all: only the scans of
+    /// `[sensors.lidar]`, turned into a local map of its own).
+    #[serde(default, skip_serializing_if = "Perception::is_known")]
+    pub perception: Perception,
+    /// A 2-D lidar on the robot (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lidar: Option<LidarParams>,
+}
+
+/// What the controller knows of the obstacles (`sensors.perception`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Perception {
+    /// The obstacle list, exactly (cut by `sensors.detection_range` when set).
+    #[default]
+    Known,
+    /// Nothing but the lidar's scans.
+    Lidar,
+}
+
+impl Perception {
+    /// True for the paper's `"known"`.
+    pub fn is_known(&self) -> bool {
+        *self == Perception::Known
+    }
+}
+
+wmr_core::params! {
+    #![serde]
+    /// A 2-D lidar (`[sensors.lidar]`): beams cast exactly against every obstacle from the
+    /// sensor's true pose, at `rate`, with noise and dropouts; the controller gets the latest
+    /// scan. Ranges follow REP 117: `+inf` no return within `range_max`, `-inf` nearer than
+    /// `range_min`, NaN a dropout. Defaults are a usual robot's (270 degrees, 720 beams, 0.1 to
+    /// 30 m, 1 cm noise, 1 % dropout, 20 Hz).
+    pub struct LidarParams {
+        /// The field of view, centred on the sensor's forward axis; the first beam is at
+        /// `-fov_deg / 2`, the last at `+fov_deg / 2`.
+        fov_deg: f64 = 270.0; "degrees", Valid { lo: Bound::Open(0.0), hi: Bound::Closed(360.0) };
+        /// The number of beams over the field of view.
+        beams: usize = 720; "", Valid::between(2.0, 10_000.0);
+        /// The nearest range the sensor measures (nearer: `-inf`).
+        range_min: f64 = 0.1; "m", Valid::NON_NEGATIVE;
+        /// The farthest range the sensor measures (no return within it: `+inf`).
+        range_max: f64 = 30.0; "m", Valid::POSITIVE;
+        /// The number of scans per second (at most one per control tick).
+        rate: f64 = 20.0; "Hz", Valid::POSITIVE;
+        /// The standard deviation of the Gaussian noise on every range.
+        noise_std: f64 = 0.01; "m", Valid::NON_NEGATIVE;
+        /// The probability that a beam returns nothing (NaN).
+        dropout: f64 = 0.01; "", Valid::PROBABILITY;
+        /// The sensor's pose on the robot, `[x, y, yaw_deg]` (m, m, degrees) about P0.
+        mount: [f64; 3] = [0.0, 0.0, 0.0]; "m, m, degrees", Valid::ANY;
+    }
 }
 
 /// The reference trajectory (SPEC S4).
@@ -359,13 +428,22 @@ pub enum ReferenceCfg {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         end_velocity: Option<[f64; 2]>,
     },
-    /// A static goal (set-point regulation).
+    /// Go to a goal: a path planned on what the controller knows (the obstacle list, or the
+    /// lidar's local map), time-parametrized under `speed_limit` and the acceleration the torque
+    /// limit allows, tracked by the control law; the run ends when the goal is reached.
     Goal {
-        /// Goal position, m.
-        position: [f64; 2],
-        /// Heading reported as the reference heading, degrees (only `e_theta` uses it). Default 0.
-        #[serde(default)]
-        heading_deg: f64,
+        /// The goal, m.
+        #[serde(alias = "position")]
+        goal: [f64; 2],
+        /// The heading to arrive with, degrees (absent: any).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        heading_deg: Option<f64>,
+        /// The distance from the goal at which it counts as reached, m. Default 0.1.
+        #[serde(default = "default_goal_tolerance")]
+        tolerance: f64,
+        /// The largest speed along the planned path, m/s. Default 1.
+        #[serde(default = "default_goal_speed")]
+        speed_limit: f64,
     },
 }
 
@@ -421,6 +499,10 @@ pub enum ObstacleCfg {
         /// Constant velocity, m/s (default: static).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         velocity: Option<[f64; 2]>,
+        /// With `velocity`: turn back every this many seconds, going back and forth on a line
+        /// (default: straight on).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        turn_back_every: Option<f64>,
         /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         safe_distance: Option<f64>,
@@ -438,6 +520,10 @@ pub enum ObstacleCfg {
         /// Constant velocity, m/s (default: static).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         velocity: Option<[f64; 2]>,
+        /// With `velocity`: turn back every this many seconds, going back and forth on a line
+        /// (default: straight on).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        turn_back_every: Option<f64>,
         /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         safe_distance: Option<f64>,
@@ -460,6 +546,10 @@ pub enum ObstacleCfg {
         /// Constant velocity, m/s (default: static).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         velocity: Option<[f64; 2]>,
+        /// With `velocity`: turn back every this many seconds, going back and forth on a line
+        /// (default: straight on).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        turn_back_every: Option<f64>,
         /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         safe_distance: Option<f64>,
@@ -482,6 +572,10 @@ pub enum ObstacleCfg {
         /// Constant velocity, m/s (default: static).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         velocity: Option<[f64; 2]>,
+        /// With `velocity`: turn back every this many seconds, going back and forth on a line
+        /// (default: straight on).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        turn_back_every: Option<f64>,
         /// This obstacle's `d_s`, m (default: `avoidance.safe_distance`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         safe_distance: Option<f64>,
@@ -498,6 +592,7 @@ impl Default for ObstacleCfg {
             center: [3.0, 1.8],
             radius: 0.2,
             velocity: None,
+            turn_back_every: None,
             safe_distance: None,
             detection_distance: None,
         }
@@ -514,17 +609,19 @@ pub struct ObstacleCommon<'a> {
     pub detection_distance: &'a mut Option<f64>,
     /// Constant velocity, m/s.
     pub velocity: &'a mut Option<[f64; 2]>,
+    /// Period of turning back, s.
+    pub turn_back_every: &'a mut Option<f64>,
 }
 
 impl ObstacleCfg {
     /// The settings common to every kind.
     pub fn common(&mut self) -> ObstacleCommon<'_> {
         match self {
-            ObstacleCfg::Circle { name, safe_distance, detection_distance, velocity, .. }
-            | ObstacleCfg::Polygon { name, safe_distance, detection_distance, velocity, .. }
-            | ObstacleCfg::Rectangle { name, safe_distance, detection_distance, velocity, .. }
-            | ObstacleCfg::Segment { name, safe_distance, detection_distance, velocity, .. } => {
-                ObstacleCommon { name, safe_distance, detection_distance, velocity }
+            ObstacleCfg::Circle { name, safe_distance, detection_distance, velocity, turn_back_every, .. }
+            | ObstacleCfg::Polygon { name, safe_distance, detection_distance, velocity, turn_back_every, .. }
+            | ObstacleCfg::Rectangle { name, safe_distance, detection_distance, velocity, turn_back_every, .. }
+            | ObstacleCfg::Segment { name, safe_distance, detection_distance, velocity, turn_back_every, .. } => {
+                ObstacleCommon { name, safe_distance, detection_distance, velocity, turn_back_every }
             }
         }
     }
@@ -556,6 +653,16 @@ impl ObstacleCfg {
             | ObstacleCfg::Polygon { velocity, .. }
             | ObstacleCfg::Rectangle { velocity, .. }
             | ObstacleCfg::Segment { velocity, .. } => velocity.unwrap_or([0.0; 2]),
+        }
+    }
+
+    /// The period of turning back, s (absent: straight on).
+    pub fn turn_back_every(&self) -> Option<f64> {
+        match self {
+            ObstacleCfg::Circle { turn_back_every, .. }
+            | ObstacleCfg::Polygon { turn_back_every, .. }
+            | ObstacleCfg::Rectangle { turn_back_every, .. }
+            | ObstacleCfg::Segment { turn_back_every, .. } => *turn_back_every,
         }
     }
 
@@ -636,6 +743,10 @@ pub struct ControllerCfg {
     /// The dynamic window approach's gains (used with `kinematic_law = "dwa"`; absent: defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dwa: Option<DwaParams>,
+    /// The local map the controller builds from scans (used with `sensors.perception =
+    /// "lidar"`; absent: defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub local_map: Option<LocalMapParams>,
 }
 
 impl Default for ControllerCfg {
@@ -652,6 +763,7 @@ impl Default for ControllerCfg {
             safety: None,
             detour: None,
             dwa: None,
+            local_map: None,
         }
     }
 }

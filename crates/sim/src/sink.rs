@@ -3,6 +3,8 @@
 
 use std::io::{self, Write};
 
+use wmr_nav::scan::Scan;
+
 /// One logged tick (SPEC S11). Everything is at `t_k`; the state is the true one.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Row {
@@ -161,6 +163,13 @@ impl Row {
 pub trait Sink {
     /// Take one row.
     fn row(&mut self, row: &Row) -> io::Result<()>;
+    /// Take one lidar scan (as the controller was handed it), in the world frame through the
+    /// robot's true pose `pose = [x m, y m, theta rad]` at the scan's time. Sinks that keep only
+    /// rows ignore it.
+    fn scan(&mut self, scan: &Scan<'_>, pose: [f64; 3]) -> io::Result<()> {
+        let _ = (scan, pose);
+        Ok(())
+    }
     /// Flush whatever is buffered (called at the end of a run, also after a divergence).
     fn finish(&mut self) -> io::Result<()> {
         Ok(())
@@ -280,6 +289,11 @@ impl<A: Sink + ?Sized, B: Sink + ?Sized> Sink for Tee<'_, A, B> {
         self.1.row(row)
     }
 
+    fn scan(&mut self, scan: &Scan<'_>, pose: [f64; 3]) -> io::Result<()> {
+        self.0.scan(scan, pose)?;
+        self.1.scan(scan, pose)
+    }
+
     fn finish(&mut self) -> io::Result<()> {
         self.0.finish()?;
         self.1.finish()
@@ -290,6 +304,10 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     #[inline]
     fn row(&mut self, row: &Row) -> io::Result<()> {
         (**self).row(row)
+    }
+
+    fn scan(&mut self, scan: &Scan<'_>, pose: [f64; 3]) -> io::Result<()> {
+        (**self).scan(scan, pose)
     }
 
     fn finish(&mut self) -> io::Result<()> {

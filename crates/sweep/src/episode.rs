@@ -129,6 +129,7 @@ fn random_obstacle(r: &mut ChaCha8Rng, kind: &str, name: String, c: [f64; 2], ra
                 name: Some(name),
                 vertices,
                 velocity: None,
+                turn_back_every: None,
                 safe_distance: None,
                 detection_distance: None,
             }
@@ -143,6 +144,7 @@ fn random_obstacle(r: &mut ChaCha8Rng, kind: &str, name: String, c: [f64; 2], ra
                 end: [c[0] + dx, c[1] + dy],
                 thickness: WALL_THICKNESS * rad,
                 velocity: None,
+                turn_back_every: None,
                 safe_distance: None,
                 detection_distance: None,
             }
@@ -152,6 +154,7 @@ fn random_obstacle(r: &mut ChaCha8Rng, kind: &str, name: String, c: [f64; 2], ra
             center: c,
             radius: rad,
             velocity: None,
+            turn_back_every: None,
             safe_distance: None,
             detection_distance: None,
         },

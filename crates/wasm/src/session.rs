@@ -126,7 +126,7 @@ pub fn reference_points(r: &ReferenceCfg) -> Vec<[f64; 2]> {
     match r {
         ReferenceCfg::Line { start, .. } | ReferenceCfg::Sinusoid { start, .. } => vec![*start],
         ReferenceCfg::Circle { center, .. } | ReferenceCfg::Lemniscate { center, .. } => vec![*center],
-        ReferenceCfg::Goal { position, .. } => vec![*position],
+        ReferenceCfg::Goal { goal, .. } => vec![*goal],
         ReferenceCfg::Waypoints { points, .. } => points.iter().map(|p| [p[1], p[2]]).collect(),
     }
 }
@@ -208,13 +208,13 @@ impl Session {
         let mut s = self.scenario.clone();
         if name.is_empty() || name == "scenario" {
             s.controller = self.own.controller.clone();
-            s.observer = self.own.observer.clone();
+            s.observer = self.own.observer;
         } else {
             laws::apply_law(&mut s, name)?;
         }
         self.try_set(s)?;
         self.base.controller = self.scenario.controller.clone();
-        self.base.observer = self.scenario.observer.clone();
+        self.base.observer = self.scenario.observer;
         Ok(())
     }
 
@@ -315,7 +315,7 @@ impl Session {
         let p = match &mut s.reference {
             ReferenceCfg::Line { start, .. } | ReferenceCfg::Sinusoid { start, .. } if i == 0 => start,
             ReferenceCfg::Circle { center, .. } | ReferenceCfg::Lemniscate { center, .. } if i == 0 => center,
-            ReferenceCfg::Goal { position, .. } if i == 0 => position,
+            ReferenceCfg::Goal { goal, .. } if i == 0 => goal,
             ReferenceCfg::Waypoints { points, .. } if i < points.len() => {
                 points[i][1] = x;
                 points[i][2] = y;

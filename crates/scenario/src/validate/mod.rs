@@ -48,8 +48,8 @@ fn out_of_range(f: &Field, x: f64) -> String {
 /// "must be positive", "must not be negative", "must be in (0, 1]", "must be at least 16".
 fn requirement(v: &Valid) -> String {
     match (v.lo, v.hi) {
-        (Bound::Open(a), Bound::Unbounded) if a == 0.0 => "must be positive".into(),
-        (Bound::Closed(a), Bound::Unbounded) if a == 0.0 => "must not be negative".into(),
+        (Bound::Open(0.0), Bound::Unbounded) => "must be positive".into(),
+        (Bound::Closed(0.0), Bound::Unbounded) => "must not be negative".into(),
         (Bound::Closed(a), Bound::Unbounded) => format!("must be at least {a}"),
         (Bound::Open(a), Bound::Unbounded) => format!("must be more than {a}"),
         _ => format!("must be in {v}"),

@@ -5,8 +5,9 @@
 
 use wmr_core::geometry::{PolygonError, MAX_VERTICES};
 
+use super::check_table;
 use crate::diagnostic::Diagnostic;
-use crate::scenario::{DisturbanceTerm, ObstacleCfg, ReferenceCfg, Scenario, SplineEnd};
+use crate::scenario::{DisturbanceTerm, ObstacleCfg, Perception, ReferenceCfg, Scenario, SplineEnd};
 
 /// Largest accepted `sensors.delay_ticks` (the delay ring holds this many measurements).
 pub const MAX_DELAY_TICKS: u32 = 1_000_000;
@@ -83,6 +84,12 @@ fn obstacles(s: &Scenario, out: &mut Vec<Diagnostic>) {
                 }
             }
         }
+        if let Some(p) = o.turn_back_every() {
+            positive(out, format!("{key}.turn_back_every"), p, &format!("the turn-back period of `{name}` (s)"));
+            if o.velocity() == [0.0; 2] {
+                err(out, format!("{key}.turn_back_every"), format!("`{name}` turns back but has no `velocity`"));
+            }
+        }
         if let Some(range) = s.sensors.detection_range {
             let (_, d_d) = o.radii(&s.avoidance);
             if range.is_finite() && range > 0.0 && range < d_d {
@@ -100,7 +107,11 @@ fn obstacles(s: &Scenario, out: &mut Vec<Diagnostic>) {
 
 fn reference(s: &Scenario, out: &mut Vec<Diagnostic>) {
     match &s.reference {
-        ReferenceCfg::Line { .. } | ReferenceCfg::Goal { .. } => {}
+        ReferenceCfg::Line { .. } => {}
+        ReferenceCfg::Goal { tolerance, speed_limit, .. } => {
+            positive(out, "reference.tolerance".into(), *tolerance, "the goal tolerance (m)");
+            positive(out, "reference.speed_limit".into(), *speed_limit, "the speed limit (m/s)");
+        }
         ReferenceCfg::Circle { radius, .. } => {
             positive(out, "reference.radius".into(), *radius, "the circle's radius (m)")
         }
@@ -201,6 +212,43 @@ fn sensors(s: &Scenario, out: &mut Vec<Diagnostic>) {
     }
     if let Some(r) = sn.detection_range {
         positive(out, "sensors.detection_range".into(), r, "the detection range (m)");
+    }
+    if let Some(l) = &sn.lidar {
+        check_table("sensors.lidar", l, out);
+        if l.range_min.is_finite() && l.range_max.is_finite() && l.range_min >= l.range_max {
+            err(
+                out,
+                "sensors.lidar.range_min".into(),
+                format!("must be below `range_max` = {} m, got {} m", l.range_max, l.range_min),
+            );
+        }
+        let step = s.simulation.step;
+        if l.rate.is_finite() && l.rate > 0.0 && step > 0.0 && l.rate * step > 1.0 + 1e-9 {
+            err(
+                out,
+                "sensors.lidar.rate".into(),
+                format!("{} Hz is more than one scan per control tick ({} s); at most {} Hz", l.rate, step, 1.0 / step),
+            );
+        }
+    }
+    if sn.perception == Perception::Lidar && sn.lidar.is_none() {
+        err(
+            out,
+            "sensors.perception".into(),
+            "`\"lidar\"` needs a lidar: add a `[sensors.lidar]` table (its defaults are a usual robot's)".into(),
+        );
+    }
+    if let Some(v) = &s.robot.footprint {
+        if v.iter().flatten().all(|x| x.is_finite()) {
+            match wmr_core::geometry::Polygon::new(v) {
+                Err(e) => err(out, "robot.footprint".into(), format!("the footprint polygon: {e}")),
+                Ok(p) if wmr_core::Shape::Polygon(p).distance([0.0; 2]) > 0.0 => out.push(Diagnostic::warning(
+                    "robot.footprint",
+                    "P0, the axle's midpoint, is outside the footprint polygon: is it given in the robot's frame?",
+                )),
+                Ok(_) => {}
+            }
+        }
     }
 }
 

@@ -1,0 +1,249 @@
+//! The controller's own model of the world when it sees only scans (`sensors.perception =
+//! "lidar"`): the points the lidar hit, kept for a while, in a grid that rolls with the robot.
+//!
+//! Why points and not an occupancy grid with costs: the laws here (the S5 potential, the safety
+//! layer's barriers, the planners' clearance) need *distances* to surfaces with a normal, and a
+//! hit point is a sample of the surface, exact to the lidar's noise. Kept as points (one per
+//! cell, the newest), a wall is a row of them `cell` apart; the nearest of them is within
+//! `cell / 2` along the wall of the true nearest surface point, which costs at most
+//! `cell^2 / (8 L)` of distance at range `L` (0.3 mm at 1 m for 5 cm cells).
+//!
+//! - **Marking**: every return (a finite range in `[range_min, range_max]`) becomes a point in
+//!   the world frame through the robot's measured pose and the sensor's mount; it replaces what
+//!   its cell held.
+//! - **Clearing** (Nav2's obstacle layer clears along rays; here the test runs the other way
+//!   round, which costs per stored point instead of per cell crossed): a stored point in the
+//!   scan's field of view is removed when the three beams around its bearing all reach past it
+//!   (by `clear_margin`) or see nothing within `range_max`: the lidar looked through where it
+//!   was. That is how what moved away is forgotten. Beams that returned nothing useful (NaN, too
+//!   near) never clear.
+//! - **Memory**: a point not seen again is forgotten `persistence` seconds after its last hit
+//!   (behind the robot, out of the field of view, it is kept that long: useful while the robot
+//!   turns or backs up).
+//! - **The grid rolls**: cells are addressed by their global index modulo the grid's size, and
+//!   each remembers its global index, so moving never copies anything; a point farther than
+//!   half the window from the robot is dropped.
+//!
+//! Every buffer is allocated in [`LocalMap::new`]; nothing allocates per scan or per query.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use wmr_core::params::Valid;
+use wmr_core::potential::{insert_nearest, Near, MAX_NEARBY};
+use wmr_core::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape, Vec2};
+
+use crate::scan::{Reading, Scan};
+
+wmr_core::params! {
+    /// The local map's parameters, the scenario's `[controller.local_map]` (used with
+    /// `sensors.perception = "lidar"`).
+    pub struct LocalMapParams {
+        /// The size of a cell: points are thinned to one per cell.
+        cell: f64 = 0.05; "m", Valid::POSITIVE;
+        /// The side of the square window kept around the robot.
+        window: f64 = 12.0; "m", Valid::POSITIVE;
+        /// How long a point is kept after its last hit.
+        persistence: f64 = 3.0; "s", Valid::POSITIVE;
+        /// The radius of the disc each point stands for: the lidar's noise and the gaps between
+        /// beams (the true surface between two hits can be nearer than either).
+        point_radius: f64 = 0.05; "m", Valid::NON_NEGATIVE;
+        /// How far past a point the beams must reach to clear it.
+        clear_margin: f64 = 0.1; "m", Valid::NON_NEGATIVE;
+        /// The number of directions around the robot in which the nearest point is handed to
+        /// the potential and the safety layer.
+        sectors: usize = 32; "", Valid::between(4.0, 256.0);
+        /// The farthest points handed to the controller, beyond the detection radius.
+        reach: f64 = 1.5; "m", Valid::POSITIVE;
+        /// The largest number of beams of a scan.
+        max_beams: usize = 2048; "", Valid::between(1.0, 100_000.0);
+    }
+}
+
+/// One cell: its global index and its point (or none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Cell {
+    key: (i32, i32),
+    point: Vec2,
+    seen: f64,
+}
+
+const EMPTY: Cell = Cell { key: (i32::MIN, i32::MIN), point: [0.0; 2], seen: f64::NEG_INFINITY };
+
+/// The points near the robot, selected at the last scan: what the controller's potential and
+/// safety layer see until the next scan.
+#[derive(Clone, Debug)]
+pub struct LocalMap {
+    params: LocalMapParams,
+    avoidance: Avoidance,
+    n: usize,
+    cells: Vec<Cell>,
+    /// Indices of occupied cells (a cell is listed once, while it holds a point).
+    occupied: Vec<u32>,
+    /// The selected points: the nearest per sector around the robot.
+    near: Vec<Obstacle>,
+    scans: u64,
+}
+
+impl LocalMap {
+    /// An empty map; `avoidance` gives every point its `d_s`, `d_d`.
+    pub fn new(params: LocalMapParams, avoidance: Avoidance) -> Self {
+        let n = (libm::ceil(params.window / params.cell) as usize).clamp(8, 4096);
+        Self {
+            params,
+            avoidance,
+            n,
+            cells: vec![EMPTY; n * n],
+            occupied: Vec::with_capacity(n * n),
+            near: Vec::with_capacity(params.sectors.max(1)),
+            scans: 0,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &LocalMapParams {
+        &self.params
+    }
+
+    /// The number of points stored.
+    pub fn points(&self) -> usize {
+        self.occupied.len()
+    }
+
+    /// The scans folded in so far.
+    pub fn scans(&self) -> u64 {
+        self.scans
+    }
+
+    /// The points the controller sees now (the nearest per sector at the last scan).
+    pub fn nearby_points(&self) -> &[Obstacle] {
+        &self.near
+    }
+
+    /// Every stored point and its last hit time (s), in no particular order.
+    pub fn stored(&self) -> impl Iterator<Item = (Vec2, f64)> + '_ {
+        self.occupied.iter().map(|&i| {
+            let c = &self.cells[i as usize];
+            (c.point, c.seen)
+        })
+    }
+
+    fn slot(&self, key: (i32, i32)) -> usize {
+        let n = self.n as i64;
+        let (x, y) = ((key.0 as i64).rem_euclid(n), (key.1 as i64).rem_euclid(n));
+        (y * n + x) as usize
+    }
+
+    fn key(&self, p: Vec2) -> (i32, i32) {
+        let h = self.params.cell;
+        let f = |v: f64| libm::floor(v / h).clamp(-1e9, 1e9) as i32;
+        (f(p[0]), f(p[1]))
+    }
+
+    /// Fold a (checked) scan in, taken with the robot at `pose = [x, y, theta]` (m, m, rad).
+    pub fn integrate(&mut self, scan: &Scan<'_>, pose: [f64; 3]) {
+        self.scans += 1;
+        let (s, c) = libm::sincos(pose[2]);
+        let [mx, my, myaw] = scan.mount;
+        let origin = [pose[0] + c * mx - s * my, pose[1] + s * mx + c * my];
+        let yaw = pose[2] + myaw;
+        let n = scan.ranges.len();
+        // clearing: stored points the scan looked through
+        let half_window = 0.5 * self.params.window;
+        let mut i = 0;
+        while i < self.occupied.len() {
+            let slot = self.occupied[i] as usize;
+            let cell = self.cells[slot];
+            let d = [cell.point[0] - origin[0], cell.point[1] - origin[1]];
+            let far = libm::fabs(cell.point[0] - pose[0]).max(libm::fabs(cell.point[1] - pose[1])) > half_window;
+            let old = scan.time - cell.seen > self.params.persistence;
+            let mut seen_through = false;
+            if !far && !old {
+                let r = libm::hypot(d[0], d[1]);
+                let bearing = wmr_core::math::wrap_angle(libm::atan2(d[1], d[0]) - yaw);
+                let k = libm::round((bearing - scan.angle_min) / scan.angle_increment);
+                if k >= 0.0 && (k as usize) < n && r > scan.range_min {
+                    let k = k as usize;
+                    let lo = k.saturating_sub(1);
+                    let hi = (k + 1).min(n - 1);
+                    seen_through = (lo..=hi).all(|j| match scan.reading(j) {
+                        Reading::Hit(h) => h > r + self.params.clear_margin,
+                        Reading::Free => r < scan.range_max,
+                        Reading::TooNear | Reading::Unknown => false,
+                    });
+                }
+            }
+            if far || old || seen_through {
+                self.cells[slot] = EMPTY;
+                self.occupied.swap_remove(i);
+            } else {
+                i += 1;
+            }
+        }
+        // marking
+        for j in 0..n {
+            if let Reading::Hit(r) = scan.reading(j) {
+                let (sa, ca) = libm::sincos(yaw + scan.angle(j));
+                let p = [origin[0] + r * ca, origin[1] + r * sa];
+                let key = self.key(p);
+                let slot = self.slot(key);
+                let cell = &mut self.cells[slot];
+                if cell.key != key {
+                    if cell.key == EMPTY.key {
+                        self.occupied.push(slot as u32);
+                    }
+                    cell.key = key;
+                }
+                cell.point = p;
+                cell.seen = scan.time;
+            }
+        }
+        self.select([pose[0], pose[1]]);
+    }
+
+    /// The nearest point per sector within `reach + d_d` of `z`.
+    fn select(&mut self, z: Vec2) {
+        let sectors = self.params.sectors.max(1);
+        self.near.clear();
+        // (distance squared, point) per sector, in a fixed-capacity scratch of `near`
+        let limit = self.params.reach + self.avoidance.d_d;
+        let mut best = [(f64::INFINITY, [0.0f64; 2]); 256];
+        let best = &mut best[..sectors.min(256)];
+        for &slot in &self.occupied {
+            let p = self.cells[slot as usize].point;
+            let d = [p[0] - z[0], p[1] - z[1]];
+            let d2 = d[0] * d[0] + d[1] * d[1];
+            if d2 > limit * limit {
+                continue;
+            }
+            let a = libm::atan2(d[1], d[0]) + core::f64::consts::PI;
+            let k = ((a / core::f64::consts::TAU * best.len() as f64) as usize).min(best.len() - 1);
+            if d2 < best[k].0 {
+                best[k] = (d2, p);
+            }
+        }
+        let shape = |p: Vec2| Shape::Circle { center: p, radius: self.params.point_radius };
+        for &(d2, p) in best.iter() {
+            if d2.is_finite() {
+                self.near.push(Obstacle::new(shape(p), self.avoidance));
+            }
+        }
+    }
+}
+
+impl PotentialField for LocalMap {
+    #[inline]
+    fn potential(&self, z: Vec2, w: Vec2, t: f64) -> PotentialEval {
+        self.near.as_slice().potential(z, w, t)
+    }
+
+    fn nearby(&self, z: Vec2, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        let mut n = 0;
+        for ob in &self.near {
+            if let Some(x) = ob.near(z, t, range) {
+                n = insert_nearest(out, n, x);
+            }
+        }
+        n
+    }
+}
