@@ -102,6 +102,12 @@ pub fn describe(name: &str, dir: &Path, s: &Summary) -> String {
             s.stopped_at.unwrap_or(f64::NAN),
             s.reason.as_deref().unwrap_or("unknown reason")
         ),
+        Status::ReachedGoal => format!(
+            "reached the goal at t = {:.3} s ({} steps in {:.2} s)",
+            s.time_to_goal.unwrap_or(f64::NAN),
+            s.steps,
+            s.wall_seconds
+        ),
     };
     format!(
         "wmr run {name} -> {dir}\n  {status}\n  final e_x {:.4} m, e_y {:.4} m, |e_theta| {:.4} rad (means over the last 5 s)\n  min clearance {}, collided {}, avoidance violated {}, time in detection {:.3} s\n  jitter {:.4} N m/s, max |tau| {:.4} N m, effort {:.4} N^2 m^2 s\n  open {}",

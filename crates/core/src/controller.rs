@@ -12,6 +12,7 @@ pub use crate::kinematic::{KinematicOutput, KinematicState, Measurement};
 #[cfg(feature = "dwa")]
 use crate::dwa::{dwa_law, DwaLimits, DwaParams, DwaState};
 use crate::dynamic::{computed_torque_law, eso_law, ladrc_law, pd_law};
+use crate::footprint::Footprint;
 use crate::kanayama::kanayama_law;
 use crate::kinematic::{kinematic_law_filtered, KinematicParams};
 use crate::math::{clamp_abs, dot, Fal};
@@ -19,7 +20,7 @@ use crate::observer::{Eso, EsoParams, EsoState};
 use crate::plant::RobotParams;
 use crate::potential::{Near, PotentialEval, PotentialField, MAX_NEARBY};
 use crate::reference::RefSample;
-use crate::safety::{accel_cap, allocate, clamp_to, project, speed_interval, Barriers, SpeedInterval};
+use crate::safety::{accel_cap, allocate, clamp_to, project, speed_interval, turn_interval, Barriers, SpeedInterval};
 pub use crate::safety::{RepulsionBound, SafetyParams};
 use crate::Vec2;
 
@@ -76,6 +77,9 @@ pub struct ControllerParams {
     pub torque_limit: Option<f64>,
     /// The safety layer ([`crate::safety`]); `None` or not `enabled`: off (paper).
     pub safety: Option<SafetyParams>,
+    /// The robot's footprint ([`crate::footprint`]): distances from P0 (paper), or from a
+    /// convex polygon's edge.
+    pub footprint: Footprint,
 }
 
 impl Default for ControllerParams {
@@ -88,6 +92,7 @@ impl Default for ControllerParams {
             observer: EsoParams::default(),
             torque_limit: None,
             safety: None,
+            footprint: Footprint::Point,
         }
     }
 }
@@ -247,7 +252,15 @@ impl Controller {
             self.state.eso.step(y, self.state.u_prev, dt);
         }
         let zdot = [m.v * sincos.1, m.v * sincos.0];
-        let mut raw = world.potential([m.x, m.y], zdot, t);
+        // a footprint polygon is placed at the measured pose; a point robot asks at P0 (paper)
+        let body = match &p.footprint {
+            Footprint::Point => None,
+            fp => Some(fp.place([m.x, m.y], sincos)),
+        };
+        let mut raw = match &body {
+            None => world.potential([m.x, m.y], zdot, t),
+            Some(b) => world.potential_body(b, zdot, t),
+        };
         let guided = self.state.guided;
         if let Some(a) = guided {
             let (g, hw) = (dot(raw.grad, a), dot(raw.hess_w, a));
@@ -265,10 +278,16 @@ impl Controller {
         let mut barriers = Barriers::default();
         if let Some(sp) = &p.safety {
             let mut near = [Near::default(); MAX_NEARBY];
-            let n = world.nearby([m.x, m.y], t, sp.range, &mut near);
+            let n = match &body {
+                None => world.nearby([m.x, m.y], t, sp.range, &mut near),
+                Some(b) => world.nearby_body(b, t, sp.range, &mut near),
+            };
             barriers = sp.barriers(&near[..n.min(MAX_NEARBY)], self.brake);
         }
-        let b = barriers.as_slice();
+        // with a footprint, turning moves its nearest points: the planar conditions hold at the
+        // measured turning rate
+        let planar = if body.is_some() { barriers.at_turn_rate(m.omega) } else { barriers };
+        let b = planar.as_slice();
         let mut safety_active = false;
         // the parameters are matched by reference: no copy of them per tick
         let unguided;
@@ -300,10 +319,31 @@ impl Controller {
             }
             KinematicLaw::Kanayama(kk) => kanayama_law(kk, g, m, sincos, reference, &potential),
             #[cfg(feature = "dwa")]
-            KinematicLaw::Dwa(dp) => dwa_law(dp, &self.dwa_limits, &mut self.state.dwa, m, reference, world, t),
+            KinematicLaw::Dwa(dp) => {
+                dwa_law(dp, &p.footprint, &self.dwa_limits, &mut self.state.dwa, m, reference, world, t)
+            }
         };
         let mut interval: Option<SpeedInterval> = None;
-        if let Some(sp) = &p.safety {
+        if let (Some(sp), Some(_)) = (&p.safety, &body) {
+            // a footprint: the turning rate first (the interval that keeps every corner out at
+            // the measured planar velocity), then the speed at that turning rate
+            let (lo, hi) = turn_interval(barriers.as_slice(), zdot, sp.turn_rate_limit);
+            if kin.omega_r < lo || kin.omega_r > hi {
+                kin.omega_r = clamp_to(kin.omega_r, lo, hi);
+                kin.omega_r_dot = 0.0;
+                kin.ff[1] = 0.0;
+                safety_active = true;
+            }
+            let turned = barriers.at_turn_rate(kin.omega_r);
+            let si = speed_interval(turned.as_slice(), [sincos.1, sincos.0], sp.speed_limit);
+            if kin.v_r < si.lo || kin.v_r > si.hi {
+                kin.v_r = clamp_to(kin.v_r, si.lo, si.hi);
+                kin.v_r_dot = 0.0;
+                kin.ff[0] = 0.0;
+                safety_active = true;
+            }
+            interval = Some(si);
+        } else if let Some(sp) = &p.safety {
             let si = speed_interval(b, [sincos.1, sincos.0], sp.speed_limit);
             if kin.v_r < si.lo || kin.v_r > si.hi {
                 kin.v_r = clamp_to(kin.v_r, si.lo, si.hi);

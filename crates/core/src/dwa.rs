@@ -26,6 +26,7 @@
 //! The rollout is fixed-step and allocation-free; its cost is about
 //! `(n_v n_w + 25) horizon / rollout_step` nearby-obstacle queries per `period`.
 
+use crate::footprint::Footprint;
 use crate::kinematic::{KinematicOutput, Measurement};
 use crate::math::{dot, wrap_angle};
 use crate::params::Valid;
@@ -94,11 +95,22 @@ pub struct DwaLimits {
     pub a_w: f64,
 }
 
-/// Clearance `min (L - d_s)` at `z` over the known obstacles within `range`, m (`range` if none).
+/// Clearance `min (L - d_s)` of the footprint placed at `z` with heading `theta` (rad) over the
+/// known obstacles within `range`, m (`range` if none).
 #[inline]
-fn clearance<W: PotentialField + ?Sized>(world: &W, z: [f64; 2], t: f64, range: f64) -> f64 {
+fn clearance<W: PotentialField + ?Sized>(
+    world: &W,
+    fp: &Footprint,
+    z: [f64; 2],
+    theta: f64,
+    t: f64,
+    range: f64,
+) -> f64 {
     let mut near = [Near::default(); MAX_NEARBY];
-    let n = world.nearby(z, t, range, &mut near);
+    let n = match fp {
+        Footprint::Point => world.nearby(z, t, range, &mut near),
+        _ => world.nearby_body(&fp.place(z, libm::sincos(theta)), t, range, &mut near),
+    };
     if n == 0 {
         range
     } else {
@@ -117,6 +129,7 @@ fn clearance<W: PotentialField + ?Sized>(world: &W, z: [f64; 2], t: f64, range: 
 #[allow(clippy::too_many_arguments)]
 fn rollout<W: PotentialField + ?Sized>(
     p: &DwaParams,
+    fp: &Footprint,
     m: &Measurement,
     r: &RefSample,
     world: &W,
@@ -144,7 +157,7 @@ fn rollout<W: PotentialField + ?Sized>(
             x += v * h * c0;
             y += v * h * s0;
         }
-        let c = clearance(world, [x, y], t, range);
+        let c = clearance(world, fp, [x, y], th, t, range);
         if c < c_min {
             c_min = c;
         }
@@ -172,6 +185,7 @@ fn rollout<W: PotentialField + ?Sized>(
 #[allow(clippy::too_many_arguments)]
 pub fn dwa_law<W: PotentialField + ?Sized>(
     p: &DwaParams,
+    fp: &Footprint,
     lim: &DwaLimits,
     st: &mut DwaState,
     m: &Measurement,
@@ -200,7 +214,7 @@ pub fn dwa_law<W: PotentialField + ?Sized>(
             let v = grid(p.n_v, lo_v, hi_v, i);
             for j in 0..p.n_w.max(1) {
                 let w = grid(p.n_w, lo_w, hi_w, j);
-                let (c, ok) = rollout(p, m, r, world, t, v, w, range);
+                let (c, ok) = rollout(p, fp, m, r, world, t, v, w, range);
                 if ok && c < best.0 {
                     best = (c, [v, w]);
                 }
@@ -215,7 +229,7 @@ pub fn dwa_law<W: PotentialField + ?Sized>(
                 let v = clamp(centre[0] + sv * (i as f64 - 2.0) / 2.5, lo_v, hi_v);
                 for j in 0..5 {
                     let w = clamp(centre[1] + sw * (j as f64 - 2.0) / 2.5, lo_w, hi_w);
-                    let (c, ok) = rollout(p, m, r, world, t, v, w, range);
+                    let (c, ok) = rollout(p, fp, m, r, world, t, v, w, range);
                     if ok && c < best.0 {
                         best = (c, [v, w]);
                     }
@@ -254,12 +268,21 @@ mod tests {
         let m = Measurement { x: 0.0, y: 0.0, theta: 0.0, v: 0.2, omega: 0.0 };
         let r = RefSample { pos: [1.0, 0.0], vel: [0.2, 0.0], acc: [0.0; 2], heading: 0.0 };
         let mut st = DwaState::default();
-        let out = dwa_law(&DwaParams::default(), &lim(), &mut st, &m, &r, &NoObstacles, 0.0);
+        let out = dwa_law(&DwaParams::default(), &Footprint::Point, &lim(), &mut st, &m, &r, &NoObstacles, 0.0);
         // the window is [0.2 - 0.5, 0.2 + 0.5]: the fastest straight sample is best
         assert!((out.v_r - 0.7).abs() < 1e-12, "{out:?}");
         assert!(out.omega_r.abs() < 1e-12);
         // held until the next period
-        let again = dwa_law(&DwaParams::default(), &lim(), &mut st, &m, &RefSample::default(), &NoObstacles, 0.01);
+        let again = dwa_law(
+            &DwaParams::default(),
+            &Footprint::Point,
+            &lim(),
+            &mut st,
+            &m,
+            &RefSample::default(),
+            &NoObstacles,
+            0.01,
+        );
         assert_eq!(again.v_r, out.v_r);
     }
 
@@ -270,7 +293,7 @@ mod tests {
         let r = RefSample { pos: [3.0, 0.0], vel: [0.0; 2], acc: [0.0; 2], heading: 0.0 };
         let p = DwaParams { n_w: 1, ..Default::default() };
         // straight ahead only: the obstacle's d_s region starts 0.3 m ahead; nothing fast is admissible
-        let out = dwa_law(&p, &lim(), &mut DwaState::default(), &m, &r, wall.as_slice(), 0.0);
+        let out = dwa_law(&p, &Footprint::Point, &lim(), &mut DwaState::default(), &m, &r, wall.as_slice(), 0.0);
         assert!(out.v_r * out.v_r <= 2.0 * p.brake_decel * 0.3 + 1e-9, "{out:?}");
     }
 }

@@ -179,6 +179,19 @@ impl Polygon {
         (self.bound_center, self.bound_radius)
     }
 
+    /// The same polygon turned about the origin by the angle whose `(sin, cos)` is `sincos`
+    /// (a rotation keeps it convex and counter-clockwise: nothing to check again).
+    pub fn rotated(&self, sincos: (f64, f64)) -> Self {
+        let (s, c) = sincos;
+        let turn = |v: Vec2| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
+        let mut p = *self;
+        for v in &mut p.verts[..p.n] {
+            *v = turn(*v);
+        }
+        p.bound_center = turn(p.bound_center);
+        p
+    }
+
     /// The same polygon moved by `offset` (m).
     pub fn translated(&self, offset: Vec2) -> Self {
         let mut p = *self;

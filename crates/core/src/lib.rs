@@ -28,6 +28,7 @@ pub mod controller;
 #[cfg(feature = "dwa")]
 pub mod dwa;
 pub mod dynamic;
+pub mod footprint;
 pub mod geometry;
 pub mod kanayama;
 pub mod kinematic;

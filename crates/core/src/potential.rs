@@ -25,7 +25,8 @@
 //! `d/dt grad V = Hess V (z' - c')`, which is what [`PotentialEval::hess_w`] carries when the
 //! caller passes `w = z'`.
 
-use crate::geometry::Shape;
+use crate::footprint::Body;
+use crate::geometry::{Shape, SurfaceDistance};
 use crate::math::dot;
 use crate::Vec2;
 
@@ -190,6 +191,12 @@ impl Obstacle {
         self.shape.distance(self.local(z, t))
     }
 
+    /// The distance `L` (m) from a footprint placed at a pose ([`Body`]) at time `t` (s).
+    #[inline]
+    pub fn distance_body(&self, body: &Body, t: f64) -> f64 {
+        Body { z: self.local(body.z, t), ..*body }.distance_to(&self.shape, [0.0; 2]).l
+    }
+
     /// True if `L(z, t) >= limit` is certain from the bounding circle alone.
     #[inline]
     pub fn surely_beyond(&self, z: Vec2, t: f64, limit: f64) -> bool {
@@ -209,7 +216,49 @@ impl Obstacle {
             normal: sd.grad,
             d_s: self.avoidance.d_s,
             velocity: self.velocity_at(t),
+            lever: [0.0; 2],
         })
+    }
+
+    /// [`near`](Self::near) for a footprint placed at a pose ([`Body`]).
+    #[inline]
+    pub fn near_body(&self, body: &Body, t: f64, range: f64) -> Option<Near> {
+        if body.rotated.is_none() {
+            return self.near(body.z, t, range);
+        }
+        let local = Body { z: self.local(body.z, t), ..*body };
+        if self.shape.surely_beyond(local.z, range + body.reach) {
+            return None;
+        }
+        let d = local.distance_to(&self.shape, [0.0; 2]);
+        (d.l < range).then_some(Near {
+            l: d.l,
+            normal: d.grad,
+            d_s: self.avoidance.d_s,
+            velocity: self.velocity_at(t),
+            lever: d.lever,
+        })
+    }
+
+    /// [`accumulate`](Self::accumulate) for a footprint placed at a pose ([`Body`]), the
+    /// Hessian applied to P0's velocity `w` relative to the obstacle (the heading held).
+    #[inline]
+    pub fn accumulate_body(&self, body: &Body, w: Vec2, t: f64, acc: &mut PotentialEval) {
+        if body.rotated.is_none() {
+            return self.accumulate(body.z, w, t, acc);
+        }
+        let local = Body { z: self.local(body.z, t), ..*body };
+        if self.shape.surely_beyond(local.z, self.avoidance.d_d + body.reach) {
+            return;
+        }
+        let wl = if self.is_static() {
+            w
+        } else {
+            let c = self.velocity_at(t);
+            [w[0] - c[0], w[1] - c[1]]
+        };
+        let d = local.distance_to(&self.shape, wl);
+        self.add(d.l, d.grad, d.hess_w, wl, acc);
     }
 
     /// Add this obstacle's contribution to `acc` at point `z` and time `t`, the Hessian
@@ -228,6 +277,13 @@ impl Obstacle {
             [w[0] - c[0], w[1] - c[1]]
         };
         let sd = self.shape.surface_distance(zl, wl);
+        self.add(sd.l, sd.grad, sd.hess_w, wl, acc);
+    }
+
+    /// Add the profile at the distance `l` with `grad L`, `Hess L w` (`w` the relative velocity).
+    #[inline(always)]
+    fn add(&self, l: f64, grad: Vec2, hess_w: Vec2, wl: Vec2, acc: &mut PotentialEval) {
+        let sd = SurfaceDistance { l, grad, hess_w };
         if sd.l >= self.avoidance.d_d {
             return;
         }
@@ -257,6 +313,9 @@ pub struct Near {
     pub d_s: f64,
     /// The obstacle's velocity `c'`, m/s.
     pub velocity: Vec2,
+    /// The footprint's point nearest the obstacle, minus P0, m (zero for a point robot): the
+    /// rate of `L` is `normal . (z' + omega perp(lever) - c')`.
+    pub lever: Vec2,
 }
 
 /// Keep the `n` entries of `out` sorted by `l - d_s`, inserting `x` if it is among the
@@ -294,6 +353,17 @@ pub trait PotentialField {
         let _ = (z, t, range, out);
         0
     }
+
+    /// [`potential`](Self::potential) for a footprint placed at a pose: every distance from the
+    /// footprint's edge ([`crate::footprint`]). A point body is the point query itself.
+    fn potential_body(&self, body: &Body, w: Vec2, t: f64) -> PotentialEval {
+        self.potential(body.z, w, t)
+    }
+
+    /// [`nearby`](Self::nearby) for a footprint placed at a pose.
+    fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        self.nearby(body.z, t, range, out)
+    }
 }
 
 impl PotentialField for [Obstacle] {
@@ -310,6 +380,24 @@ impl PotentialField for [Obstacle] {
         let mut n = 0;
         for ob in self {
             if let Some(x) = ob.near(z, t, range) {
+                n = insert_nearest(out, n, x);
+            }
+        }
+        n
+    }
+
+    fn potential_body(&self, body: &Body, w: Vec2, t: f64) -> PotentialEval {
+        let mut acc = PotentialEval::default();
+        for ob in self {
+            ob.accumulate_body(body, w, t, &mut acc);
+        }
+        acc
+    }
+
+    fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        let mut n = 0;
+        for ob in self {
+            if let Some(x) = ob.near_body(body, t, range) {
                 n = insert_nearest(out, n, x);
             }
         }

@@ -142,13 +142,17 @@ crate::params! {
 /// Gain of the second-order (acceleration) barrier, 1/s.
 pub const K_STOP: f64 = 20.0;
 
-/// One barrier condition `w . n >= rhs` on the planar velocity `w`, m/s.
+/// One barrier condition `w . n + k omega >= rhs` on the planar velocity `w` (m/s) and the
+/// turning rate `omega` (rad/s).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Barrier {
     /// Unit normal `n` (pointing away from the obstacle).
     pub n: Vec2,
     /// Right-hand side, m/s: `-beta(h) + c' . n`.
     pub rhs: f64,
+    /// How turning moves the footprint's nearest point along `n`: `n . perp(lever)`, m/rad
+    /// (zero for a point robot).
+    pub k: f64,
 }
 
 /// The barriers of one tick.
@@ -200,10 +204,50 @@ impl SafetyParams {
         let mut b = Barriers::default();
         for o in near.iter().take(MAX_NEARBY) {
             let h = o.l - o.d_s - self.margin;
-            b.items[b.len] = Barrier { n: o.normal, rhs: -self.beta(h, a_b) + dot(o.velocity, o.normal) };
+            let k = o.normal[1] * o.lever[0] - o.normal[0] * o.lever[1];
+            b.items[b.len] = Barrier { n: o.normal, rhs: -self.beta(h, a_b) + dot(o.velocity, o.normal), k };
             b.len += 1;
         }
         b
+    }
+}
+
+impl Barriers {
+    /// The conditions on the planar velocity alone with the turning rate `omega` (rad/s) fixed:
+    /// `w . n >= rhs - k omega` (the same conditions for a point robot, whose `k` is zero).
+    #[inline]
+    pub fn at_turn_rate(&self, omega: f64) -> Barriers {
+        let mut b = *self;
+        for c in &mut b.items[..self.len.min(MAX_NEARBY)] {
+            if c.k != 0.0 {
+                c.rhs -= c.k * omega;
+            }
+        }
+        b
+    }
+}
+
+/// The interval of turning rates (rad/s) the conditions allow at the planar velocity `zdot`
+/// (m/s), within `limit`: `k omega >= rhs - zdot . n` for every condition that turning moves. If
+/// they contradict each other it shrinks to the rate that violates the worst of them least.
+#[inline]
+pub fn turn_interval(b: &[Barrier], zdot: Vec2, limit: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (-limit, limit);
+    for c in b {
+        if libm::fabs(c.k) > 1e-9 {
+            let w = (c.rhs - dot(zdot, c.n)) / c.k;
+            if c.k > 0.0 {
+                lo = lo.max(w);
+            } else {
+                hi = hi.min(w);
+            }
+        }
+    }
+    if lo > hi {
+        let mid = 0.5 * (lo + hi);
+        (mid, mid)
+    } else {
+        (lo, hi)
     }
 }
 
@@ -405,7 +449,7 @@ mod tests {
         fn projection_is_feasible_and_nearest(a0 in 0.0f64..6.3, a1 in 0.0f64..6.3, a2 in 0.0f64..6.3,
                                               r0 in -1.0f64..0.3, r1 in -1.0f64..0.3, r2 in -1.0f64..0.3,
                                               ux in -2.0f64..2.0, uy in -2.0f64..2.0) {
-            let mk = |a: f64, r: f64| Barrier { n: [libm::cos(a), libm::sin(a)], rhs: r };
+            let mk = |a: f64, r: f64| Barrier { n: [libm::cos(a), libm::sin(a)], rhs: r, k: 0.0 };
             let b = [mk(a0, r0), mk(a1, r1), mk(a2, r2)];
             let (w, _, _) = project(&b, [ux, uy]);
             let feasible_exists = (0..400).any(|k| {
@@ -428,7 +472,7 @@ mod tests {
         #[test]
         fn speeds_in_the_interval_are_safe(a0 in 0.0f64..6.3, a1 in 0.0f64..6.3, r0 in -1.0f64..0.2,
                                            r1 in -1.0f64..0.2, th in 0.0f64..6.3, f in 0.0f64..1.0) {
-            let mk = |a: f64, r: f64| Barrier { n: [libm::cos(a), libm::sin(a)], rhs: r };
+            let mk = |a: f64, r: f64| Barrier { n: [libm::cos(a), libm::sin(a)], rhs: r, k: 0.0 };
             let b = [mk(a0, r0), mk(a1, r1)];
             let h = [libm::cos(th), libm::sin(th)];
             let s = speed_interval(&b, h, 1.0);

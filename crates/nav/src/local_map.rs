@@ -29,8 +29,9 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
+use wmr_core::footprint::Body;
 use wmr_core::params::Valid;
-use wmr_core::potential::{insert_nearest, Near, MAX_NEARBY};
+use wmr_core::potential::{Near, MAX_NEARBY};
 use wmr_core::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape, Vec2};
 
 use crate::scan::{Reading, Scan};
@@ -238,12 +239,15 @@ impl PotentialField for LocalMap {
     }
 
     fn nearby(&self, z: Vec2, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
-        let mut n = 0;
-        for ob in &self.near {
-            if let Some(x) = ob.near(z, t, range) {
-                n = insert_nearest(out, n, x);
-            }
-        }
-        n
+        self.near.as_slice().nearby(z, t, range, out)
+    }
+
+    #[inline]
+    fn potential_body(&self, body: &Body, w: Vec2, t: f64) -> PotentialEval {
+        self.near.as_slice().potential_body(body, w, t)
+    }
+
+    fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        self.near.as_slice().nearby_body(body, t, range, out)
     }
 }

@@ -23,6 +23,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
+use wmr_core::footprint::Body;
 use wmr_core::potential::{insert_nearest, Near, MAX_NEARBY};
 use wmr_core::{Obstacle, PotentialEval, PotentialField, Vec2};
 
@@ -223,13 +224,16 @@ impl ObstacleMap {
     }
 
     #[inline]
-    fn touch(&self, i: usize, z: Vec2, t: f64, footprint: f64, c: &mut Contact) {
+    fn touch(&self, i: usize, body: &Body, t: f64, footprint: f64, c: &mut Contact) {
         let ob = &self.truth[i];
         // neither nearer than the nearest so far nor close enough to set a flag
-        if ob.surely_beyond(z, t, c.distance.max(self.reach)) {
+        if ob.surely_beyond(body.z, t, c.distance.max(self.reach) + body.reach) {
             return;
         }
-        let l = ob.distance(z, t);
+        let l = match body.rotated {
+            None => ob.distance(body.z, t),
+            Some(_) => ob.distance_body(body, t),
+        };
         c.distance = c.distance.min(l);
         c.collided |= l < footprint;
         c.violated |= l <= ob.avoidance.d_s;
@@ -241,16 +245,25 @@ impl ObstacleMap {
     /// search on the grid, so far obstacles are never looked at.
     #[inline]
     pub fn contact(&self, z: Vec2, t: f64, footprint: f64) -> Contact {
+        self.contact_body(&Body { z, rotated: None, reach: 0.0 }, t, footprint)
+    }
+
+    /// [`contact`](Self::contact) for a footprint placed at a pose ([`Body`]): the distances
+    /// from the footprint's edge, a collision below `footprint` (m: zero for a polygon, whose
+    /// distance is already from its edge).
+    #[inline]
+    pub fn contact_body(&self, body: &Body, t: f64, footprint: f64) -> Contact {
+        let z = body.z;
         let mut c = Contact { distance: f64::INFINITY, collided: false, violated: false, in_detection: false };
         for &i in &self.movers {
-            self.touch(i, z, t, footprint, &mut c);
+            self.touch(i, body, t, footprint, &mut c);
         }
         let Some(g) = &self.grid else { return c };
         let (cx, cy) = g.cell(z);
         if cx == i64::MIN / 4 || cy == i64::MIN / 4 {
             // a non-finite position: look at everything
             for i in 0..self.truth.len() {
-                self.touch(i, z, t, footprint, &mut c);
+                self.touch(i, body, t, footprint, &mut c);
             }
             return c;
         }
@@ -271,7 +284,7 @@ impl ObstacleMap {
         loop {
             if k == 0 {
                 for &i in g.items(cx, cy) {
-                    self.touch(i as usize, z, t, footprint, &mut c);
+                    self.touch(i as usize, body, t, footprint, &mut c);
                 }
             } else {
                 let (x0, x1) = ((cx - k).max(0), (cx + k).min(g.nx - 1));
@@ -279,7 +292,7 @@ impl ObstacleMap {
                     if iy >= 0 && iy < g.ny {
                         for ix in x0..=x1 {
                             for &i in g.items(ix, iy) {
-                                self.touch(i as usize, z, t, footprint, &mut c);
+                                self.touch(i as usize, body, t, footprint, &mut c);
                             }
                         }
                     }
@@ -289,13 +302,13 @@ impl ObstacleMap {
                     if ix >= 0 && ix < g.nx {
                         for iy in y0..=y1 {
                             for &i in g.items(ix, iy) {
-                                self.touch(i as usize, z, t, footprint, &mut c);
+                                self.touch(i as usize, body, t, footprint, &mut c);
                             }
                         }
                     }
                 }
             }
-            if c.distance <= k as f64 * g.h + self.reach || k >= k_max {
+            if c.distance <= k as f64 * g.h + self.reach - body.reach || k >= k_max {
                 break;
             }
             k += 1;
@@ -340,6 +353,56 @@ impl PotentialField for ObstacleMap {
         };
         if let Some(g) = &self.grid {
             let (cx, cy) = g.cell(z);
+            for &i in g.items(cx, cy) {
+                look(i as usize);
+            }
+        }
+        for &i in &self.movers {
+            look(i);
+        }
+        n
+    }
+
+    /// The potential of the known obstacles for a footprint placed at a pose (complete when the
+    /// grid's reach covers `d_d` plus the body's reach, see [`ObstacleMap::with_safety_range`]).
+    #[inline]
+    fn potential_body(&self, body: &Body, w: Vec2, t: f64) -> PotentialEval {
+        if body.rotated.is_none() {
+            return self.potential(body.z, w, t);
+        }
+        let mut acc = PotentialEval::default();
+        if let Some(g) = &self.grid {
+            let (cx, cy) = g.cell(body.z);
+            for &i in g.items(cx, cy) {
+                if self.known[i as usize] {
+                    self.truth[i as usize].accumulate_body(body, w, t, &mut acc);
+                }
+            }
+        }
+        for &i in &self.movers {
+            if self.known[i] {
+                self.truth[i].accumulate_body(body, w, t, &mut acc);
+            }
+        }
+        acc
+    }
+
+    /// The known obstacles within `range` of a footprint placed at a pose.
+    #[inline]
+    fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
+        if body.rotated.is_none() {
+            return self.nearby(body.z, t, range, out);
+        }
+        let mut n = 0;
+        let mut look = |i: usize| {
+            if self.known[i] {
+                if let Some(x) = self.truth[i].near_body(body, t, range) {
+                    n = insert_nearest(out, n, x);
+                }
+            }
+        };
+        if let Some(g) = &self.grid {
+            let (cx, cy) = g.cell(body.z);
             for &i in g.items(cx, cy) {
                 look(i as usize);
             }

@@ -234,6 +234,10 @@ fn status_html(s: &Summary) -> String {
             let why = s.reason.as_deref().map(|r| format!(": {r}")).unwrap_or_default();
             format!("<span class=\"status bad\">diverged{}{}</span>", escape(&at), escape(&why))
         }
+        Status::ReachedGoal => {
+            let at = s.time_to_goal.map(|t| format!(" at t = {} s", number(t))).unwrap_or_default();
+            format!("<span class=\"status ok\">reached the goal{}</span>", escape(&at))
+        }
     }
 }
 

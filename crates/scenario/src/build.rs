@@ -5,6 +5,8 @@
 //! playground, the ROS 2 node) builds the same thing from the same file.
 
 use wmr_core::controller::KinematicLaw;
+use wmr_core::footprint::Footprint;
+use wmr_core::geometry::Polygon;
 use wmr_core::math::deg;
 use wmr_core::reference::{Circle, Goal, Lemniscate, Line, Sinusoid};
 use wmr_core::{Avoidance, ControllerParams, LawParams, Measurement, Obstacle, Plant, RobotParams};
@@ -49,6 +51,15 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
         observer: s.observer,
         torque_limit: s.robot.torque_limit,
         safety: c.safety,
+        footprint: footprint(s),
+    }
+}
+
+/// The robot's footprint: the polygon of `robot.footprint` (validated convex), or a point.
+pub fn footprint(s: &Scenario) -> Footprint {
+    match s.robot.footprint.as_deref().map(Polygon::new) {
+        Some(Ok(p)) => Footprint::polygon(p),
+        _ => Footprint::Point,
     }
 }
 
@@ -141,9 +152,14 @@ pub fn session(scenario: &Scenario) -> Session {
         let max_d_s = obstacles.iter().map(|o| o.avoidance.d_s).fold(0.0, f64::max);
         Navigator::new(p, max_d_s)
     });
-    // the map's grid lists what the safety layer and the planner look at
-    let range =
+    // the map's grid lists what the safety layer and the planner look at (from a footprint's
+    // edge: as far again as the footprint reaches from P0)
+    let mut range =
         params.safety.filter(|p| p.enabled).map_or(0.0, |p| p.range).max(navigator.as_ref().map_or(0.0, |n| n.range()));
+    let reach = params.footprint.outer_radius();
+    if reach > 0.0 {
+        range = range.max(s.avoidance.detection_distance) + reach;
+    }
     let lidar = s.sensors.perception == Perception::Lidar;
     // seeing through a lidar, the controller is told of no obstacle at all
     let told = if lidar { Vec::new() } else { obstacles };

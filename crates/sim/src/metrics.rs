@@ -12,12 +12,14 @@ pub enum Status {
     Completed,
     /// Stopped early: the state became non-finite or left physical bounds.
     Diverged,
+    /// Stopped early: the goal of a `goal` reference was reached.
+    ReachedGoal,
 }
 
 /// The summary of a run: SPEC S9's metrics under their exact names, and how the run ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// `"completed"` or `"diverged"`.
+    /// `"completed"`, `"diverged"` or `"reached_goal"`.
     pub status: Status,
     /// Why the run diverged (absent when it completed).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -71,6 +73,19 @@ pub struct Summary {
     /// Start of the first such interval without progress, s (null when never stuck).
     #[serde(default)]
     pub stuck_at: Option<f64>,
+    /// A goal run: the time at which the robot's true position came within the goal's
+    /// tolerance, s (absent when it did not, or without a goal).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_to_goal: Option<f64>,
+    /// A world with moving obstacles: the contacts (runs of ticks with the footprint on an
+    /// obstacle) that began while the robot moved (`|v| >= 0.05 m/s`): the ones it drove into
+    /// (absent without moving obstacles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts_driving: Option<u64>,
+    /// A world with moving obstacles: the contacts that began while the robot was at rest
+    /// (`|v| < 0.05 m/s`): the other moved into it (absent without moving obstacles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts_at_rest: Option<u64>,
     /// Number of integration steps taken (`N` for a completed run).
     pub steps: u64,
     /// Wall-clock time of the run, s (the one field that differs between identical runs).
@@ -120,7 +135,14 @@ pub struct Metrics {
     effort: f64,
     eso_sq: [f64; 4],
     stuck: StuckDetector,
+    /// Contact events `(driving, at rest)`, when counted ([`Metrics::with_contacts`]).
+    contacts: Option<[u64; 2]>,
+    in_contact: bool,
+    time_to_goal: Option<f64>,
 }
+
+/// Below this true speed (m/s) a contact counts as the other's doing.
+pub const AT_REST_SPEED: f64 = 0.05;
 
 /// What a tick contributes beyond its [`Row`].
 #[derive(Clone, Copy, Debug, Default)]
@@ -160,7 +182,21 @@ impl Metrics {
             effort: 0.0,
             eso_sq: [0.0; 4],
             stuck: StuckDetector::new(StuckParams::default()),
+            contacts: None,
+            in_contact: false,
+            time_to_goal: None,
         }
+    }
+
+    /// Count contact events, split by whether the robot was at rest (worlds with moving obstacles).
+    pub fn with_contacts(mut self) -> Self {
+        self.contacts = Some([0, 0]);
+        self
+    }
+
+    /// The goal was reached at `t` (s).
+    pub fn reached_goal(&mut self, t: f64) {
+        self.time_to_goal.get_or_insert(t);
     }
 
     /// Use other stuck-detection settings than [`StuckParams::default`].
@@ -190,6 +226,12 @@ impl Metrics {
         }
         self.min_clearance = self.min_clearance.min(r.clearance);
         self.collided |= f.collided;
+        if let Some(c) = &mut self.contacts {
+            if f.collided && !self.in_contact {
+                c[usize::from(r.v.abs() < AT_REST_SPEED)] += 1;
+            }
+        }
+        self.in_contact = f.collided;
         self.violated |= f.violated;
         self.detection_ticks += f.in_detection as u64;
         let tau = [r.tau_r, r.tau_l];
@@ -242,6 +284,9 @@ impl Metrics {
             eso_rms_error_f_omega: eso(3),
             stuck: self.stuck.stuck_at.is_some(),
             stuck_at: self.stuck.stuck_at,
+            time_to_goal: self.time_to_goal,
+            contacts_driving: self.contacts.map(|c| c[0]),
+            contacts_at_rest: self.contacts.map(|c| c[1]),
             steps,
             wall_seconds,
         }

@@ -17,9 +17,11 @@
 
 use std::time::Instant;
 
+use wmr_core::footprint::Footprint;
 use wmr_core::math::wrap_angle;
-use wmr_core::{Measurement, PlantState};
+use wmr_core::{Measurement, PlantState, Vec2};
 use wmr_nav::Session;
+use wmr_scenario::scenario::ReferenceCfg;
 use wmr_scenario::{build, Scenario};
 
 use crate::metrics::{Metrics, Status, Summary, TickFacts};
@@ -48,7 +50,12 @@ pub struct Simulation {
     plant: SimPlant,
     world: World,
     session: Session,
+    /// The footprint radius of a point robot (a collision is `L < footprint`), m; 0 with a polygon.
     footprint: f64,
+    /// The footprint, as the controller and the true world both use it.
+    body: Footprint,
+    /// A goal reference's goal (m) and tolerance (m): the run ends when it is reached.
+    goal: Option<(Vec2, f64)>,
     n: u64,
     dt: f64,
     log_every: u64,
@@ -60,9 +67,14 @@ impl Simulation {
         let scenario = scenario.clone().resolve();
         Self {
             plant: SimPlant::new(&scenario),
-            world: World::new(build::obstacles(&scenario), scenario.robot.footprint_radius),
+            world: World::new(build::obstacles(&scenario), world_reach(&scenario)),
             session: build::session(&scenario),
-            footprint: scenario.robot.footprint_radius,
+            footprint: if scenario.robot.footprint.is_some() { 0.0 } else { scenario.robot.footprint_radius },
+            body: build::footprint(&scenario),
+            goal: match scenario.reference {
+                ReferenceCfg::Goal { goal, tolerance, .. } => Some((goal, tolerance)),
+                _ => None,
+            },
             n: scenario.ticks(),
             dt: scenario.simulation.step,
             log_every: scenario.simulation.log_every.max(1),
@@ -124,8 +136,12 @@ impl Simulation {
         // the plant turns the wheel torques into generalized forces with its true geometry
         let tau_bar = self.plant.model().robot.wheels_to_generalized(cmd.wheels);
         let k1 = self.plant.derivative(sc, tau_bar);
-        // true surface distances (collisions are judged against the true world)
-        let contact = self.world.contact([s.x, s.y], t, self.footprint);
+        // true surface distances (collisions are judged against the true world), from P0 or
+        // from the footprint polygon at the true pose
+        let contact = match &self.body {
+            Footprint::Point => self.world.contact([s.x, s.y], t, self.footprint),
+            fp => self.world.contact_body(&fp.place([s.x, s.y], sc), t),
+        };
         let distance = contact.distance;
         let mut facts = TickFacts { integrates: k < self.n, ..Default::default() };
         facts.collided = contact.collided;
@@ -182,13 +198,23 @@ impl Simulation {
     pub fn run(&mut self, sink: &mut dyn Sink) -> Result<Summary, SinkError> {
         let start = Instant::now();
         let mut metrics = Metrics::new(self.dt, self.n, FINAL_WINDOW, self.session.params().law.uses_observer());
+        if self.world.obstacles().iter().any(|o| o.velocity != [0.0; 2]) {
+            metrics = metrics.with_contacts();
+        }
         let mut diverged = None;
+        let mut reached = false;
         while !self.finished() {
             let k = self.plant.tick_index();
             let (row, facts) = self.tick();
             metrics.add(k, &row, facts);
-            if k % self.log_every == 0 || k == self.n {
+            // a goal run ends at the tick the true position is within the tolerance (logged)
+            reached = self.goal.is_some_and(|(g, tol)| (row.x - g[0]).hypot(row.y - g[1]) <= tol);
+            if k % self.log_every == 0 || k == self.n || reached {
                 sink.row(&row)?;
+            }
+            if reached {
+                metrics.reached_goal(row.t);
+                break;
             }
             if let Some(reason) = self.fault() {
                 diverged = Some((self.time(), reason));
@@ -202,8 +228,23 @@ impl Simulation {
             summary.status = Status::Diverged;
             summary.stopped_at = Some(t);
             summary.reason = Some(reason);
+        } else if reached {
+            summary.status = Status::ReachedGoal;
+            summary.stopped_at = summary.time_to_goal;
         }
         Ok(summary)
+    }
+}
+
+/// How far from P0 the true world's index must look: the footprint radius of a point robot; for
+/// a polygon, the farthest detection radius plus the polygon's reach from P0 (so that every
+/// obstacle within `d_d` of its edge is seen).
+fn world_reach(s: &Scenario) -> f64 {
+    let reach = build::footprint(s).outer_radius();
+    if reach > 0.0 {
+        build::obstacles(s).iter().map(|o| o.avoidance.d_d).fold(s.avoidance.detection_distance, f64::max) + reach
+    } else {
+        s.robot.footprint_radius
     }
 }
 

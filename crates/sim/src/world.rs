@@ -7,6 +7,7 @@
 //! sensors say. Both use the same index ([`ObstacleMap`]), so a world of hundreds of obstacles
 //! costs about what the near ones cost.
 
+use wmr_core::footprint::Body;
 use wmr_core::{Obstacle, Vec2};
 pub use wmr_nav::obstacles::Contact;
 use wmr_nav::ObstacleMap;
@@ -18,9 +19,10 @@ pub struct World {
 }
 
 impl World {
-    /// The world of `obstacles` for a robot of footprint radius `footprint` (m).
-    pub fn new(obstacles: Vec<Obstacle>, footprint: f64) -> Self {
-        Self { map: ObstacleMap::new(obstacles, None, footprint) }
+    /// The world of `obstacles`, indexed for queries from as far as `reach` (m): a point robot's
+    /// footprint radius, or what a footprint polygon needs (its reach plus `d_d`).
+    pub fn new(obstacles: Vec<Obstacle>, reach: f64) -> Self {
+        Self { map: ObstacleMap::new(obstacles, None, reach) }
     }
 
     /// Every obstacle (at `t = 0`; each moves with its constant velocity).
@@ -33,5 +35,12 @@ impl World {
     #[inline]
     pub fn contact(&self, z: Vec2, t: f64, footprint: f64) -> Contact {
         self.map.contact(z, t, footprint)
+    }
+
+    /// The true distances from a footprint polygon placed at the robot's true pose ([`Body`]):
+    /// from its edge, a collision below zero.
+    #[inline]
+    pub fn contact_body(&self, body: &Body, t: f64) -> Contact {
+        self.map.contact_body(body, t, 0.0)
     }
 }

@@ -254,6 +254,7 @@ impl Plan<'_> {
                 let status = match summary.status {
                     Status::Completed => "completed",
                     Status::Diverged => "diverged",
+                    Status::ReachedGoal => "reached_goal",
                 };
                 fields.push(status.into());
                 fields.push(summary.reason.clone().unwrap_or_default());

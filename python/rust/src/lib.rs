@@ -524,6 +524,7 @@ fn make_result(py: Python<'_>, o: Outcome, law: Option<String>) -> PyResult<PyRu
     let status = match o.summary.status {
         Status::Completed => "completed",
         Status::Diverged => "diverged",
+        Status::ReachedGoal => "reached_goal",
     }
     .to_string();
     let name = o.scenario.name.clone();
