@@ -29,6 +29,7 @@ use crate::math::dot;
 use crate::Vec2;
 
 /// The robot's footprint (module docs).
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Footprint {
     /// Distances from P0 (the paper's).
@@ -118,19 +119,19 @@ impl Body {
             return BodyDistance::from((sd, [0.0; 2]));
         };
         match shape {
-            Shape::Circle { center, radius } => self.to_point(fp, *center, *radius, w),
-            Shape::Polygon(p) => self.to_convex(fp, shape, p.vertices(), 0.0, w),
+            Shape::Circle { center, radius } => self.point_distance(fp, *center, *radius, w),
+            Shape::Polygon(p) => self.convex_distance(fp, shape, p.vertices(), 0.0, w),
             Shape::Segment(s) => {
                 let ends = [s.start(), s.end()];
                 let core = Shape::Segment(Segment::new(s.start(), s.end(), 0.0));
-                self.to_convex(fp, &core, &ends, s.radius(), w)
+                self.convex_distance(fp, &core, &ends, s.radius(), w)
             }
         }
     }
 
     /// A point `c` grown by `rho` against the footprint `fp` (rotated, about P0).
     #[inline]
-    fn to_point(&self, fp: &Polygon, c: Vec2, rho: f64, w: Vec2) -> BodyDistance {
+    fn point_distance(&self, fp: &Polygon, c: Vec2, rho: f64, w: Vec2) -> BodyDistance {
         let q = [c[0] - self.z[0], c[1] - self.z[1]];
         let sd = Shape::Polygon(*fp).surface_distance(q, w);
         // the footprint's point nearest c: c moved back along the gradient by L (outside), or
@@ -141,7 +142,7 @@ impl Body {
 
     /// A convex obstacle (`shape`, whose vertices are `verts`, grown by `rho`) against the
     /// footprint `fp`.
-    fn to_convex(&self, fp: &Polygon, shape: &Shape, verts: &[Vec2], rho: f64, w: Vec2) -> BodyDistance {
+    fn convex_distance(&self, fp: &Polygon, shape: &Shape, verts: &[Vec2], rho: f64, w: Vec2) -> BodyDistance {
         let mut world = [[0.0; 2]; MAX_VERTICES];
         let n = fp.vertices().len().min(MAX_VERTICES);
         for (d, v) in world.iter_mut().zip(fp.vertices()) {
@@ -161,7 +162,7 @@ impl Body {
         }
         // the obstacle's vertices against the footprint
         for c in verts {
-            let d = self.to_point(fp, *c, 0.0, w);
+            let d = self.point_distance(fp, *c, 0.0, w);
             if d.l < best.l {
                 best = d;
             }
@@ -326,7 +327,7 @@ mod tests {
     proptest::proptest! {
         #[test]
         fn derivatives_match_finite_differences(k in 0usize..4, x in -0.5f64..0.5, y in -0.4f64..0.3,
-                                                 th in 0.0f64..6.28, wx in -1.0f64..1.0, wy in -1.0f64..1.0) {
+                                                 th in 0.0f64..core::f64::consts::TAU, wx in -1.0f64..1.0, wy in -1.0f64..1.0) {
             let fp = jackal();
             let shape = shapes()[k];
             let d = fp.place([x, y], libm::sincos(th)).distance_to(&shape, [0.0; 2]);
