@@ -314,13 +314,8 @@ mod tests {
         let zm = [z[0] - h * w[0], z[1] - h * w[1]];
         let hv = [(l(zp).grad[0] - l(zm).grad[0]) / (2.0 * h), (l(zp).grad[1] - l(zm).grad[1]) / (2.0 * h)];
         let size = 1.0 + libm::hypot(hv[0], hv[1]);
-        for i in 0..2 {
-            assert!(
-                (hv[i] - d.hess_w[i]).abs() < 1e-4 * size,
-                "hess[{i}] at {z:?} {th}: fd {} vs {}",
-                hv[i],
-                d.hess_w[i]
-            );
+        for (i, (fd, got)) in hv.iter().zip(d.hess_w).enumerate() {
+            assert!((fd - got).abs() < 1e-4 * size, "hess[{i}] at {z:?} {th}: fd {fd} vs {got}");
         }
     }
 
