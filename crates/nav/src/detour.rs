@@ -26,17 +26,12 @@
 //! tick loop stays allocation-free. The planner sees only the obstacles the controller knows,
 //! from the measured position (it is part of the controller, not of the simulator).
 
-use alloc::collections::BinaryHeap;
-use alloc::vec;
-use alloc::vec::Vec;
-use core::cmp::Reverse;
-
-use wmr_core::potential::{Near, MAX_NEARBY};
-use wmr_core::{PotentialField, RefSample, Vec2};
+use wmr_core::{RefSample, Vec2};
 
 use wmr_core::params::Valid;
 
-use crate::math::{atan2, hypot};
+use crate::math::atan2;
+use crate::planner::{Clearance, GridPlanner, PlanSettings};
 use crate::reference::Reference;
 
 wmr_core::params! {
@@ -70,34 +65,16 @@ wmr_core::params! {
     }
 }
 
-/// Largest number of points of a (string-pulled) path.
-const MAX_PATH: usize = 4096;
-
-/// The detour planner: parameters, preallocated buffers, and its state.
+/// The detour planner: parameters, the grid planner, and its state.
 #[derive(Clone, Debug)]
 pub struct Navigator {
     params: DetourParams,
-    /// Largest `d_s` over obstacles plus the clearance and a cell: the range of the clearance query, m.
-    range: f64,
-    // grid buffers (capacity max_cells)
-    blocked: Vec<bool>,
-    clear: Vec<f32>,
-    g: Vec<f64>,
-    parent: Vec<u32>,
-    stamp: Vec<u32>,
-    closed: Vec<u32>,
-    generation: u32,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
-    cells: Vec<u32>,
-    /// The current path (points, m) and its cumulative lengths (m).
-    path: Vec<Vec2>,
-    arc: Vec<f64>,
+    settings: PlanSettings,
+    grid: GridPlanner,
     guided: bool,
     next_check: f64,
     next_plan: f64,
     clear_since: Option<f64>,
-    /// Number of plans made (a diagnostic).
-    pub plans: u64,
 }
 
 /// What the planner tells the controller at one tick.
@@ -110,34 +87,30 @@ pub struct Guidance {
 }
 
 impl Navigator {
-    /// A planner for a world whose largest avoidance radius is `max_d_s` (m).
-    pub fn new(params: DetourParams, max_d_s: f64) -> Self {
-        let n = params.max_cells.max(16);
+    /// A planner for a world whose largest avoidance radius is `max_d_s` (m), for a robot whose
+    /// footprint's inner radius is `inflate` (m, 0 for a point robot).
+    pub fn new(params: DetourParams, max_d_s: f64, inflate: f64) -> Self {
         Self {
             params,
-            range: max_d_s + params.clearance + 2.0 * params.resolution,
-            blocked: vec![false; n],
-            clear: vec![0.0; n],
-            g: vec![0.0; n],
-            parent: vec![0; n],
-            stamp: vec![0; n],
-            closed: vec![0; n],
-            generation: 0,
-            heap: BinaryHeap::with_capacity(8 * n),
-            cells: Vec::with_capacity(n),
-            path: Vec::with_capacity(MAX_PATH),
-            arc: Vec::with_capacity(MAX_PATH),
+            settings: PlanSettings {
+                resolution: params.resolution,
+                window_margin: params.window_margin,
+                clearance: params.clearance,
+                hard_clearance: params.hard_clearance,
+                range: max_d_s + params.clearance + 2.0 * params.resolution + inflate,
+                inflate,
+            },
+            grid: GridPlanner::new(params.max_cells),
             guided: false,
             next_check: 0.0,
             next_plan: 0.0,
             clear_since: None,
-            plans: 0,
         }
     }
 
     /// The range (m of surface distance) the planner's clearance queries need from the world.
     pub fn range(&self) -> f64 {
-        self.range
+        self.settings.range
     }
 
     /// True while a detour is being followed.
@@ -145,53 +118,23 @@ impl Navigator {
         self.guided
     }
 
+    /// Number of plans made (a diagnostic).
+    pub fn plans(&self) -> u64 {
+        self.grid.plans
+    }
+
     /// The current path (empty when not guided), m.
     pub fn path(&self) -> &[Vec2] {
         if self.guided {
-            &self.path
+            self.grid.path()
         } else {
             &[]
         }
     }
 
-    /// Clearance `min_i (L_i - d_s,i)` at `z` over the known obstacles, capped at the range, m.
-    #[inline]
-    fn clearance<W: PotentialField + ?Sized>(&self, world: &W, z: Vec2, t: f64) -> f64 {
-        let mut near = [Near::default(); MAX_NEARBY];
-        let n = world.nearby(z, t, self.range, &mut near);
-        if n == 0 {
-            self.range
-        } else {
-            (near[0].l - near[0].d_s).min(self.range)
-        }
-    }
-
-    /// True if the segment `a -> b` keeps clearance `need` all along (sphere tracing).
-    fn segment_clear<W: PotentialField + ?Sized>(&self, world: &W, a: Vec2, b: Vec2, t: f64, need: f64) -> bool {
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let len = hypot(d[0], d[1]);
-        if !len.is_finite() {
-            return false;
-        }
-        let min_step = 0.25 * self.params.resolution;
-        let mut s = 0.0;
-        loop {
-            let f = if len > 0.0 { (s / len).min(1.0) } else { 1.0 };
-            let p = [a[0] + f * d[0], a[1] + f * d[1]];
-            let c = self.clearance(world, p, t);
-            if c < need {
-                return false;
-            }
-            if s >= len {
-                return true;
-            }
-            s = (s + (c - need).max(min_step)).min(len);
-        }
-    }
-
     /// The carrot's guidance, or `None` for normal tracking, at time `t` (s) for the measured
     /// position `z` (m); `reference` is the true reference the robot tracks.
-    pub fn update<W: PotentialField + ?Sized>(
+    pub fn update<W: Clearance + ?Sized>(
         &mut self,
         t: f64,
         z: Vec2,
@@ -199,10 +142,11 @@ impl Navigator {
         world: &W,
     ) -> Option<Guidance> {
         let p = self.params;
+        let s = self.settings;
         if t >= self.next_check {
             self.next_check = t + p.check;
             let r = reference.sample(t).pos;
-            let los = self.segment_clear(world, z, r, t, p.clearance);
+            let los = GridPlanner::segment_clear(world, z, r, t, p.clearance, &s);
             if !self.guided {
                 if !los {
                     self.guided = true;
@@ -223,13 +167,24 @@ impl Navigator {
         }
         if t >= self.next_plan {
             self.next_plan = t + p.replan;
-            if !self.plan(t, z, reference, world) {
-                // no way found: keep tracking the reference (the safety layer keeps it safe)
-                self.path.clear();
-                self.arc.clear();
+            // the goal: the first point of the reference, from now to `horizon` ahead, that is
+            // clear; none, or no way to it: keep tracking the reference (the safety layer keeps
+            // the robot safe)
+            let steps = libm::ceil(p.horizon / 0.25) as usize;
+            let goal = (0..=steps)
+                .map(|k| reference.sample(t + 0.25 * k as f64).pos)
+                .find(|&g| GridPlanner::clearance(world, g, t, &s) >= p.clearance);
+            match goal {
+                Some(goal) => {
+                    self.grid.plan(world, z, goal, t, &s);
+                }
+                None => {
+                    self.grid.plans += 1;
+                    self.grid.clear();
+                }
             }
         }
-        if self.path.len() < 2 {
+        if self.grid.path().len() < 2 {
             return None;
         }
         Some(self.carrot(z))
@@ -237,27 +192,9 @@ impl Navigator {
 
     /// The carrot `lookahead` m beyond the robot's projection on the path.
     fn carrot(&self, z: Vec2) -> Guidance {
-        let (mut best, mut best_s) = (f64::INFINITY, 0.0);
-        for i in 0..self.path.len() - 1 {
-            let (a, b) = (self.path[i], self.path[i + 1]);
-            let d = [b[0] - a[0], b[1] - a[1]];
-            let l2 = d[0] * d[0] + d[1] * d[1];
-            let f = if l2 > 0.0 { (((z[0] - a[0]) * d[0] + (z[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
-            let q = [a[0] + f * d[0] - z[0], a[1] + f * d[1] - z[1]];
-            let dist = q[0] * q[0] + q[1] * q[1];
-            if dist < best {
-                best = dist;
-                best_s = self.arc[i] + f * libm::sqrt(l2);
-            }
-        }
-        let total = *self.arc.last().unwrap_or(&0.0);
-        let s = (best_s + self.params.lookahead).min(total);
-        let i = self.arc.partition_point(|&a| a <= s).clamp(1, self.path.len() - 1) - 1;
-        let (a, b) = (self.path[i], self.path[i + 1]);
-        let seg = self.arc[i + 1] - self.arc[i];
-        let f = if seg > 0.0 { ((s - self.arc[i]) / seg).clamp(0.0, 1.0) } else { 1.0 };
-        let pos = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
-        let dir = if seg > 0.0 { [(b[0] - a[0]) / seg, (b[1] - a[1]) / seg] } else { [1.0, 0.0] };
+        let total = self.grid.length();
+        let s = (self.grid.progress(z) + self.params.lookahead).min(total);
+        let (pos, dir) = self.grid.at(s);
         let speed = if s < total { self.params.speed } else { 0.0 };
         Guidance {
             sample: RefSample {
@@ -268,168 +205,6 @@ impl Navigator {
             },
             across: [-dir[1], dir[0]],
         }
-    }
-
-    /// Plan from `z` to the first clear reference point; false if there is none or no path.
-    fn plan<W: PotentialField + ?Sized>(&mut self, t: f64, z: Vec2, reference: &Reference, world: &W) -> bool {
-        let p = self.params;
-        self.plans += 1;
-        let steps = libm::ceil(p.horizon / 0.25) as usize;
-        let goal = (0..=steps)
-            .map(|k| reference.sample(t + 0.25 * k as f64).pos)
-            .find(|&g| self.clearance(world, g, t) >= p.clearance);
-        let Some(goal) = goal else { return false };
-        // the planning box
-        let m = p.window_margin;
-        let lo = [z[0].min(goal[0]) - m, z[1].min(goal[1]) - m];
-        let hi = [z[0].max(goal[0]) + m, z[1].max(goal[1]) + m];
-        if !(lo.iter().chain(&hi).all(|v| v.is_finite())) {
-            return false;
-        }
-        let cap = self.blocked.len() as f64;
-        let mut h = p.resolution;
-        let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
-        if area / (h * h) > cap {
-            h = libm::sqrt(area / cap) * 1.01;
-        }
-        let nx = (libm::ceil((hi[0] - lo[0]) / h) as usize).max(1);
-        let ny = (libm::ceil((hi[1] - lo[1]) / h) as usize).max(1);
-        if nx * ny > self.blocked.len() {
-            return false;
-        }
-        let centre = |ix: usize, iy: usize| [lo[0] + (ix as f64 + 0.5) * h, lo[1] + (iy as f64 + 0.5) * h];
-        for iy in 0..ny {
-            for ix in 0..nx {
-                let c = self.clearance(world, centre(ix, iy), t);
-                let k = iy * nx + ix;
-                self.clear[k] = c as f32;
-                self.blocked[k] = c < p.hard_clearance;
-            }
-        }
-        let cell = |q: Vec2| {
-            let ix = (((q[0] - lo[0]) / h) as usize).min(nx - 1);
-            let iy = (((q[1] - lo[1]) / h) as usize).min(ny - 1);
-            iy * nx + ix
-        };
-        let (start, target) = (cell(z), cell(goal));
-        // the robot's own cell is never blocked (it may sit at the barrier)
-        self.blocked[start] = false;
-        if self.blocked[target] {
-            return false;
-        }
-        // A* with lazily deleted heap entries; keys are f64 bits of non-negative costs (ordered)
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.closed.iter_mut().for_each(|s| *s = 0);
-            self.generation = 1;
-        }
-        let gen = self.generation;
-        self.heap.clear();
-        let (tx, ty) = ((target % nx) as f64, (target / nx) as f64);
-        let heur = |k: usize| hypot((k % nx) as f64 - tx, (k / nx) as f64 - ty) * h;
-        self.g[start] = 0.0;
-        self.stamp[start] = gen;
-        self.parent[start] = start as u32;
-        self.heap.push(Reverse((heur(start).to_bits(), start as u32)));
-        let mut found = false;
-        while let Some(Reverse((_, k))) = self.heap.pop() {
-            let k = k as usize;
-            if self.closed[k] == gen {
-                continue;
-            }
-            self.closed[k] = gen;
-            if k == target {
-                found = true;
-                break;
-            }
-            let (kx, ky) = ((k % nx) as i64, (k / nx) as i64);
-            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
-                let (jx, jy) = (kx + dx, ky + dy);
-                if jx < 0 || jy < 0 || jx >= nx as i64 || jy >= ny as i64 {
-                    continue;
-                }
-                let j = jy as usize * nx + jx as usize;
-                if self.blocked[j] || self.closed[j] == gen {
-                    continue;
-                }
-                // no corner cutting between two blocked cells
-                if dx != 0
-                    && dy != 0
-                    && (self.blocked[ky as usize * nx + jx as usize] || self.blocked[jy as usize * nx + kx as usize])
-                {
-                    continue;
-                }
-                let c = self.clear[j] as f64;
-                let pen = if c < p.clearance { 1.0 + 4.0 * (1.0 - c / p.clearance) } else { 1.0 };
-                let step = if dx != 0 && dy != 0 { core::f64::consts::SQRT_2 } else { 1.0 } * h * pen;
-                let ng = self.g[k] + step;
-                if self.stamp[j] != gen || ng < self.g[j] {
-                    self.stamp[j] = gen;
-                    self.g[j] = ng;
-                    self.parent[j] = k as u32;
-                    if self.heap.len() == self.heap.capacity() {
-                        return false;
-                    }
-                    self.heap.push(Reverse(((ng + heur(j)).to_bits(), j as u32)));
-                }
-            }
-        }
-        if !found {
-            return false;
-        }
-        // the cell chain, target back to start
-        self.cells.clear();
-        let mut k = target;
-        while k != start && self.cells.len() < self.cells.capacity() {
-            self.cells.push(k as u32);
-            k = self.parent[k] as usize;
-        }
-        self.cells.push(start as u32);
-        // string pulling: from each anchor, the farthest later cell reachable in a clear straight
-        // line (a shortcut is kept only where it keeps `clearance`, or the grid path's own
-        // clearance where that is lower: never tighter than the grid path)
-        self.path.clear();
-        self.path.push(z);
-        let n = self.cells.len();
-        let pt = |c: u32| centre(c as usize % nx, c as usize / nx);
-        let mut i = n - 1; // the start cell (cells run target..start)
-        let mut anchor = z;
-        while i > 0 && self.path.len() < MAX_PATH - 1 {
-            let mut best = i - 1;
-            let mut j = 0;
-            // look from the far end down: the first clear shortcut is the longest
-            while j + 1 < i {
-                let c = self.cells[j];
-                let need = p.clearance.min(self.min_clear_between(j, i));
-                if self.segment_clear(world, anchor, pt(c), t, need) {
-                    best = j;
-                    break;
-                }
-                // coarse search: skip ahead in strides on long paths
-                j += 1 + (i - j) / 16;
-            }
-            anchor = pt(self.cells[best]);
-            self.path.push(anchor);
-            i = best;
-        }
-        // end exactly at the goal
-        if let Some(last) = self.path.last_mut() {
-            *last = goal;
-        }
-        self.arc.clear();
-        let mut s = 0.0;
-        self.arc.push(0.0);
-        for w in self.path.windows(2) {
-            s += hypot(w[1][0] - w[0][0], w[1][1] - w[0][1]);
-            self.arc.push(s);
-        }
-        true
-    }
-
-    /// The smallest clearance of the grid path's cells `cells[j..=i]`, m.
-    fn min_clear_between(&self, j: usize, i: usize) -> f64 {
-        self.cells[j..=i].iter().map(|&c| self.clear[c as usize] as f64).fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -458,22 +233,22 @@ mod tests {
     fn plans_around_a_wall_with_clearance() {
         let world = wall_world();
         let reference = Reference::Line(Line::default());
-        let mut nav = Navigator::new(DetourParams::default(), 0.3);
+        let mut nav = Navigator::new(DetourParams::default(), 0.3, 0.0);
+        let st = nav.settings;
         // the time at which the paper's line reference is beyond the wall
         let t = (0..2000).map(|k| 0.1 * k as f64).find(|&t| reference.sample(t).pos[0] > 3.2).unwrap();
         let z = [1.2, 1.2];
-        assert!(!nav.segment_clear(&world, z, reference.sample(t).pos, t, 0.4));
-        assert!(nav.segment_clear(&world, [0.0, 0.0], [0.5, 0.5], t, 0.4));
-        assert!(nav.plan(t, z, &reference, &world));
-        let path = nav.path.clone();
+        let goal = reference.sample(t).pos;
+        assert!(!GridPlanner::segment_clear(&world, z, goal, t, 0.4, &st));
+        assert!(GridPlanner::segment_clear(&world, [0.0, 0.0], [0.5, 0.5], t, 0.4, &st));
+        assert!(nav.grid.plan(&world, z, goal, t, &st));
+        let path = nav.grid.path().to_vec();
         assert!(path.len() >= 3, "{path:?}");
         // every segment of the pulled path keeps the hard clearance, and goes around the wall's end
         for w in path.windows(2) {
-            assert!(nav.segment_clear(&world, w[0], w[1], t, 0.05), "{w:?}");
+            assert!(GridPlanner::segment_clear(&world, w[0], w[1], t, 0.05, &st), "{w:?}");
         }
-        let goal = *path.last().unwrap();
-        assert!(nav.clearance(&world, goal, t) >= 0.4);
-        assert!(goal[0] > 2.0 && goal[1] > 2.0, "{goal:?}");
+        assert_eq!(*path.last().unwrap(), goal);
         // the carrot is on the path, ahead of the robot, moving at the planner's speed
         nav.guided = true;
         let g = nav.carrot(z);

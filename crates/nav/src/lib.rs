@@ -25,6 +25,7 @@ pub mod detour;
 pub mod local_map;
 mod math;
 pub mod obstacles;
+pub mod planner;
 pub mod reference;
 pub mod scan;
 pub mod session;

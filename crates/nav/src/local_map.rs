@@ -34,6 +34,7 @@ use wmr_core::params::Valid;
 use wmr_core::potential::{Near, MAX_NEARBY};
 use wmr_core::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape, Vec2};
 
+use crate::planner::{Clearance, PlanSettings};
 use crate::scan::{Reading, Scan};
 
 wmr_core::params! {
@@ -228,6 +229,137 @@ impl LocalMap {
             if d2.is_finite() {
                 self.near.push(Obstacle::new(shape(p), self.avoidance));
             }
+        }
+    }
+}
+
+impl LocalMap {
+    /// The point's clearance `L - d_s` from `z` (m) for a point robot.
+    #[inline]
+    fn point_clearance(&self, p: Vec2, z: Vec2) -> f64 {
+        libm::hypot(p[0] - z[0], p[1] - z[1]) - self.params.point_radius - self.avoidance.d_s
+    }
+}
+
+/// The planners see every stored point (the controller's potential and safety layer only the
+/// nearest per sector, [`LocalMap::nearby_points`]).
+impl Clearance for LocalMap {
+    fn clearance(&self, z: Vec2, _t: f64, range: f64) -> f64 {
+        // the cells within `range` plus a point's radius and d_s of z
+        let r = range + self.params.point_radius + self.avoidance.d_s;
+        let (lo, hi) = (self.key([z[0] - r, z[1] - r]), self.key([z[0] + r, z[1] + r]));
+        // a window that wraps around the grid would visit cells twice: look at every point then
+        let span = (hi.0 as i64 - lo.0 as i64 + 1).max(hi.1 as i64 - lo.1 as i64 + 1);
+        let mut best = range;
+        if span >= self.n as i64 || span * span > self.occupied.len() as i64 {
+            for &slot in &self.occupied {
+                best = best.min(self.point_clearance(self.cells[slot as usize].point, z));
+            }
+            return best;
+        }
+        for y in lo.1..=hi.1 {
+            for x in lo.0..=hi.0 {
+                let c = &self.cells[self.slot((x, y))];
+                if c.key == (x, y) {
+                    best = best.min(self.point_clearance(c.point, z));
+                }
+            }
+        }
+        best
+    }
+
+    /// A distance transform of the stored points over the grid: each cell keeps the nearest
+    /// point found among its own and its neighbours' (two passes, the 8-neighbour "dead
+    /// reckoning" transform: exact but for rare ties), in time linear in the cells.
+    fn clearance_grid(
+        &self,
+        origin: Vec2,
+        h: f64,
+        nx: usize,
+        ny: usize,
+        _t: f64,
+        s: &PlanSettings,
+        clear: &mut [f32],
+        blocked: &mut [bool],
+        scratch: &mut [u32],
+    ) {
+        let n = nx * ny;
+        // the nearest point found so far per cell, as an index into `occupied`
+        let centre = |k: usize| [origin[0] + ((k % nx) as f64 + 0.5) * h, origin[1] + ((k / nx) as f64 + 0.5) * h];
+        let cand = &mut scratch[..n];
+        cand.fill(u32::MAX);
+        let reach = s.range + self.params.point_radius + self.avoidance.d_s + s.inflate;
+        let dist2 = |k: usize, i: u32| {
+            let p = self.cells[self.occupied[i as usize] as usize].point;
+            let c = centre(k);
+            (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1])
+        };
+        // seed: each point into its (clamped) cell, if near the box
+        for (i, &slot) in self.occupied.iter().enumerate() {
+            let p = self.cells[slot as usize].point;
+            let fx = (p[0] - origin[0]) / h;
+            let fy = (p[1] - origin[1]) / h;
+            let rx = reach / h;
+            if fx < -rx || fy < -rx || fx > nx as f64 + rx || fy > ny as f64 + rx {
+                continue;
+            }
+            let kx = (libm::floor(fx).max(0.0) as usize).min(nx - 1);
+            let ky = (libm::floor(fy).max(0.0) as usize).min(ny - 1);
+            let k = ky * nx + kx;
+            if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
+                cand[k] = i as u32;
+            }
+        }
+        let relax = |cand: &mut [u32], k: usize, j: usize| {
+            let c = cand[j];
+            if c != u32::MAX && (cand[k] == u32::MAX || dist2(k, c) < dist2(k, cand[k])) {
+                cand[k] = c;
+            }
+        };
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let k = iy * nx + ix;
+                if ix > 0 {
+                    relax(cand, k, k - 1);
+                }
+                if iy > 0 {
+                    relax(cand, k, k - nx);
+                    if ix > 0 {
+                        relax(cand, k, k - nx - 1);
+                    }
+                    if ix + 1 < nx {
+                        relax(cand, k, k - nx + 1);
+                    }
+                }
+            }
+        }
+        for iy in (0..ny).rev() {
+            for ix in (0..nx).rev() {
+                let k = iy * nx + ix;
+                if ix + 1 < nx {
+                    relax(cand, k, k + 1);
+                }
+                if iy + 1 < ny {
+                    relax(cand, k, k + nx);
+                    if ix + 1 < nx {
+                        relax(cand, k, k + nx + 1);
+                    }
+                    if ix > 0 {
+                        relax(cand, k, k + nx - 1);
+                    }
+                }
+            }
+        }
+        for k in 0..n {
+            let mut c = s.range;
+            if cand[k] != u32::MAX {
+                c = c.min(libm::sqrt(dist2(k, cand[k])) - self.params.point_radius - self.avoidance.d_s);
+            }
+            if s.inflate > 0.0 {
+                c -= s.inflate;
+            }
+            clear[k] = c as f32;
+            blocked[k] = c < s.hard_clearance;
         }
     }
 }

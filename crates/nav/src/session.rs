@@ -33,11 +33,12 @@
 use alloc::vec::Vec;
 
 use wmr_core::reference::RefSample;
-use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, PotentialField, Vec2};
+use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, Vec2};
 
 use crate::detour::Navigator;
 use crate::local_map::LocalMap;
 use crate::obstacles::ObstacleMap;
+use crate::planner::Clearance;
 use crate::reference::Reference;
 use crate::scan::{Scan, ScanError};
 
@@ -445,7 +446,7 @@ impl Session {
 /// point of its path instead of the reference `r` when the way is blocked.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn control<W: PotentialField + ?Sized>(
+fn control<W: Clearance + ?Sized>(
     controller: &mut Controller,
     navigator: &mut Option<Navigator>,
     reference: &Reference,

@@ -150,7 +150,7 @@ pub fn session(scenario: &Scenario) -> Session {
     let obstacles = obstacles(&s);
     let navigator = s.controller.detour.filter(|d| d.enabled).map(|p| {
         let max_d_s = obstacles.iter().map(|o| o.avoidance.d_s).fold(0.0, f64::max);
-        Navigator::new(p, max_d_s)
+        Navigator::new(p, max_d_s, params.footprint.inner_radius())
     });
     // the map's grid lists what the safety layer and the planner look at (from a footprint's
     // edge: as far again as the footprint reaches from P0)

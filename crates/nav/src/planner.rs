@@ -1,0 +1,385 @@
+//! Planning on a grid of clearances, shared by the detour planner ([`crate::detour`]) and the
+//! goal planner ([`crate::goal`]).
+//!
+//! A grid of `resolution` m cells over the box around the start and the goal (grown by
+//! `window_margin`, at most the planner's capacity of cells: the cell grows to respect it)
+//! holds each cell's clearance `c = min_i (L_i - d_s,i)` from the world the controller knows
+//! ([`Clearance`]); cells with `c < hard_clearance` are blocked; A* (8 neighbours, no corner
+//! cutting, cost = length times `1 + 4 (1 - c / clearance)` where `c < clearance`) finds the
+//! cheapest path; string pulling shortens it, each shortcut kept only where it keeps
+//! `clearance` (never tighter than the grid path's own clearance).
+//!
+//! With a footprint polygon the planner plans for the largest disc about P0 inside it
+//! (`inflate`, its inner radius, is taken off every clearance): optimistic about the corners,
+//! which the controller's safety layer watches with the exact polygon.
+//!
+//! Every buffer is allocated when the planner is built; planning allocates nothing.
+
+use alloc::collections::BinaryHeap;
+use alloc::vec;
+use alloc::vec::Vec;
+use core::cmp::Reverse;
+
+use wmr_core::potential::{Near, MAX_NEARBY};
+use wmr_core::{PotentialField, Vec2};
+
+use crate::math::hypot;
+
+/// What a planner asks of the world it plans in: clearances anywhere, not only near the robot.
+pub trait Clearance: PotentialField {
+    /// The clearance `min_i (L_i - d_s,i)` at the point `z` (m) at time `t` (s) over
+    /// everything the controller knows, capped at `range` (m).
+    fn clearance(&self, z: Vec2, t: f64, range: f64) -> f64 {
+        let mut near = [Near::default(); MAX_NEARBY];
+        let n = self.nearby(z, t, range, &mut near);
+        if n == 0 {
+            range
+        } else {
+            (near[0].l - near[0].d_s).min(range)
+        }
+    }
+
+    /// The clearances (capped at `s.range`, `s.inflate` taken off) at the centres of the
+    /// `nx x ny` cells of side `h` (m) from `origin` (m, the lower left corner), row by row into
+    /// `clear`, and whether each is below `s.hard_clearance` into `blocked` (all three at least
+    /// `nx ny` long; `scratch` is a buffer the implementation may use as it likes).
+    #[allow(clippy::too_many_arguments)]
+    fn clearance_grid(
+        &self,
+        origin: Vec2,
+        h: f64,
+        nx: usize,
+        ny: usize,
+        t: f64,
+        s: &PlanSettings,
+        clear: &mut [f32],
+        blocked: &mut [bool],
+        scratch: &mut [u32],
+    ) {
+        let _ = scratch;
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let z = [origin[0] + (ix as f64 + 0.5) * h, origin[1] + (iy as f64 + 0.5) * h];
+                let c = GridPlanner::clearance(self, z, t, s);
+                let k = iy * nx + ix;
+                clear[k] = c as f32;
+                blocked[k] = c < s.hard_clearance;
+            }
+        }
+    }
+}
+
+impl Clearance for crate::obstacles::ObstacleMap {}
+
+/// How a plan is made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanSettings {
+    /// Grid cell size, m.
+    pub resolution: f64,
+    /// Growth of the planning box around start and goal, m.
+    pub window_margin: f64,
+    /// Clearance a way must keep to count as clear, m.
+    pub clearance: f64,
+    /// Clearance below which a cell is blocked, m.
+    pub hard_clearance: f64,
+    /// The range of the clearance queries, m.
+    pub range: f64,
+    /// Taken off every clearance: the footprint's inner radius (0 for a point robot), m.
+    pub inflate: f64,
+}
+
+/// Largest number of points of a (string-pulled) path.
+pub const MAX_PATH: usize = 4096;
+
+/// The grid planner's buffers and its last path.
+#[derive(Clone, Debug)]
+pub struct GridPlanner {
+    blocked: Vec<bool>,
+    clear: Vec<f32>,
+    g: Vec<f64>,
+    parent: Vec<u32>,
+    stamp: Vec<u32>,
+    closed: Vec<u32>,
+    generation: u32,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    cells: Vec<u32>,
+    /// The last path (points, m) and its cumulative lengths (m).
+    path: Vec<Vec2>,
+    arc: Vec<f64>,
+    /// Number of plans made (a diagnostic).
+    pub plans: u64,
+}
+
+impl GridPlanner {
+    /// A planner of at most `max_cells` cells (at least 16).
+    pub fn new(max_cells: usize) -> Self {
+        let n = max_cells.max(16);
+        Self {
+            blocked: vec![false; n],
+            clear: vec![0.0; n],
+            g: vec![0.0; n],
+            parent: vec![0; n],
+            stamp: vec![0; n],
+            closed: vec![0; n],
+            generation: 0,
+            heap: BinaryHeap::with_capacity(8 * n),
+            cells: Vec::with_capacity(n),
+            path: Vec::with_capacity(MAX_PATH),
+            arc: Vec::with_capacity(MAX_PATH),
+            plans: 0,
+        }
+    }
+
+    /// The last path's points, m (empty before a plan, or after [`clear`](Self::clear)).
+    pub fn path(&self) -> &[Vec2] {
+        &self.path
+    }
+
+    /// The cumulative lengths of the last path's points, m.
+    pub fn arc(&self) -> &[f64] {
+        &self.arc
+    }
+
+    /// Forget the path.
+    pub fn clear(&mut self) {
+        self.path.clear();
+        self.arc.clear();
+    }
+
+    /// The clearance at `z` (m) with `s.inflate` taken off.
+    #[inline]
+    pub fn clearance<W: Clearance + ?Sized>(world: &W, z: Vec2, t: f64, s: &PlanSettings) -> f64 {
+        let c = world.clearance(z, t, s.range);
+        if s.inflate > 0.0 {
+            c - s.inflate
+        } else {
+            c
+        }
+    }
+
+    /// True if the segment `a -> b` keeps clearance `need` all along (sphere tracing).
+    pub fn segment_clear<W: Clearance + ?Sized>(
+        world: &W,
+        a: Vec2,
+        b: Vec2,
+        t: f64,
+        need: f64,
+        s: &PlanSettings,
+    ) -> bool {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = hypot(d[0], d[1]);
+        if !len.is_finite() {
+            return false;
+        }
+        let min_step = 0.25 * s.resolution;
+        let mut at = 0.0;
+        loop {
+            let f = if len > 0.0 { (at / len).min(1.0) } else { 1.0 };
+            let p = [a[0] + f * d[0], a[1] + f * d[1]];
+            let c = Self::clearance(world, p, t, s);
+            if c < need {
+                return false;
+            }
+            if at >= len {
+                return true;
+            }
+            at = (at + (c - need).max(min_step)).min(len);
+        }
+    }
+
+    /// Plan from `z` to `goal` (m); false if there is no way (the path is then cleared).
+    pub fn plan<W: Clearance + ?Sized>(&mut self, world: &W, z: Vec2, goal: Vec2, t: f64, p: &PlanSettings) -> bool {
+        self.plans += 1;
+        let found = self.search(world, z, goal, t, p);
+        if !found {
+            self.clear();
+        }
+        found
+    }
+
+    fn search<W: Clearance + ?Sized>(&mut self, world: &W, z: Vec2, goal: Vec2, t: f64, p: &PlanSettings) -> bool {
+        // the planning box
+        let m = p.window_margin;
+        let lo = [z[0].min(goal[0]) - m, z[1].min(goal[1]) - m];
+        let hi = [z[0].max(goal[0]) + m, z[1].max(goal[1]) + m];
+        if !(lo.iter().chain(&hi).all(|v| v.is_finite())) {
+            return false;
+        }
+        let cap = self.blocked.len() as f64;
+        let mut h = p.resolution;
+        let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+        if area / (h * h) > cap {
+            h = libm::sqrt(area / cap) * 1.01;
+        }
+        let nx = (libm::ceil((hi[0] - lo[0]) / h) as usize).max(1);
+        let ny = (libm::ceil((hi[1] - lo[1]) / h) as usize).max(1);
+        if nx * ny > self.blocked.len() {
+            return false;
+        }
+        let centre = |ix: usize, iy: usize| [lo[0] + (ix as f64 + 0.5) * h, lo[1] + (iy as f64 + 0.5) * h];
+        // the parents' buffer is free until the search: the clearance's scratch
+        world.clearance_grid(lo, h, nx, ny, t, p, &mut self.clear, &mut self.blocked, &mut self.parent);
+        let cell = |q: Vec2| {
+            let ix = (((q[0] - lo[0]) / h) as usize).min(nx - 1);
+            let iy = (((q[1] - lo[1]) / h) as usize).min(ny - 1);
+            iy * nx + ix
+        };
+        let (start, target) = (cell(z), cell(goal));
+        // the robot's own cell is never blocked (it may sit at the barrier)
+        self.blocked[start] = false;
+        if self.blocked[target] {
+            return false;
+        }
+        // A* with lazily deleted heap entries; keys are f64 bits of non-negative costs (ordered)
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.closed.iter_mut().for_each(|s| *s = 0);
+            self.generation = 1;
+        }
+        let gen = self.generation;
+        self.heap.clear();
+        let (tx, ty) = ((target % nx) as f64, (target / nx) as f64);
+        let heur = |k: usize| hypot((k % nx) as f64 - tx, (k / nx) as f64 - ty) * h;
+        self.g[start] = 0.0;
+        self.stamp[start] = gen;
+        self.parent[start] = start as u32;
+        self.heap.push(Reverse((heur(start).to_bits(), start as u32)));
+        let mut found = false;
+        while let Some(Reverse((_, k))) = self.heap.pop() {
+            let k = k as usize;
+            if self.closed[k] == gen {
+                continue;
+            }
+            self.closed[k] = gen;
+            if k == target {
+                found = true;
+                break;
+            }
+            let (kx, ky) = ((k % nx) as i64, (k / nx) as i64);
+            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
+                let (jx, jy) = (kx + dx, ky + dy);
+                if jx < 0 || jy < 0 || jx >= nx as i64 || jy >= ny as i64 {
+                    continue;
+                }
+                let j = jy as usize * nx + jx as usize;
+                if self.blocked[j] || self.closed[j] == gen {
+                    continue;
+                }
+                // no corner cutting between two blocked cells
+                if dx != 0
+                    && dy != 0
+                    && (self.blocked[ky as usize * nx + jx as usize] || self.blocked[jy as usize * nx + kx as usize])
+                {
+                    continue;
+                }
+                let c = self.clear[j] as f64;
+                let pen = if c < p.clearance { 1.0 + 4.0 * (1.0 - c / p.clearance) } else { 1.0 };
+                let step = if dx != 0 && dy != 0 { core::f64::consts::SQRT_2 } else { 1.0 } * h * pen;
+                let ng = self.g[k] + step;
+                if self.stamp[j] != gen || ng < self.g[j] {
+                    self.stamp[j] = gen;
+                    self.g[j] = ng;
+                    self.parent[j] = k as u32;
+                    if self.heap.len() == self.heap.capacity() {
+                        return false;
+                    }
+                    self.heap.push(Reverse(((ng + heur(j)).to_bits(), j as u32)));
+                }
+            }
+        }
+        if !found {
+            return false;
+        }
+        // the cell chain, target back to start
+        self.cells.clear();
+        let mut k = target;
+        while k != start && self.cells.len() < self.cells.capacity() {
+            self.cells.push(k as u32);
+            k = self.parent[k] as usize;
+        }
+        self.cells.push(start as u32);
+        // string pulling: from each anchor, the farthest later cell reachable in a clear straight
+        // line (a shortcut is kept only where it keeps `clearance`, or the grid path's own
+        // clearance where that is lower: never tighter than the grid path)
+        self.path.clear();
+        self.path.push(z);
+        let n = self.cells.len();
+        let pt = |c: u32| centre(c as usize % nx, c as usize / nx);
+        let mut i = n - 1; // the start cell (cells run target..start)
+        let mut anchor = z;
+        while i > 0 && self.path.len() < MAX_PATH - 1 {
+            let mut best = i - 1;
+            let mut j = 0;
+            // look from the far end down: the first clear shortcut is the longest
+            while j + 1 < i {
+                let c = self.cells[j];
+                let need = p.clearance.min(self.min_clear_between(j, i));
+                if Self::segment_clear(world, anchor, pt(c), t, need, p) {
+                    best = j;
+                    break;
+                }
+                // coarse search: skip ahead in strides on long paths
+                j += 1 + (i - j) / 16;
+            }
+            anchor = pt(self.cells[best]);
+            self.path.push(anchor);
+            i = best;
+        }
+        // end exactly at the goal
+        if let Some(last) = self.path.last_mut() {
+            *last = goal;
+        }
+        self.arc.clear();
+        let mut s = 0.0;
+        self.arc.push(0.0);
+        for w in self.path.windows(2) {
+            s += hypot(w[1][0] - w[0][0], w[1][1] - w[0][1]);
+            self.arc.push(s);
+        }
+        true
+    }
+
+    /// The smallest clearance of the grid path's cells `cells[j..=i]`, m.
+    fn min_clear_between(&self, j: usize, i: usize) -> f64 {
+        self.cells[j..=i].iter().map(|&c| self.clear[c as usize] as f64).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The arc length (m) of the point of the path nearest `z`.
+    pub fn progress(&self, z: Vec2) -> f64 {
+        let (mut best, mut best_s) = (f64::INFINITY, 0.0);
+        for i in 0..self.path.len().saturating_sub(1) {
+            let (a, b) = (self.path[i], self.path[i + 1]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let l2 = d[0] * d[0] + d[1] * d[1];
+            let f = if l2 > 0.0 { (((z[0] - a[0]) * d[0] + (z[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            let q = [a[0] + f * d[0] - z[0], a[1] + f * d[1] - z[1]];
+            let dist = q[0] * q[0] + q[1] * q[1];
+            if dist < best {
+                best = dist;
+                best_s = self.arc[i] + f * libm::sqrt(l2);
+            }
+        }
+        best_s
+    }
+
+    /// The point at arc length `s` (m) and the unit direction of its segment.
+    pub fn at(&self, s: f64) -> (Vec2, Vec2) {
+        let n = self.path.len();
+        if n < 2 {
+            return (self.path.first().copied().unwrap_or([0.0; 2]), [1.0, 0.0]);
+        }
+        let i = self.arc.partition_point(|&a| a <= s).clamp(1, n - 1) - 1;
+        let (a, b) = (self.path[i], self.path[i + 1]);
+        let seg = self.arc[i + 1] - self.arc[i];
+        let f = if seg > 0.0 { ((s - self.arc[i]) / seg).clamp(0.0, 1.0) } else { 1.0 };
+        let pos = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
+        let dir = if seg > 0.0 { [(b[0] - a[0]) / seg, (b[1] - a[1]) / seg] } else { [1.0, 0.0] };
+        (pos, dir)
+    }
+
+    /// The path's length, m.
+    pub fn length(&self) -> f64 {
+        self.arc.last().copied().unwrap_or(0.0)
+    }
+}
