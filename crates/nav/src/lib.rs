@@ -9,6 +9,8 @@
 //!   else's loop (measurement in, wheel torques out);
 //! - [`obstacles`]: the obstacles the controller is told about, indexed, and which it knows;
 //! - [`detour`]: the detour planner that gets the robot out of the potential's local minima;
+//! - [`goal`]: going to a goal: a planned path with a speed profile as the reference;
+//! - [`planner`]: the grid planner both plan with;
 //! - [`local_map`]: the controller's own map when it sees only scans ([`scan`]);
 //! - [`reference`]: the references, with the waypoint spline's storage.
 //!
@@ -22,6 +24,7 @@
 extern crate alloc;
 
 pub mod detour;
+pub mod goal;
 pub mod local_map;
 mod math;
 pub mod obstacles;

@@ -146,6 +146,13 @@ impl GridPlanner {
         self.arc.clear();
     }
 
+    /// Make the path the straight line from `a` to `b` (m).
+    pub fn straight(&mut self, a: Vec2, b: Vec2) {
+        self.clear();
+        self.path.extend_from_slice(&[a, b]);
+        self.arc.extend_from_slice(&[0.0, hypot(b[0] - a[0], b[1] - a[1])]);
+    }
+
     /// The clearance at `z` (m) with `s.inflate` taken off.
     #[inline]
     pub fn clearance<W: Clearance + ?Sized>(world: &W, z: Vec2, t: f64, s: &PlanSettings) -> f64 {

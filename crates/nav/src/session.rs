@@ -36,6 +36,7 @@ use wmr_core::reference::RefSample;
 use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, Vec2};
 
 use crate::detour::Navigator;
+use crate::goal::GoalPlanner;
 use crate::local_map::LocalMap;
 use crate::obstacles::ObstacleMap;
 use crate::planner::Clearance;
@@ -161,6 +162,10 @@ pub struct Session {
     local0: Option<LocalMap>,
     /// The latest scan handed in, folded into the local map at the next step.
     pending: PendingScan,
+    /// Going to a goal: the planner whose path is the reference (then no detour planner).
+    goal: Option<GoalPlanner>,
+    /// The goal planner as built, for [`reset`](Self::reset).
+    goal0: Option<GoalPlanner>,
 }
 
 /// A scan's geometry and ranges, copied into a buffer made when the session was built.
@@ -208,6 +213,18 @@ impl Session {
         self.local0 = Some(map.clone());
         self.local = Some(map);
         self
+    }
+
+    /// The same session going to a goal: `planner`'s path, time-parametrized, is the reference.
+    pub fn with_goal(mut self, planner: GoalPlanner) -> Self {
+        self.goal0 = Some(planner.clone());
+        self.goal = Some(planner);
+        self
+    }
+
+    /// The goal planner, if the session goes to a goal.
+    pub fn goal(&self) -> Option<&GoalPlanner> {
+        self.goal.as_ref()
     }
 
     /// The local map from scans, if the controller sees through a lidar.
@@ -268,6 +285,8 @@ impl Session {
             local: None,
             local0: None,
             pending: PendingScan::default(),
+            goal: None,
+            goal0: None,
         }
     }
 
@@ -327,6 +346,7 @@ impl Session {
         self.last_cmd = Command::default();
         self.navigator = self.navigator0.clone();
         self.local = self.local0.clone();
+        self.goal = self.goal0.clone();
         self.pending.fresh = false;
     }
 
@@ -364,31 +384,22 @@ impl Session {
     #[inline(always)]
     pub fn step_sincos(&mut self, t: f64, m: &Measurement, sincos: (f64, f64), sense_at: Vec2) -> Command {
         self.world.sense(sense_at, t);
-        let r = self.reference.sample(t);
         if !self.started {
             // the observer starts at the first measurement
             self.controller = Controller::new(self.params, m);
             self.started = true;
         }
-        let cmd = match &mut self.local {
+        let mut planners =
+            Planners { navigator: &mut self.navigator, goal: &mut self.goal, reference: &self.reference };
+        let (cmd, r) = match &mut self.local {
             Some(map) => {
                 if self.pending.fresh {
                     self.pending.fresh = false;
                     map.integrate(&self.pending.view(), [m.x, m.y, m.theta]);
                 }
-                control(&mut self.controller, &mut self.navigator, &self.reference, &*map, m, sincos, r, t, self.dt)
+                control(&mut self.controller, &mut planners, &*map, m, sincos, t, self.dt)
             }
-            None => control(
-                &mut self.controller,
-                &mut self.navigator,
-                &self.reference,
-                &self.world,
-                m,
-                sincos,
-                r,
-                t,
-                self.dt,
-            ),
+            None => control(&mut self.controller, &mut planners, &self.world, m, sincos, t, self.dt),
         };
         self.t_prev = t;
         self.steps += 1;
@@ -442,28 +453,38 @@ impl Session {
     }
 }
 
-/// The controller's step on what it sees (`world`): the detour planner hands the controller a
-/// point of its path instead of the reference `r` when the way is blocked.
-#[allow(clippy::too_many_arguments)]
+/// What plans the reference the controller tracks.
+struct Planners<'a> {
+    navigator: &'a mut Option<Navigator>,
+    goal: &'a mut Option<GoalPlanner>,
+    reference: &'a Reference,
+}
+
+/// The controller's step on what it sees (`world`): the reference is the goal planner's, or
+/// the scenario's, for which the detour planner hands the controller a point of its path when
+/// the way is blocked. Returns the command and the reference the step tracked.
 #[inline(always)]
 fn control<W: Clearance + ?Sized>(
     controller: &mut Controller,
-    navigator: &mut Option<Navigator>,
-    reference: &Reference,
+    planners: &mut Planners<'_>,
     world: &W,
     m: &Measurement,
     sincos: (f64, f64),
-    r: RefSample,
     t: f64,
     dt: f64,
-) -> Command {
+) -> (Command, RefSample) {
+    if let Some(goal) = planners.goal.as_mut() {
+        let r = goal.update(t, m, world);
+        return (controller.step_sincos(m, sincos, &r, world, t, dt), r);
+    }
+    let r = planners.reference.sample(t);
     let mut r_ctrl = r;
-    if let Some(nav) = navigator {
-        let g = nav.update(t, [m.x, m.y], reference, world);
+    if let Some(nav) = planners.navigator.as_mut() {
+        let g = nav.update(t, [m.x, m.y], planners.reference, world);
         controller.set_guided(g.map(|g| g.across));
         if let Some(g) = g {
             r_ctrl = g.sample;
         }
     }
-    controller.step_sincos(m, sincos, &r_ctrl, world, t, dt)
+    (controller.step_sincos(m, sincos, &r_ctrl, world, t, dt), r)
 }

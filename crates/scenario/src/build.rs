@@ -10,6 +10,8 @@ use wmr_core::geometry::Polygon;
 use wmr_core::math::deg;
 use wmr_core::reference::{Circle, Goal, Lemniscate, Line, Sinusoid};
 use wmr_core::{Avoidance, ControllerParams, LawParams, Measurement, Obstacle, Plant, RobotParams};
+use wmr_nav::goal::{Goal as GoalTarget, GoalPlanner, GoalSettings};
+use wmr_nav::planner::PlanSettings;
 use wmr_nav::reference::{Ends, Spline};
 use wmr_nav::{LocalMap, Navigator, ObstacleMap, Reference, Session};
 
@@ -148,14 +150,21 @@ pub fn session(scenario: &Scenario) -> Session {
     let s = scenario.clone().resolve();
     let params = controller_params(&s);
     let obstacles = obstacles(&s);
-    let navigator = s.controller.detour.filter(|d| d.enabled).map(|p| {
+    let max_d_s = obstacles.iter().map(|o| o.avoidance.d_s).fold(s.avoidance.safe_distance, f64::max);
+    let goal = goal_planner(&s, &params, max_d_s);
+    // going to a goal, the goal planner plans around what is in the way: no detour planner
+    let navigator = s.controller.detour.filter(|d| d.enabled && goal.is_none()).map(|p| {
         let max_d_s = obstacles.iter().map(|o| o.avoidance.d_s).fold(0.0, f64::max);
         Navigator::new(p, max_d_s, params.footprint.inner_radius())
     });
     // the map's grid lists what the safety layer and the planner look at (from a footprint's
     // edge: as far again as the footprint reaches from P0)
-    let mut range =
-        params.safety.filter(|p| p.enabled).map_or(0.0, |p| p.range).max(navigator.as_ref().map_or(0.0, |n| n.range()));
+    let mut range = params
+        .safety
+        .filter(|p| p.enabled)
+        .map_or(0.0, |p| p.range)
+        .max(navigator.as_ref().map_or(0.0, |n| n.range()))
+        .max(goal.as_ref().map_or(0.0, |g| g.range()));
     let reach = params.footprint.outer_radius();
     if reach > 0.0 {
         range = range.max(s.avoidance.detection_distance) + reach;
@@ -171,10 +180,42 @@ pub fn session(scenario: &Scenario) -> Session {
         let avoidance = Avoidance { d_s: a.safe_distance, d_d: a.detection_distance };
         session = session.with_local_map(LocalMap::new(s.controller.local_map.unwrap_or_default(), avoidance));
     }
+    if let Some(g) = goal {
+        session = session.with_goal(g);
+    }
     match navigator {
         Some(n) => session.with_navigator(n),
         None => session,
     }
+}
+
+/// The goal planner of a goal reference: the grid settings of `[controller.detour]` (or its
+/// defaults), the goal's speed limit, and the deceleration the safety layer counts on (1 m/s^2
+/// without one) as the profile's acceleration.
+pub fn goal_planner(s: &Scenario, params: &ControllerParams, max_d_s: f64) -> Option<GoalPlanner> {
+    let ReferenceCfg::Goal { goal, heading_deg, tolerance, speed_limit } = &s.reference else { return None };
+    let d = s.controller.detour.unwrap_or_default();
+    let n = &params.nominal;
+    let accel =
+        params.safety.filter(|p| p.enabled).map_or(1.0, |p| p.brake(n.mass, n.wheel_radius, params.torque_limit));
+    let inflate = params.footprint.inner_radius();
+    let settings = GoalSettings {
+        plan: PlanSettings {
+            resolution: d.resolution,
+            window_margin: d.window_margin,
+            clearance: d.clearance,
+            hard_clearance: d.hard_clearance,
+            range: max_d_s + d.clearance + 2.0 * d.resolution + inflate,
+            inflate,
+        },
+        max_cells: d.max_cells,
+        lookahead: d.lookahead,
+        replan: d.replan,
+        accel,
+    };
+    let target =
+        GoalTarget { position: *goal, heading: heading_deg.map(deg), tolerance: *tolerance, speed_limit: *speed_limit };
+    Some(GoalPlanner::new(target, settings))
 }
 
 /// The initial measurement of a scenario's robot without sensor noise (its initial state),

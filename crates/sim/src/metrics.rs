@@ -139,6 +139,10 @@ pub struct Metrics {
     contacts: Option<[u64; 2]>,
     in_contact: bool,
     time_to_goal: Option<f64>,
+    /// A run that may stop early (at a goal): the last `final_window` of `(e_x, e_y, |e_theta|)`,
+    /// a ring of that many ticks (empty otherwise).
+    recent: Vec<[f64; 3]>,
+    recent_len: usize,
 }
 
 /// Below this true speed (m/s) a contact counts as the other's doing.
@@ -185,7 +189,16 @@ impl Metrics {
             contacts: None,
             in_contact: false,
             time_to_goal: None,
+            recent: Vec::new(),
+            recent_len: (w as usize).max(1),
         }
+    }
+
+    /// A run that may end early (at a goal): its final errors are the means over the last
+    /// `final_window` before it ends (a ring of that many ticks, allocated here).
+    pub fn with_early_end(mut self) -> Self {
+        self.recent = Vec::with_capacity(self.recent_len);
+        self
     }
 
     /// Count contact events, split by whether the robot was at rest (worlds with moving obstacles).
@@ -217,6 +230,14 @@ impl Metrics {
         self.max_e_xy = self.max_e_xy.max(e_xy);
         if f.integrates {
             self.iae += e_xy * self.dt;
+        }
+        if self.recent.capacity() > 0 {
+            let e = [r.e_x, r.e_y, r.e_theta.abs()];
+            if self.recent.len() < self.recent_len {
+                self.recent.push(e);
+            } else {
+                self.recent[(self.ticks as usize - 1) % self.recent_len] = e;
+            }
         }
         if k >= self.final_from {
             self.final_sum[0] += r.e_x;
@@ -256,8 +277,15 @@ impl Metrics {
     pub fn summary(&self, steps: u64, duration: f64, wall_seconds: f64) -> Summary {
         let n = self.ticks.max(1) as f64;
         let rms = |s: f64| (s / n).sqrt();
-        let fin = self.final_n.max(1) as f64;
-        let nan_if_none = |x: f64| if self.final_n == 0 { f64::NAN } else { x / fin };
+        // a run that ended early: the means over its own last window
+        let (final_sum, final_n) = if self.final_n == 0 && !self.recent.is_empty() {
+            let sum = self.recent.iter().fold([0.0; 3], |a, e| [a[0] + e[0], a[1] + e[1], a[2] + e[2]]);
+            (sum, self.recent.len() as u64)
+        } else {
+            (self.final_sum, self.final_n)
+        };
+        let fin = final_n.max(1) as f64;
+        let nan_if_none = |x: f64| if final_n == 0 { f64::NAN } else { x / fin };
         let eso = |i: usize| self.has_observer.then(|| rms(self.eso_sq[i]));
         Summary {
             status: Status::Completed,
@@ -268,9 +296,9 @@ impl Metrics {
             rms_e_theta: rms(self.sq[2]),
             max_e_xy: self.max_e_xy,
             iae_e_xy: self.iae,
-            final_e_x: nan_if_none(self.final_sum[0]),
-            final_e_y: nan_if_none(self.final_sum[1]),
-            final_abs_e_theta: nan_if_none(self.final_sum[2]),
+            final_e_x: nan_if_none(final_sum[0]),
+            final_e_y: nan_if_none(final_sum[1]),
+            final_abs_e_theta: nan_if_none(final_sum[2]),
             min_clearance: self.min_clearance.is_finite().then_some(self.min_clearance),
             collided: self.collided,
             avoidance_violated: self.violated,

@@ -201,6 +201,9 @@ impl Simulation {
         if self.world.obstacles().iter().any(|o| o.velocity != [0.0; 2]) {
             metrics = metrics.with_contacts();
         }
+        if self.goal.is_some() {
+            metrics = metrics.with_early_end();
+        }
         let mut diverged = None;
         let mut reached = false;
         while !self.finished() {

@@ -288,7 +288,8 @@ fn avoidance_and_start(s: &Scenario, v: &mut Checks) {
             ),
         );
     }
-    if r.footprint_radius.is_finite() && a.safe_distance.is_finite() && r.footprint_radius > a.safe_distance {
+    let circle = r.footprint.is_none();
+    if circle && r.footprint_radius.is_finite() && a.safe_distance.is_finite() && r.footprint_radius > a.safe_distance {
         v.warning(
             "avoidance.safe_distance",
             format!(
@@ -314,6 +315,9 @@ fn avoidance_and_start(s: &Scenario, v: &mut Checks) {
         return;
     }
     let start = [r.initial.x, r.initial.y];
+    let fp = crate::build::footprint(s);
+    let body = (fp.outer_radius() > 0.0 && r.initial.heading_deg.is_finite())
+        .then(|| fp.place(start, r.initial.heading_deg.to_radians().sin_cos()));
     let mut names: Vec<&str> = Vec::new();
     for (i, o) in s.obstacles.iter().enumerate() {
         let key = format!("obstacles[{i}]");
@@ -340,7 +344,12 @@ fn avoidance_and_start(s: &Scenario, v: &mut Checks) {
                     format!("d_s = {d_s} m of `{name}` must be smaller than its d_d = {d_d} m"),
                 );
             }
-            if r.footprint_radius.is_finite() && d_s.is_finite() && r.footprint_radius > d_s && d_s != a.safe_distance {
+            if circle
+                && r.footprint_radius.is_finite()
+                && d_s.is_finite()
+                && r.footprint_radius > d_s
+                && d_s != a.safe_distance
+            {
                 v.warning(
                     &format!("{key}.safe_distance"),
                     format!(
@@ -354,12 +363,18 @@ fn avoidance_and_start(s: &Scenario, v: &mut Checks) {
         if !start.iter().all(|c| c.is_finite()) || !d_s.is_finite() {
             continue;
         }
-        let l = o.shape().distance(start);
+        // from P0, or from the footprint polygon at the initial heading
+        let (l, collide) = match &body {
+            Some(b) => (b.distance_to(&o.shape(), [0.0; 2]).l, 0.0),
+            None => (o.shape().distance(start), r.footprint_radius),
+        };
         if !l.is_finite() {
             continue;
         }
-        if l < r.footprint_radius {
-            let how = if l <= 0.0 {
+        if l < collide || (body.is_some() && l <= 0.0) {
+            let how = if body.is_some() {
+                "under the footprint".to_string()
+            } else if l <= 0.0 {
                 "inside it".to_string()
             } else {
                 format!("{l:.3} m from its surface, less than the footprint radius {} m", r.footprint_radius)

@@ -1,0 +1,278 @@
+//! Going to a goal (`[reference] kind = "goal"`): a path planned on what the controller knows,
+//! time-parametrized, handed to the control law as its reference, replanned as the world model
+//! changes. The split of Nav2's `NavigateToPose`: the planner makes a path
+//! ([`crate::planner`]), a separate step gives it a speed profile, the law only tracks.
+//!
+//! - **Plan**: every `replan` seconds (and at the first step) a path from the measured position
+//!   to the goal on the controller's world (the obstacle list, or the lidar's local map, where
+//!   what was never seen is free), with the grid planner's clearance costs. When there is no way
+//!   (the goal is blocked as far as the robot knows), the last path is kept, or the straight line
+//!   to the goal at first.
+//! - **Speed profile**: on the path's corners `v <= sqrt(a / kappa)` with `kappa = 2 sin(phi / 2)
+//!   / lookahead` (a turn of `phi` spread over the lookahead), everywhere `v <= speed_limit`, and a
+//!   backward pass under the deceleration `a` (the one the safety layer counts on, which knows the
+//!   torque limit): `v^2` falls by at most `2 a ds`; zero at the goal. The reference's own speed
+//!   rises at `a` from the robot's (or, after a replan, from the reference's) up to the profile.
+//! - **Reference**: a point that runs along the path at the profile's speed, never more than
+//!   `lookahead` ahead of the robot's projection on the path (so a robot slowed by the safety
+//!   layer is waited for) and never behind it; its velocity is the profile's along the path, its
+//!   heading the path's.
+//!
+//! Every buffer is allocated when the planner is built.
+
+use alloc::vec::Vec;
+
+use wmr_core::{Measurement, RefSample, Vec2};
+
+use crate::math::{atan2, hypot};
+use crate::planner::{Clearance, GridPlanner, PlanSettings, MAX_PATH};
+
+/// Where to go.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Goal {
+    /// The goal, m.
+    pub position: Vec2,
+    /// The heading to arrive with, rad (`None`: any).
+    pub heading: Option<f64>,
+    /// The distance from the goal at which it counts as reached, m.
+    pub tolerance: f64,
+    /// The largest speed along the path, m/s.
+    pub speed_limit: f64,
+}
+
+/// How the goal planner plans and drives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GoalSettings {
+    /// The grid planner's settings.
+    pub plan: PlanSettings,
+    /// The largest number of grid cells.
+    pub max_cells: usize,
+    /// How far the reference may run ahead of the robot along the path, m.
+    pub lookahead: f64,
+    /// The replanning period, s.
+    pub replan: f64,
+    /// The acceleration and deceleration along the path, m/s^2.
+    pub accel: f64,
+}
+
+/// The goal planner: the goal, the grid planner, the path's speed profile and the reference's
+/// progress.
+#[derive(Clone, Debug)]
+pub struct GoalPlanner {
+    goal: Goal,
+    settings: GoalSettings,
+    grid: GridPlanner,
+    /// The profile's speed at each of the path's points, m/s.
+    speed: Vec<f64>,
+    /// The reference's arc length along the path, m, and its speed, m/s.
+    s_ref: f64,
+    v_ref: f64,
+    t_prev: Option<f64>,
+    next_plan: f64,
+}
+
+impl GoalPlanner {
+    /// A planner for `goal`.
+    pub fn new(goal: Goal, settings: GoalSettings) -> Self {
+        Self {
+            goal,
+            settings,
+            grid: GridPlanner::new(settings.max_cells),
+            speed: Vec::with_capacity(MAX_PATH),
+            s_ref: 0.0,
+            v_ref: 0.0,
+            t_prev: None,
+            next_plan: f64::NEG_INFINITY,
+        }
+    }
+
+    /// The goal.
+    pub fn goal(&self) -> &Goal {
+        &self.goal
+    }
+
+    /// The range (m of surface distance) the planner's clearance queries need from the world.
+    pub fn range(&self) -> f64 {
+        self.settings.plan.range
+    }
+
+    /// The path followed now, m.
+    pub fn path(&self) -> &[Vec2] {
+        self.grid.path()
+    }
+
+    /// The number of plans made.
+    pub fn plans(&self) -> u64 {
+        self.grid.plans
+    }
+
+    /// The reference at time `t` (s) for the measurement `m`, replanning on `world` when due.
+    pub fn update<W: Clearance + ?Sized>(&mut self, t: f64, m: &Measurement, world: &W) -> RefSample {
+        let z = [m.x, m.y];
+        let s = self.settings;
+        if t >= self.next_plan {
+            self.next_plan = t + s.replan;
+            let lead = if self.grid.path().len() >= 2 {
+                (self.s_ref - self.grid.progress(z)).clamp(0.0, s.lookahead)
+            } else {
+                0.0
+            };
+            let v0 = if self.grid.path().len() >= 2 { self.v_ref } else { libm::fabs(m.v) };
+            let planned = self.grid.plan(world, z, self.goal.position, t, &s.plan);
+            if !planned && self.grid.path().is_empty() {
+                self.grid.straight(z, self.goal.position);
+            }
+            self.profile();
+            self.s_ref = self.grid.progress(z) + lead;
+            self.v_ref = v0;
+        }
+        let dt = self.t_prev.map_or(0.0, |tp| (t - tp).max(0.0));
+        self.t_prev = Some(t);
+        let total = self.grid.length();
+        let s_robot = self.grid.progress(z);
+        // the reference's speed rises at `accel` up to the profile, which brakes in time
+        self.v_ref = self.speed_at(self.s_ref).min(self.v_ref + s.accel * dt);
+        self.s_ref = (self.s_ref + self.v_ref * dt).min(s_robot + s.lookahead).max(s_robot).min(total);
+        let (pos, dir) = self.grid.at(self.s_ref);
+        let v = if self.s_ref < total { self.v_ref } else { 0.0 };
+        let heading = match self.goal.heading {
+            Some(h) if total - self.s_ref < 1e-9 => h,
+            _ => atan2(dir[1], dir[0]),
+        };
+        RefSample { pos, vel: [v * dir[0], v * dir[1]], acc: [0.0; 2], heading }
+    }
+
+    /// The speed profile over the path's points: the most the reference may go at each.
+    fn profile(&mut self) {
+        let (path, arc) = (self.grid.path(), self.grid.arc());
+        let n = path.len();
+        let (vmax, a, look) = (self.goal.speed_limit, self.settings.accel, self.settings.lookahead);
+        self.speed.clear();
+        for i in 0..n {
+            let mut v = vmax;
+            if i > 0 && i + 1 < n {
+                let (p, q, r) = (path[i - 1], path[i], path[i + 1]);
+                let d1 = [q[0] - p[0], q[1] - p[1]];
+                let d2 = [r[0] - q[0], r[1] - q[1]];
+                let phi = libm::fabs(atan2(d1[0] * d2[1] - d1[1] * d2[0], d1[0] * d2[0] + d1[1] * d2[1]));
+                let kappa = 2.0 * libm::sin(0.5 * phi) / look;
+                if kappa > 1e-9 {
+                    v = v.min(libm::sqrt(a / kappa));
+                }
+            }
+            self.speed.push(v);
+        }
+        if n == 0 {
+            return;
+        }
+        // the backward pass: brake in time for every corner and for the goal (the reference's
+        // own speed rises at `accel` from `v0`, `update`)
+        self.speed[n - 1] = 0.0;
+        for i in (0..n - 1).rev() {
+            let lim = libm::sqrt(self.speed[i + 1] * self.speed[i + 1] + 2.0 * a * (arc[i + 1] - arc[i]));
+            self.speed[i] = self.speed[i].min(lim);
+        }
+    }
+
+    /// The profile's speed at arc length `s` (m): constant acceleration between two points.
+    fn speed_at(&self, s: f64) -> f64 {
+        let arc = self.grid.arc();
+        let n = arc.len().min(self.speed.len());
+        if n < 2 {
+            return 0.0;
+        }
+        let i = arc.partition_point(|&x| x <= s).clamp(1, n - 1) - 1;
+        let a = self.settings.accel;
+        let (v0, v1) = (self.speed[i], self.speed[i + 1]);
+        let from0 = v0 * v0 + 2.0 * a * (s - arc[i]).max(0.0);
+        let to1 = v1 * v1 + 2.0 * a * (arc[i + 1] - s).max(0.0);
+        let vmax = self.goal.speed_limit;
+        libm::sqrt(from0.min(to1).min(vmax * vmax))
+    }
+
+    /// True if `z` (m) is within the goal's tolerance.
+    pub fn reached(&self, z: Vec2) -> bool {
+        hypot(z[0] - self.goal.position[0], z[1] - self.goal.position[1]) <= self.goal.tolerance
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::obstacles::ObstacleMap;
+    use wmr_core::{Avoidance, Obstacle, Shape};
+
+    fn settings() -> GoalSettings {
+        GoalSettings {
+            plan: PlanSettings {
+                resolution: 0.1,
+                window_margin: 2.0,
+                clearance: 0.3,
+                hard_clearance: 0.05,
+                range: 0.9,
+                inflate: 0.0,
+            },
+            max_cells: 40_000,
+            lookahead: 0.6,
+            replan: 0.5,
+            accel: 1.0,
+        }
+    }
+
+    fn goal(speed: f64) -> Goal {
+        Goal { position: [6.0, 0.0], heading: None, tolerance: 0.1, speed_limit: speed }
+    }
+
+    #[test]
+    fn open_field_straight_line_under_the_profile() {
+        let world = ObstacleMap::new(Vec::new(), None, 0.25);
+        let mut gp = GoalPlanner::new(goal(1.0), settings());
+        let m = Measurement { x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0 };
+        let r = gp.update(0.0, &m, &world);
+        assert_eq!(gp.path().len(), 2);
+        assert_eq!((r.pos, r.vel), ([0.0, 0.0], [0.0, 0.0]));
+        // the reference accelerates at 1 m/s^2 while the robot keeps up with it
+        let mut x = 0.0;
+        let mut last = r;
+        for k in 1..=3000 {
+            let t = 0.001 * k as f64;
+            last = gp.update(t, &Measurement { x, ..m }, &world);
+            x = last.pos[0];
+        }
+        // after 3 s: 1 s of acceleration to 1 m/s, then cruising: 0.5 + 2 = 2.5 m
+        assert!((last.pos[0] - 2.5).abs() < 0.01, "{last:?}");
+        assert!((last.vel[0] - 1.0).abs() < 1e-9);
+        // at the end it stops at the goal: decelerating from 1 m/s over the last 0.5 m
+        for k in 3001..=9000 {
+            let t = 0.001 * k as f64;
+            last = gp.update(t, &Measurement { x, ..m }, &world);
+            x = last.pos[0];
+        }
+        assert_eq!(last.pos, [6.0, 0.0]);
+        assert_eq!(last.vel, [0.0, 0.0]);
+        assert!(gp.reached([5.95, 0.0]));
+    }
+
+    #[test]
+    fn waits_for_a_slow_robot_and_goes_around_a_wall() {
+        // a wall across the way, with a way around its end
+        let wall: Vec<Obstacle> = (0..12)
+            .map(|i| {
+                Obstacle::new(
+                    Shape::Circle { center: [3.0, -1.0 + 0.15 * i as f64], radius: 0.1 },
+                    Avoidance::default(),
+                )
+            })
+            .collect();
+        let world = ObstacleMap::new(wall, None, 0.25).with_safety_range(1.0);
+        let mut gp = GoalPlanner::new(goal(1.0), settings());
+        let m = Measurement { x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0 };
+        let mut r = gp.update(0.0, &m, &world);
+        assert!(gp.path().len() >= 3, "{:?}", gp.path());
+        // the robot stands still: the reference stops lookahead ahead of it
+        for k in 1..5000 {
+            r = gp.update(0.001 * k as f64, &m, &world);
+        }
+        assert!((hypot(r.pos[0], r.pos[1]) - 0.6).abs() < 0.05, "{r:?}");
+    }
+}
