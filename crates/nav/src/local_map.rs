@@ -269,8 +269,12 @@ impl Clearance for LocalMap {
     }
 
     /// A distance transform of the stored points over the grid: each cell keeps the nearest
-    /// point found among its own and its neighbours' (two passes, the 8-neighbour "dead
-    /// reckoning" transform: exact but for rare ties), in time linear in the cells.
+    /// point found among its own and its neighbours' (the 8-neighbour "dead reckoning"
+    /// transform: a forward and a backward pass), in time linear in the cells. Every point first
+    /// seeds the cells within the planner's clearance of it, so that where cells are blocked and
+    /// costs rise the clearance is exact; farther (where one nearest point per cell does not
+    /// always travel) it is within a few per cent, and never below the truth (a candidate is
+    /// always a real point).
     fn clearance_grid(
         &self,
         origin: Vec2,
@@ -294,7 +298,11 @@ impl Clearance for LocalMap {
             let c = centre(k);
             (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1])
         };
-        // seed: each point into its (clamped) cell, if near the box
+        // seed: each point into every cell within `stamp` of it (clamped to the box), where the
+        // costs and the blocking are decided; the passes below carry them farther
+        let stamp = s.clearance + s.inflate + self.params.point_radius + self.avoidance.d_s + h;
+        let reach = reach.max(stamp);
+        let rs = libm::ceil(stamp / h) as i64;
         for (i, &slot) in self.occupied.iter().enumerate() {
             let p = self.cells[slot as usize].point;
             let fx = (p[0] - origin[0]) / h;
@@ -303,11 +311,23 @@ impl Clearance for LocalMap {
             if fx < -rx || fy < -rx || fx > nx as f64 + rx || fy > ny as f64 + rx {
                 continue;
             }
-            let kx = (libm::floor(fx).max(0.0) as usize).min(nx - 1);
-            let ky = (libm::floor(fy).max(0.0) as usize).min(ny - 1);
-            let k = ky * nx + kx;
-            if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
-                cand[k] = i as u32;
+            let (cx, cy) = (libm::floor(fx) as i64, libm::floor(fy) as i64);
+            let (x0, x1) = ((cx - rs).max(0), (cx + rs).min(nx as i64 - 1));
+            let (y0, y1) = ((cy - rs).max(0), (cy + rs).min(ny as i64 - 1));
+            for ky in y0..=y1 {
+                for kx in x0..=x1 {
+                    let k = ky as usize * nx + kx as usize;
+                    if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
+                        cand[k] = i as u32;
+                    }
+                }
+            }
+            // a point outside the box still seeds the border cell nearest it
+            if x0 > x1 || y0 > y1 {
+                let k = (cy.clamp(0, ny as i64 - 1) as usize) * nx + cx.clamp(0, nx as i64 - 1) as usize;
+                if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
+                    cand[k] = i as u32;
+                }
             }
         }
         let relax = |cand: &mut [u32], k: usize, j: usize| {
@@ -381,5 +401,119 @@ impl PotentialField for LocalMap {
 
     fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
         self.near.as_slice().nearby_body(body, t, range, out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scan from `origin` (m, heading 0, the sensor at P0) against discs `(c, r)`: exact
+    /// ranges, +inf where nothing is within `range_max`.
+    fn cast(origin: Vec2, discs: &[(Vec2, f64)], beams: usize, out: &mut Vec<f32>) {
+        out.clear();
+        for i in 0..beams {
+            let a = -2.356 + 4.712 * i as f64 / (beams - 1) as f64;
+            let d = [libm::cos(a), libm::sin(a)];
+            let mut best = f64::INFINITY;
+            for &(c, r) in discs {
+                let f = [origin[0] - c[0], origin[1] - c[1]];
+                let b = f[0] * d[0] + f[1] * d[1];
+                let q = f[0] * f[0] + f[1] * f[1] - r * r;
+                let disc = b * b - q;
+                if disc >= 0.0 {
+                    let t = -b - libm::sqrt(disc);
+                    if t > 0.0 && t < best {
+                        best = t;
+                    }
+                }
+            }
+            out.push(if best <= 30.0 { best as f32 } else { f32::INFINITY });
+        }
+    }
+
+    fn scan(ranges: &[f32], time: f64) -> Scan<'_> {
+        Scan {
+            time,
+            angle_min: -2.356,
+            angle_increment: 4.712 / (ranges.len() - 1) as f64,
+            range_min: 0.1,
+            range_max: 30.0,
+            mount: [0.0; 3],
+            ranges,
+        }
+    }
+
+    #[test]
+    fn marks_hits_clears_what_moved_and_forgets_old_points() {
+        let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.05, d_d: 0.4 });
+        let mut r = Vec::new();
+        // a post 1 m ahead and one 2 m to the left
+        let posts = [([1.0, 0.0], 0.1), ([0.0, 2.0], 0.1)];
+        cast([0.0, 0.0], &posts, 720, &mut r);
+        map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+        assert!(map.points() > 5, "{}", map.points());
+        // every stored point lies on a post's surface
+        for (p, _) in map.stored() {
+            let on = posts.iter().any(|(c, rad)| (libm::hypot(p[0] - c[0], p[1] - c[1]) - rad).abs() < 1e-6);
+            assert!(on, "{p:?}");
+        }
+        // the nearest point is handed to the controller: clearance from (0.5, 0) is 0.4 - d_s - r_p
+        let c = map.clearance([0.5, 0.0], 0.0, 2.0);
+        assert!((c - (0.4 - 0.05 - 0.05)).abs() < 2e-3, "{c}");
+        assert!(!map.nearby_points().is_empty());
+        // the first post moves away: the next scan sees through where it was and clears it
+        cast([0.0, 0.0], &posts[1..], 720, &mut r);
+        map.integrate(&scan(&r, 0.1), [0.0, 0.0, 0.0]);
+        assert!(map.stored().all(|(p, _)| libm::hypot(p[0], p[1] - 2.0) < 0.2), "the moved post's points are gone");
+        // the robot turns its back (nothing seen): the other post is kept until persistence runs out
+        let empty = vec![f32::NAN; 720];
+        map.integrate(&scan(&empty, 1.0), [0.0, 0.0, 0.0]);
+        assert!(map.points() > 0);
+        map.integrate(&scan(&empty, 3.2), [0.0, 0.0, 0.0]);
+        assert_eq!(map.points(), 0);
+    }
+
+    #[test]
+    fn the_planner_grid_is_the_distance_to_the_nearest_point() {
+        let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.05, d_d: 0.4 });
+        let mut r = Vec::new();
+        let posts: Vec<(Vec2, f64)> =
+            (0..8).map(|i| ([1.0 + 0.3 * i as f64, 0.5 * (i % 3) as f64 - 0.5], 0.08)).collect();
+        cast([0.0, 0.0], &posts, 720, &mut r);
+        map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+        let s = PlanSettings {
+            resolution: 0.1,
+            window_margin: 1.0,
+            clearance: 0.4,
+            hard_clearance: 0.05,
+            range: 1.5,
+            inflate: 0.0,
+        };
+        let (nx, ny) = (40, 30);
+        let (mut clear, mut blocked, mut scratch) = (vec![0.0f32; nx * ny], vec![false; nx * ny], vec![0u32; nx * ny]);
+        map.clearance_grid([-0.5, -1.5], 0.1, nx, ny, 0.0, &s, &mut clear, &mut blocked, &mut scratch);
+        let mut worst: f64 = 0.0;
+        for k in 0..nx * ny {
+            let z = [-0.5 + ((k % nx) as f64 + 0.5) * 0.1, -1.5 + ((k / nx) as f64 + 0.5) * 0.1];
+            let exact = map.clearance(z, 0.0, 1.5);
+            // never nearer than the truth (a candidate is a real point), within 2 % beyond it
+            assert!(
+                clear[k] as f64 >= exact - 1e-6 && (clear[k] as f64 - exact) <= 0.02 * (exact + 0.1),
+                "cell {k} at {z:?}: {} vs {exact}",
+                clear[k]
+            );
+            worst = worst.max(clear[k] as f64 - exact);
+            assert_eq!(blocked[k], (clear[k] as f64) < 0.05);
+        }
+        // near the points, where blocking is decided, it is exact
+        for k in 0..nx * ny {
+            let z = [-0.5 + ((k % nx) as f64 + 0.5) * 0.1, -1.5 + ((k / nx) as f64 + 0.5) * 0.1];
+            let exact = map.clearance(z, 0.0, 1.5);
+            if exact < s.clearance {
+                assert!((clear[k] as f64 - exact).abs() < 1e-6, "cell {k}: {} vs {exact}", clear[k]);
+            }
+        }
+        assert!(worst < 0.03, "{worst}");
     }
 }
