@@ -507,11 +507,11 @@ mod tests {
             assert_eq!(blocked[k], (clear[k] as f64) < 0.05);
         }
         // near the points, where blocking is decided, it is exact
-        for k in 0..nx * ny {
+        for (k, c) in clear.iter().enumerate() {
             let z = [-0.5 + ((k % nx) as f64 + 0.5) * 0.1, -1.5 + ((k / nx) as f64 + 0.5) * 0.1];
             let exact = map.clearance(z, 0.0, 1.5);
             if exact < s.clearance {
-                assert!((clear[k] as f64 - exact).abs() < 1e-6, "cell {k}: {} vs {exact}", clear[k]);
+                assert!((*c as f64 - exact).abs() < 1e-6, "cell {k}: {c} vs {exact}");
             }
         }
         assert!(worst < 0.03, "{worst}");
