@@ -32,6 +32,7 @@ pub mod planner;
 pub mod reference;
 pub mod scan;
 pub mod session;
+pub mod tracks;
 
 pub use detour::{DetourParams, Navigator};
 pub use local_map::{LocalMap, LocalMapParams};

@@ -36,6 +36,7 @@ use wmr_core::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape, Vec2};
 
 use crate::planner::{Clearance, PlanSettings};
 use crate::scan::{Reading, Scan};
+use crate::tracks::{Track, TrackParams, Tracker};
 
 wmr_core::params! {
     /// The local map's parameters, the scenario's `[controller.local_map]` (used with
@@ -59,18 +60,25 @@ wmr_core::params! {
         reach: f64 = 1.5; "m", Valid::POSITIVE;
         /// The largest number of beams of a scan.
         max_beams: usize = 2048; "", Valid::between(1.0, 100_000.0);
+        /// How long the returns of something moving (a tracked cluster faster than
+        /// `min_speed`) are kept: short, so that a walker leaves no trail.
+        mover_persistence: f64 = 0.3; "s", Valid::POSITIVE;
+        /// Below this speed a tracked cluster counts as static.
+        min_speed: f64 = 0.25; "m/s", Valid::NON_NEGATIVE;
     }
 }
 
-/// One cell: its global index and its point (or none).
+/// One cell: its global index and its point (or none), with the velocity of the moving thing it
+/// came from (zero for a static return).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Cell {
     key: (i32, i32),
     point: Vec2,
     seen: f64,
+    velocity: Vec2,
 }
 
-const EMPTY: Cell = Cell { key: (i32::MIN, i32::MIN), point: [0.0; 2], seen: f64::NEG_INFINITY };
+const EMPTY: Cell = Cell { key: (i32::MIN, i32::MIN), point: [0.0; 2], seen: f64::NEG_INFINITY, velocity: [0.0; 2] };
 
 /// The points near the robot, selected at the last scan: what the controller's potential and
 /// safety layer see until the next scan.
@@ -85,6 +93,9 @@ pub struct LocalMap {
     /// The selected points: the nearest per sector around the robot.
     near: Vec<Obstacle>,
     scans: u64,
+    tracker: Tracker,
+    /// The current scan's hit points in the world frame (`None`: no return).
+    hits: Vec<Option<Vec2>>,
 }
 
 impl LocalMap {
@@ -99,6 +110,8 @@ impl LocalMap {
             occupied: Vec::with_capacity(n * n),
             near: Vec::with_capacity(params.sectors.max(1)),
             scans: 0,
+            tracker: Tracker::new(TrackParams { min_speed: params.min_speed, ..TrackParams::default() }),
+            hits: Vec::with_capacity(params.max_beams),
         }
     }
 
@@ -115,6 +128,11 @@ impl LocalMap {
     /// The scans folded in so far.
     pub fn scans(&self) -> u64 {
         self.scans
+    }
+
+    /// The clusters followed from scan to scan (people, carts, posts), with their velocities.
+    pub fn tracks(&self) -> impl Iterator<Item = &Track> {
+        self.tracker.tracks()
     }
 
     /// The points the controller sees now (the nearest per sector at the last scan).
@@ -158,7 +176,8 @@ impl LocalMap {
             let cell = self.cells[slot];
             let d = [cell.point[0] - origin[0], cell.point[1] - origin[1]];
             let far = libm::fabs(cell.point[0] - pose[0]).max(libm::fabs(cell.point[1] - pose[1])) > half_window;
-            let old = scan.time - cell.seen > self.params.persistence;
+            let keep = if cell.velocity == [0.0; 2] { self.params.persistence } else { self.params.mover_persistence };
+            let old = scan.time - cell.seen > keep;
             let mut seen_through = false;
             if !far && !old {
                 let r = libm::hypot(d[0], d[1]);
@@ -182,11 +201,22 @@ impl LocalMap {
                 i += 1;
             }
         }
+        // the scan's hit points, and the moving things among them
+        self.hits.clear();
+        for j in 0..n {
+            self.hits.push(match scan.reading(j) {
+                Reading::Hit(r) => {
+                    let (sa, ca) = libm::sincos(yaw + scan.angle(j));
+                    Some([origin[0] + r * ca, origin[1] + r * sa])
+                }
+                _ => None,
+            });
+        }
+        self.tracker.update(scan.time, origin, self.hits.iter().copied());
         // marking
         for j in 0..n {
-            if let Reading::Hit(r) = scan.reading(j) {
-                let (sa, ca) = libm::sincos(yaw + scan.angle(j));
-                let p = [origin[0] + r * ca, origin[1] + r * sa];
+            if let Some(p) = self.hits[j] {
+                let velocity = self.tracker.moving_track_of(j).map_or([0.0; 2], |t| t.velocity);
                 let key = self.key(p);
                 let slot = self.slot(key);
                 let cell = &mut self.cells[slot];
@@ -198,21 +228,24 @@ impl LocalMap {
                 }
                 cell.point = p;
                 cell.seen = scan.time;
+                cell.velocity = velocity;
             }
         }
-        self.select([pose[0], pose[1]]);
+        self.select([pose[0], pose[1]], scan.time);
     }
 
-    /// The nearest point per sector within `reach + d_d` of `z`.
-    fn select(&mut self, z: Vec2) {
+    /// The nearest point per sector within `reach + d_d` of `z`; a moving one with its
+    /// velocity, placed so that at `t` (s) it is where it was seen.
+    fn select(&mut self, z: Vec2, t: f64) {
         let sectors = self.params.sectors.max(1);
         self.near.clear();
         // (distance squared, point) per sector, in a fixed-capacity scratch of `near`
         let limit = self.params.reach + self.avoidance.d_d;
-        let mut best = [(f64::INFINITY, [0.0f64; 2]); 256];
+        let mut best = [(f64::INFINITY, [0.0f64; 2], [0.0f64; 2]); 256];
         let best = &mut best[..sectors.min(256)];
         for &slot in &self.occupied {
-            let p = self.cells[slot as usize].point;
+            let cell = self.cells[slot as usize];
+            let p = cell.point;
             let d = [p[0] - z[0], p[1] - z[1]];
             let d2 = d[0] * d[0] + d[1] * d[1];
             if d2 > limit * limit {
@@ -221,13 +254,16 @@ impl LocalMap {
             let a = libm::atan2(d[1], d[0]) + core::f64::consts::PI;
             let k = ((a / core::f64::consts::TAU * best.len() as f64) as usize).min(best.len() - 1);
             if d2 < best[k].0 {
-                best[k] = (d2, p);
+                best[k] = (d2, p, cell.velocity);
             }
         }
-        let shape = |p: Vec2| Shape::Circle { center: p, radius: self.params.point_radius };
-        for &(d2, p) in best.iter() {
+        let rp = self.params.point_radius;
+        for &(d2, p, v) in best.iter() {
             if d2.is_finite() {
-                self.near.push(Obstacle::new(shape(p), self.avoidance));
+                // the obstacle's shape is at t = 0: back from where it was seen at t
+                let centre = [p[0] - v[0] * t, p[1] - v[1] * t];
+                let shape = Shape::Circle { center: centre, radius: rp };
+                self.near.push(Obstacle { velocity: v, ..Obstacle::new(shape, self.avoidance) });
             }
         }
     }
