@@ -253,10 +253,7 @@ impl Controller {
         }
         let zdot = [m.v * sincos.1, m.v * sincos.0];
         // a footprint polygon is placed at the measured pose; a point robot asks at P0 (paper)
-        let body = match &p.footprint {
-            Footprint::Point => None,
-            fp => Some(fp.place([m.x, m.y], sincos)),
-        };
+        let body = p.footprint.place_body([m.x, m.y], sincos);
         let mut raw = match &body {
             None => world.potential([m.x, m.y], zdot, t),
             Some(b) => world.potential_body(b, zdot, t),

@@ -109,6 +109,7 @@ fn clearance<W: PotentialField + ?Sized>(
     let mut near = [Near::default(); MAX_NEARBY];
     let n = match fp {
         Footprint::Point => world.nearby(z, t, range, &mut near),
+        #[cfg(feature = "footprint")]
         _ => world.nearby_body(&fp.place(z, libm::sincos(theta)), t, range, &mut near),
     };
     if n == 0 {

@@ -36,7 +36,9 @@ pub enum Footprint {
     #[default]
     Point,
     /// A convex polygon in the robot's frame about P0 (m), and its reach: the largest distance
-    /// from P0 to it, m. Build it with [`Footprint::polygon`].
+    /// from P0 to it, m. Build it with [`Footprint::polygon`]. (With the crate's `footprint`
+    /// feature, on by default; a firmware that leaves it out has point robots only.)
+    #[cfg(feature = "footprint")]
     Polygon {
         /// The polygon, m.
         polygon: Polygon,
@@ -58,6 +60,7 @@ pub struct Body {
 
 impl Footprint {
     /// The footprint of the convex polygon `p` (robot frame, about P0, m).
+    #[cfg(feature = "footprint")]
     pub fn polygon(p: Polygon) -> Self {
         let reach = p.vertices().iter().map(|v| libm::hypot(v[0], v[1])).fold(0.0, f64::max);
         Footprint::Polygon { polygon: p, reach }
@@ -66,9 +69,23 @@ impl Footprint {
     /// The footprint at position `z` (m) and heading `(sin, cos)`.
     #[inline]
     pub fn place(&self, z: Vec2, sincos: (f64, f64)) -> Body {
+        let _ = sincos;
         match self {
             Footprint::Point => Body { z, rotated: None, reach: 0.0 },
+            #[cfg(feature = "footprint")]
             Footprint::Polygon { polygon, reach } => Body { z, rotated: Some(polygon.rotated(sincos)), reach: *reach },
+        }
+    }
+
+    /// The footprint polygon placed at position `z` (m) and heading `(sin, cos)`; `None` for a
+    /// point robot, whose distances are from `z` itself.
+    #[inline]
+    pub fn place_body(&self, z: Vec2, sincos: (f64, f64)) -> Option<Body> {
+        let _ = (z, sincos);
+        match self {
+            Footprint::Point => None,
+            #[cfg(feature = "footprint")]
+            fp => Some(fp.place(z, sincos)),
         }
     }
 
@@ -77,6 +94,7 @@ impl Footprint {
     pub fn inner_radius(&self) -> f64 {
         match self {
             Footprint::Point => 0.0,
+            #[cfg(feature = "footprint")]
             Footprint::Polygon { polygon, .. } => -Shape::Polygon(*polygon).distance([0.0; 2]),
         }
     }
@@ -85,6 +103,7 @@ impl Footprint {
     pub fn outer_radius(&self) -> f64 {
         match self {
             Footprint::Point => 0.0,
+            #[cfg(feature = "footprint")]
             Footprint::Polygon { reach, .. } => *reach,
         }
     }
@@ -176,12 +195,13 @@ impl Body {
 /// segment's two ends): `None` when some edge normal separates them, else the smallest overlap,
 /// its axis oriented from `b` towards `a`, and `a`'s deepest point relative to `z`.
 fn overlap(a: &[Vec2], b: &[Vec2], z: Vec2) -> Option<(f64, Vec2, Vec2)> {
+    let first = *a.first()?;
     let mut best: Option<(f64, Vec2)> = None;
     for poly in [a, b] {
-        let n = poly.len();
-        let edges = if n == 2 { 1 } else { n };
-        for i in 0..edges {
-            let (p, q) = (poly[i], poly[(i + 1) % n]);
+        // the edges (p_0, p_1), ..., (p_n-1, p_0); a segment's two ends make one edge
+        let ends = poly.iter().skip(1).chain(poly.first());
+        let edges = if poly.len() == 2 { 1 } else { poly.len() };
+        for (p, q) in poly.iter().zip(ends).take(edges) {
             let e = [q[0] - p[0], q[1] - p[1]];
             let len = libm::hypot(e[0], e[1]);
             if len == 0.0 {
@@ -207,7 +227,7 @@ fn overlap(a: &[Vec2], b: &[Vec2], z: Vec2) -> Option<(f64, Vec2, Vec2)> {
     }
     let (depth, dir) = best?;
     // a's point deepest against dir: the one with the smallest projection
-    let deepest = a.iter().copied().fold(a[0], |m, v| if dot(v, dir) < dot(m, dir) { v } else { m });
+    let deepest = a.iter().copied().fold(first, |m, v| if dot(v, dir) < dot(m, dir) { v } else { m });
     Some((depth, dir, [deepest[0] - z[0], deepest[1] - z[1]]))
 }
 

@@ -171,7 +171,8 @@ impl Polygon {
 
     /// The vertices, counter-clockwise, m.
     pub fn vertices(&self) -> &[Vec2] {
-        &self.verts[..self.n]
+        // n <= MAX_VERTICES by construction; the `min` lets the compiler drop the bounds check
+        &self.verts[..self.n.min(MAX_VERTICES)]
     }
 
     /// The bounding circle `(centre m, radius m)`: every point of the polygon is inside it.
@@ -185,7 +186,7 @@ impl Polygon {
         let (s, c) = sincos;
         let turn = |v: Vec2| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
         let mut p = *self;
-        for v in &mut p.verts[..p.n] {
+        for v in &mut p.verts[..p.n.min(MAX_VERTICES)] {
             *v = turn(*v);
         }
         p.bound_center = turn(p.bound_center);
@@ -195,7 +196,7 @@ impl Polygon {
     /// The same polygon moved by `offset` (m).
     pub fn translated(&self, offset: Vec2) -> Self {
         let mut p = *self;
-        for v in &mut p.verts[..p.n] {
+        for v in &mut p.verts[..p.n.min(MAX_VERTICES)] {
             v[0] += offset[0];
             v[1] += offset[1];
         }

@@ -141,8 +141,8 @@ impl Obstacle {
         if period <= 0.0 {
             return (t, 1.0);
         }
-        let u = libm::fmod(t, 2.0 * period);
-        let u = if u < 0.0 { u + 2.0 * period } else { u };
+        // t modulo the period 2 T (libm's fmod has panicking branches; the control step has none)
+        let u = t - 2.0 * period * libm::floor(t / (2.0 * period));
         if u <= period {
             (u, 1.0)
         } else {

@@ -202,10 +202,10 @@ impl SafetyParams {
     #[inline]
     pub fn barriers(&self, near: &[Near], a_b: f64) -> Barriers {
         let mut b = Barriers::default();
-        for o in near.iter().take(MAX_NEARBY) {
+        for (slot, o) in b.items.iter_mut().zip(near) {
             let h = o.l - o.d_s - self.margin;
             let k = o.normal[1] * o.lever[0] - o.normal[0] * o.lever[1];
-            b.items[b.len] = Barrier { n: o.normal, rhs: -self.beta(h, a_b) + dot(o.velocity, o.normal), k };
+            *slot = Barrier { n: o.normal, rhs: -self.beta(h, a_b) + dot(o.velocity, o.normal), k };
             b.len += 1;
         }
         b
