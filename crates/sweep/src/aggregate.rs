@@ -72,6 +72,70 @@ pub struct LawAggregate {
     pub success_interval: [f64; 2],
     /// Distributions of the metrics over valid episodes.
     pub metrics: BTreeMap<String, Distribution>,
+    /// The navigation benchmark's numbers (a sweep with a goal; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navigation: Option<NavAggregate>,
+    /// Contacts with obstacles (a sweep with a goal or with people; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<Contacts>,
+}
+
+/// The navigation benchmark's aggregate of one law, over its valid episodes
+/// (`docs/navigation-benchmark.md`). Rates come with their 95 % Wilson score interval; means
+/// without a value (no success) are NaN, written `null` in `aggregate.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NavAggregate {
+    /// Valid episodes.
+    pub valid: usize,
+    /// Successes (the `success` column: the goal reached without a collision, with the
+    /// sweep's `[success]` criteria).
+    pub successes: usize,
+    /// `successes / valid`.
+    pub success_rate: f64,
+    /// Its 95 % interval.
+    pub success_interval: [f64; 2],
+    /// Episodes with a collision (reached or not).
+    pub collisions: usize,
+    /// `collisions / valid`.
+    pub collision_rate: f64,
+    /// Its 95 % interval.
+    pub collision_interval: [f64; 2],
+    /// Timeouts: not reached by `simulation.duration`, no collision, not diverged.
+    pub timeouts: usize,
+    /// `timeouts / valid`.
+    pub timeout_rate: f64,
+    /// Its 95 % interval.
+    pub timeout_interval: [f64; 2],
+    /// Episodes that diverged.
+    pub diverged: usize,
+    /// Mean time to the goal over the successes, s.
+    pub mean_time_to_goal: f64,
+    /// Mean of `time_to_goal / t_opt` over the successes.
+    pub mean_time_ratio: f64,
+    /// Mean score over the valid episodes (a failure scores 0).
+    pub mean_score: f64,
+    /// A 95 % interval of the mean score (normal: mean +- 1.96 standard errors).
+    pub score_interval: [f64; 2],
+    /// Mean `t_opt`, s.
+    pub mean_t_opt: f64,
+    /// Mean narrowest gap of the worlds, m (NaN without a cellular world).
+    pub mean_narrowest_gap: f64,
+}
+
+/// Contacts with obstacles of one law over its valid episodes: contact events while the robot
+/// drove (|v| >= 0.05 m/s) and while it stood (the obstacle came to it), counted apart.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Contacts {
+    /// Episodes with the counts (the others' summaries have none: no moving obstacle).
+    pub episodes: usize,
+    /// Contact events while the robot drove, in all.
+    pub driving: u64,
+    /// Contact events while the robot stood, in all.
+    pub at_rest: u64,
+    /// Episodes with at least one contact while driving.
+    pub episodes_driving: usize,
+    /// Episodes with at least one contact while standing.
+    pub episodes_at_rest: usize,
 }
 
 /// Wilson score interval for `k` successes in `n` trials at 95 %.
@@ -97,6 +161,77 @@ pub fn percentile(sorted: &[f64], q: f64) -> f64 {
     let lo = h.floor() as usize;
     let hi = h.ceil() as usize;
     sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// The mean of some values (NaN without any).
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// The navigation aggregate of some valid records (`None` without a `score` column).
+fn navigation(header: &[String], valid: &[&Record]) -> Option<NavAggregate> {
+    let col = |name: &str| header.iter().position(|h| h == name);
+    col("score")?;
+    fn text<'r>(header: &[String], r: &'r Record, name: &str) -> &'r str {
+        header.iter().position(|h| h == name).and_then(|i| r.fields.get(i)).map_or("", |s| s.as_str())
+    }
+    let flag = |r: &Record, name: &str| text(header, r, name) == "true";
+    let number = |r: &Record, name: &str| text(header, r, name).parse::<f64>().ok().filter(|x| x.is_finite());
+    let n = valid.len();
+    let count = |f: &dyn Fn(&Record) -> bool| valid.iter().filter(|r| f(r)).count();
+    let successes = count(&|r| flag(r, "success"));
+    let collisions = count(&|r| flag(r, "collided"));
+    let timeouts = count(&|r| flag(r, "timeout"));
+    let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
+    let won: Vec<&&Record> = valid.iter().filter(|r| flag(r, "success")).collect();
+    let times: Vec<f64> = won.iter().filter_map(|r| number(r, "time_to_goal")).collect();
+    let ratios: Vec<f64> = won.iter().filter_map(|r| Some(number(r, "time_to_goal")? / number(r, "t_opt")?)).collect();
+    let scores: Vec<f64> = valid.iter().filter_map(|r| number(r, "score")).collect();
+    let m = mean(&scores);
+    let half = if scores.len() > 1 {
+        let var = scores.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (scores.len() - 1) as f64;
+        Z95 * (var / scores.len() as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    Some(NavAggregate {
+        valid: n,
+        successes,
+        success_rate: rate(successes),
+        success_interval: wilson(successes, n),
+        collisions,
+        collision_rate: rate(collisions),
+        collision_interval: wilson(collisions, n),
+        timeouts,
+        timeout_rate: rate(timeouts),
+        timeout_interval: wilson(timeouts, n),
+        diverged: count(&|r| text(header, r, "status") == "diverged"),
+        mean_time_to_goal: mean(&times),
+        mean_time_ratio: mean(&ratios),
+        mean_score: m,
+        score_interval: [(m - half).max(0.0), (m + half).min(0.5)],
+        mean_t_opt: mean(&valid.iter().filter_map(|r| number(r, "t_opt")).collect::<Vec<_>>()),
+        mean_narrowest_gap: mean(&valid.iter().filter_map(|r| number(r, "narrowest_gap")).collect::<Vec<_>>()),
+    })
+}
+
+/// The contacts of some valid records (`None` without the contact columns).
+fn contacts(header: &[String], valid: &[&Record]) -> Option<Contacts> {
+    let (d, s) =
+        (header.iter().position(|h| h == "contacts_driving")?, header.iter().position(|h| h == "contacts_at_rest")?);
+    let counts: Vec<(u64, u64)> =
+        valid.iter().filter_map(|r| Some((r.fields.get(d)?.parse().ok()?, r.fields.get(s)?.parse().ok()?))).collect();
+    Some(Contacts {
+        episodes: counts.len(),
+        driving: counts.iter().map(|c| c.0).sum(),
+        at_rest: counts.iter().map(|c| c.1).sum(),
+        episodes_driving: counts.iter().filter(|c| c.0 > 0).count(),
+        episodes_at_rest: counts.iter().filter(|c| c.1 > 0).count(),
+    })
 }
 
 /// Aggregate records per law (in `laws` order).
@@ -149,6 +284,8 @@ pub fn aggregate(header: &[String], records: &[Record], laws: &[String]) -> Vec<
                 success_rate: if valid.is_empty() { 0.0 } else { successes as f64 / valid.len() as f64 },
                 success_interval: wilson(successes, valid.len()),
                 metrics,
+                navigation: navigation(header, &valid.iter().map(|r| **r).collect::<Vec<_>>()),
+                contacts: contacts(header, &valid.iter().map(|r| **r).collect::<Vec<_>>()),
             }
         })
         .collect()
@@ -211,6 +348,103 @@ pub fn worst(header: &[String], records: &[Record], laws: &[String], n: usize) -
         .collect()
 }
 
+/// One of the worst episodes of a law in the navigation benchmark.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NavWorst {
+    /// Episode index.
+    pub episode: u64,
+    /// Its score (NaN when there is none).
+    pub score: f64,
+    /// `success`, `collided`, `diverged`, `timeout`, or the `failure` column for another failure.
+    pub outcome: String,
+    /// Time to the goal, s (NaN when not reached).
+    pub time_to_goal: f64,
+    /// `t_opt`, s.
+    pub t_opt: f64,
+    /// The world's narrowest gap, m (NaN without a cellular world).
+    pub narrowest_gap: f64,
+    /// Contacts while driving and while standing (empty without moving obstacles).
+    pub contacts: String,
+    /// Why the run stopped early (empty when it did not).
+    pub reason: String,
+}
+
+/// The rank of a benchmark outcome among equal scores: collisions first, then divergences,
+/// timeouts, other failures, and successes last.
+fn outcome_rank(o: &str) -> usize {
+    ["collided", "diverged", "timeout"].iter().position(|x| *x == o).unwrap_or(if o == "success" { 4 } else { 3 })
+}
+
+/// The benchmark outcome of a record: `success`, else `collided` if it collided, else
+/// `diverged`, else `timeout`, else its `failure`.
+pub fn outcome(header: &[String], r: &Record) -> String {
+    let text =
+        |name: &str| header.iter().position(|h| h == name).and_then(|i| r.fields.get(i)).cloned().unwrap_or_default();
+    if text("success") == "true" {
+        "success".into()
+    } else if text("collided") == "true" {
+        "collided".into()
+    } else if text("status") == "diverged" {
+        "diverged".into()
+    } else if text("timeout") == "true" {
+        "timeout".into()
+    } else {
+        text("failure")
+    }
+}
+
+/// The `n` worst valid episodes of each law in the navigation benchmark (in `laws` order):
+/// the lowest score first; among equal scores collisions first, then divergences, timeouts and
+/// other failures; then the slowest (`time_to_goal / t_opt`), then the lowest episode index.
+/// Empty lists when the records have no `score` column.
+pub fn worst_navigation(header: &[String], records: &[Record], laws: &[String], n: usize) -> Vec<Vec<NavWorst>> {
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let text = |r: &Record, name: &str| col(name).and_then(|i| r.fields.get(i)).cloned().unwrap_or_default();
+    let number = |r: &Record, name: &str| text(r, name).parse::<f64>().unwrap_or(f64::NAN);
+    (0..laws.len())
+        .map(|li| {
+            if col("score").is_none() {
+                return Vec::new();
+            }
+            let mut rows: Vec<NavWorst> = records
+                .iter()
+                .filter(|r| r.law_index == li && text(r, "status") != INVALID)
+                .map(|r| {
+                    let (d, s) = (text(r, "contacts_driving"), text(r, "contacts_at_rest"));
+                    NavWorst {
+                        episode: r.episode,
+                        score: number(r, "score"),
+                        outcome: outcome(header, r),
+                        time_to_goal: number(r, "time_to_goal"),
+                        t_opt: number(r, "t_opt"),
+                        narrowest_gap: number(r, "narrowest_gap"),
+                        contacts: if d.is_empty() && s.is_empty() { String::new() } else { format!("{d} / {s}") },
+                        reason: text(r, "reason"),
+                    }
+                })
+                .collect();
+            let key = |w: &NavWorst| if w.score.is_nan() { -1.0 } else { w.score };
+            let slow = |w: &NavWorst| {
+                let x = w.time_to_goal / w.t_opt;
+                if x.is_nan() {
+                    f64::INFINITY
+                } else {
+                    x
+                }
+            };
+            rows.sort_by(|a, b| {
+                key(a)
+                    .total_cmp(&key(b))
+                    .then(outcome_rank(&a.outcome).cmp(&outcome_rank(&b.outcome)))
+                    .then(slow(b).total_cmp(&slow(a)))
+                    .then(a.episode.cmp(&b.episode))
+            });
+            rows.truncate(n);
+            rows
+        })
+        .collect()
+}
+
 /// The aggregate as a Markdown report.
 pub fn markdown(title: &str, aggs: &[LawAggregate]) -> String {
     let mut md = format!("# {title}\n\n| law | episodes | invalid | success rate | 95 % interval | collisions | violations | diverged | stuck |\n|---|---:|---:|---:|---|---:|---:|---:|---:|\n");
@@ -230,6 +464,21 @@ pub fn markdown(title: &str, aggs: &[LawAggregate]) -> String {
             a.stuck
         );
     }
+    if aggs.iter().any(|a| a.navigation.is_some()) {
+        md.push_str(&navigation_markdown(aggs));
+    }
+    if aggs.iter().any(|a| a.contacts.is_some()) {
+        let _ = write!(md, "\n## Contacts with obstacles\n\n| law | episodes | while driving | episodes | while standing | episodes |\n|---|---:|---:|---:|---:|---:|\n");
+        for a in aggs {
+            if let Some(c) = &a.contacts {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} | {} |",
+                    a.law, c.episodes, c.driving, c.episodes_driving, c.at_rest, c.episodes_at_rest
+                );
+            }
+        }
+    }
     for (name, unit) in DISTRIBUTED {
         let _ = write!(md, "\n## {name} ({unit})\n\n| law | n | mean | p5 | p25 | median | p75 | p95 | max |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         for a in aggs {
@@ -241,6 +490,36 @@ pub fn markdown(title: &str, aggs: &[LawAggregate]) -> String {
                 );
             }
         }
+    }
+    md
+}
+
+/// The navigation benchmark's table in Markdown.
+pub fn navigation_markdown(aggs: &[LawAggregate]) -> String {
+    let mut md = String::from(
+        "\n## Navigation benchmark\n\nSuccess: the goal reached without a collision. Score: t_opt / clip(t, 2 t_opt, 8 t_opt) for a success, 0 otherwise (at most 0.5).\n\n| law | valid | success | collision | timeout | diverged | mean time to goal (s) | time / t_opt | mean score | 95 % interval | mean t_opt (s) | mean narrowest gap (m) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n",
+    );
+    let pct = |r: f64, i: [f64; 2]| format!("{:.1} % [{:.1}, {:.1}]", 100.0 * r, 100.0 * i[0], 100.0 * i[1]);
+    let num = |x: f64, d: usize| if x.is_finite() { format!("{x:.d$}") } else { "\u{2013}".into() };
+    for a in aggs {
+        let Some(n) = &a.navigation else { continue };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | [{}, {}] | {} | {} |",
+            a.law,
+            n.valid,
+            pct(n.success_rate, n.success_interval),
+            pct(n.collision_rate, n.collision_interval),
+            pct(n.timeout_rate, n.timeout_interval),
+            n.diverged,
+            num(n.mean_time_to_goal, 2),
+            num(n.mean_time_ratio, 2),
+            num(n.mean_score, 4),
+            num(n.score_interval[0], 4),
+            num(n.score_interval[1], 4),
+            num(n.mean_t_opt, 2),
+            num(n.mean_narrowest_gap, 3),
+        );
     }
     md
 }

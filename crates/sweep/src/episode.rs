@@ -100,6 +100,82 @@ pub fn clear_end_samples(s: &Scenario) -> (Vec<[f64; 2]>, f64) {
     (pts, 0.5 * gap)
 }
 
+/// The random streams of the generators (each episode has its own of each).
+const FIELD_STREAM: u64 = 0xB0B;
+/// The stream of the cellular worlds.
+const CELLULAR_STREAM: u64 = 0xCE11;
+/// The stream of the people.
+const PEOPLE_STREAM: u64 = 0x9E09;
+
+/// What the generators made of an episode's world.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WorldInfo {
+    /// The obstacles `[random_obstacles]` drew (either kind).
+    pub drawn: usize,
+    /// The cellular world (`kind = "cellular"`), with its way through.
+    pub cellular: Option<crate::cellular::World>,
+    /// How many people `[random_people]` added.
+    pub people: Option<usize>,
+}
+
+/// The narrowest width of the robot's footprint, m: the smallest distance between two parallel
+/// lines that hold `robot.footprint` between them (over the directions of its edges, which is
+/// where the smallest is for a convex polygon), or the footprint circle's diameter.
+pub fn footprint_width(s: &Scenario) -> f64 {
+    match &s.robot.footprint {
+        Some(v) if v.len() >= 3 => (0..v.len())
+            .map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                let len = dx.hypot(dy);
+                v.iter().map(|p| ((p[0] - a[0]) * dy - (p[1] - a[1]) * dx).abs() / len).fold(0.0, f64::max)
+            })
+            .filter(|w| w.is_finite())
+            .fold(f64::INFINITY, f64::min),
+        _ => 2.0 * s.robot.footprint_radius,
+    }
+}
+
+/// Make the episode's world in a loaded scenario: `[random_obstacles]` (a random field added
+/// to the scenario's obstacles, or a cellular world in place of them, with the goal reference
+/// and the start's heading it sets), then `[random_people]`. Each generator draws from a
+/// stream of its own, seeded by the sweep's `seed` and the episode's index only.
+pub fn make_world(spec: &SweepSpec, s: &mut Scenario, episode: u64) -> Result<WorldInfo, String> {
+    let mut info = WorldInfo::default();
+    match &spec.random_obstacles {
+        None => {}
+        Some(crate::spec::RandomWorld::Field(_)) => info.drawn = add_random_obstacles(spec, s, episode)?,
+        Some(crate::spec::RandomWorld::Cellular(cfg)) => {
+            let mut r = rng(spec.seed, CELLULAR_STREAM, episode);
+            let start = [s.robot.initial.x, s.robot.initial.y];
+            let world = crate::cellular::generate(cfg, start, footprint_width(s), &mut r)?;
+            s.obstacles = world.obstacles();
+            info.drawn = s.obstacles.len();
+            s.robot.initial.heading_deg = 90.0;
+            let goal = world.layout.goal();
+            s.reference = match &s.reference {
+                wmr_scenario::scenario::ReferenceCfg::Goal { heading_deg, tolerance, speed_limit, .. } => {
+                    wmr_scenario::scenario::ReferenceCfg::Goal {
+                        goal,
+                        heading_deg: *heading_deg,
+                        tolerance: *tolerance,
+                        speed_limit: *speed_limit,
+                    }
+                }
+                // a goal with its defaults, as a file that names only the goal gets
+                _ => toml::from_str(&format!("kind = \"goal\"\ngoal = [{:?}, {:?}]\n", goal[0], goal[1]))
+                    .map_err(|e| format!("random_obstacles (cellular): the goal reference: {e}"))?,
+            };
+            info.cellular = Some(world);
+        }
+    }
+    if let Some(cfg) = &spec.random_people {
+        let mut r = rng(spec.seed, PEOPLE_STREAM, episode);
+        info.people = Some(crate::people::add_people(cfg, s, &mut r)?);
+    }
+    Ok(info)
+}
+
 /// A drawn value from `[lo, hi]` (`lo` itself, and no draw, when the range is one value).
 fn draw(r: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
     if lo == hi {
@@ -170,7 +246,7 @@ fn random_obstacle(r: &mut ChaCha8Rng, kind: &str, name: String, c: [f64; 2], ra
 /// the last 10 s, is rejected and drawn again; after `1000 (count + 1)` draws the episode
 /// gives up with a message saying how many were placed and what rejected the rest.
 pub fn add_random_obstacles(spec: &SweepSpec, s: &mut Scenario, episode: u64) -> Result<usize, String> {
-    let Some(cfg) = &spec.random_obstacles else { return Ok(0) };
+    let Some(cfg) = spec.random_obstacles.as_ref().and_then(|r| r.field()) else { return Ok(0) };
     let [[x0, y0], [x1, y1]] = cfg.region;
     let count = cfg.count();
     if !cfg.keep_base {
@@ -181,7 +257,7 @@ pub fn add_random_obstacles(spec: &SweepSpec, s: &mut Scenario, episode: u64) ->
     let foot = s.robot.footprint_radius;
     let keep = foot.max(d_s) + cfg.start_margin;
     let end = cfg.keep_clear_end.then(|| clear_end_samples(s));
-    let mut r = rng(spec.seed, 0xB0B, episode);
+    let mut r = rng(spec.seed, FIELD_STREAM, episode);
     let (mut placed, mut tries) = (0, 0);
     let (mut near_start, mut near_end) = (0u64, 0u64);
     while placed < count {

@@ -12,7 +12,8 @@ use wmr_scenario::Scenario;
 use wmr_sim::metrics::Metrics;
 use wmr_sim::{NullSink, Simulation, Status, Summary};
 
-use crate::episode::{add_random_obstacles, overrides, sample, value_text};
+use crate::episode::{make_world, overrides, sample, value_text, WorldInfo};
+use crate::navigation::{score, straight_t_opt, Columns, GOAL_METRICS};
 use crate::spec::SweepSpec;
 
 /// Replaces a scenario's controller with a named law preset.
@@ -22,8 +23,9 @@ pub type LawFn = dyn Fn(&mut Scenario, &str) -> Result<(), String> + Sync;
 pub const OWN_LAW: &str = "scenario";
 
 /// The values of `episodes.csv`'s `failure` column for a run that failed, in the order
-/// [`Plan::failure`] tries them (a success has an empty `failure`).
-pub const FAILURES: [&str; 5] = ["diverged", "collided", "violated", "stuck", "final_error"];
+/// [`Plan::failure`] tries them (a success has an empty `failure`). `timeout` is only for runs
+/// with a goal.
+pub const FAILURES: [&str; 6] = ["diverged", "collided", "violated", "timeout", "stuck", "final_error"];
 
 /// The `status` and `failure` of an episode whose scenario could not be built.
 pub const INVALID: &str = "invalid";
@@ -126,17 +128,33 @@ pub struct Record {
 }
 
 /// The metric columns of `episodes.csv`: every field of [`Summary`] but the ones that are not
-/// metrics or not deterministic.
+/// metrics or not deterministic, and the goal's and moving obstacles' (in the navigation
+/// columns instead: [`GOAL_METRICS`]).
 pub fn metric_columns() -> Vec<String> {
     let s = Metrics::new(1.0, 1, 1.0, true).summary(0, 1.0, 0.0);
     match serde_json::to_value(&s) {
         Ok(serde_json::Value::Object(m)) => m
             .keys()
             .filter(|k| !matches!(k.as_str(), "status" | "reason" | "stopped_at" | "wall_seconds"))
+            .filter(|k| !GOAL_METRICS.contains(&k.as_str()))
             .cloned()
             .collect(),
         _ => Vec::new(),
     }
+}
+
+/// A run's status as `episodes.csv` and `summary.json` write it (`completed`, `diverged`,
+/// `reached_goal`).
+pub fn status_text(s: &Status) -> String {
+    match serde_json::to_value(s) {
+        Ok(serde_json::Value::String(t)) => t,
+        _ => format!("{s:?}").to_lowercase(),
+    }
+}
+
+/// True if the summary says the run ended on the goal (status `reached_goal`).
+pub fn reached_goal(s: &Summary) -> bool {
+    status_text(&s.status) == "reached_goal"
 }
 
 fn json_text(v: &serde_json::Value) -> String {
@@ -161,6 +179,29 @@ pub fn csv_field(s: &str) -> String {
 }
 
 impl Plan<'_> {
+    /// True if the sweep's episodes go to a goal: a cellular world (which sets the goal), or a
+    /// base scenario whose reference (with the sweep's fixed overrides) is a goal.
+    pub fn has_goal(&self) -> bool {
+        if self.spec.random_obstacles.as_ref().is_some_and(|r| r.cellular().is_some()) {
+            return true;
+        }
+        let fixed: Vec<String> = self.spec.set.iter().map(|(k, v)| format!("{k}={}", value_text(v))).collect();
+        wmr_scenario::load::from_str(&self.base_text, &self.base_origin, &fixed)
+            .is_ok_and(|l| matches!(l.scenario.reference, wmr_scenario::scenario::ReferenceCfg::Goal { .. }))
+    }
+
+    /// Which columns follow `failure`: the navigation columns in a sweep with a goal, the
+    /// people columns in a sweep with `[random_people]` and no goal, none otherwise.
+    pub fn columns(&self) -> Columns {
+        if self.has_goal() {
+            Columns::Navigation
+        } else if self.spec.random_people.is_some() {
+            Columns::People
+        } else {
+            Columns::None
+        }
+    }
+
     /// The columns of `episodes.csv`.
     pub fn header(&self) -> Vec<String> {
         let mut h: Vec<String> = ["episode", "law", "status", "reason"].iter().map(|s| s.to_string()).collect();
@@ -170,6 +211,7 @@ impl Plan<'_> {
         h.push("final_e_xy".into());
         h.push("success".into());
         h.push("failure".into());
+        h.extend(self.columns().names().iter().map(|c| c.to_string()));
         h
     }
 
@@ -182,6 +224,12 @@ impl Plan<'_> {
     /// applied first and the overrides (`set`, the sampled values) after it, so a sweep or a
     /// tuner can vary the gains of a preset.
     pub fn scenario(&self, episode: u64, law: &str) -> Result<(Scenario, usize), String> {
+        self.episode(episode, law).map(|(s, w)| (s, w.drawn))
+    }
+
+    /// [`Plan::scenario`] with everything the generators made of the episode's world (the
+    /// cellular world and its way through, the number of people).
+    pub fn episode(&self, episode: u64, law: &str) -> Result<(Scenario, WorldInfo), String> {
         let messages = |e: wmr_scenario::load::ScenarioError| {
             e.diagnostics.iter().map(|d| format!("{}: {}", d.key, d.message)).collect::<Vec<_>>().join("; ")
         };
@@ -198,7 +246,7 @@ impl Plan<'_> {
         let sampled = sample(&self.spec, episode);
         let o = overrides(&self.spec, &sampled, episode);
         let mut s = wmr_scenario::load::from_str(text, &self.base_origin, &o).map_err(messages)?.scenario;
-        let n = add_random_obstacles(&self.spec, &mut s, episode)?;
+        let world = make_world(&self.spec, &mut s, episode)?;
         let s = s.resolve();
         let errors: Vec<String> = wmr_scenario::validate::validate(&s)
             .into_iter()
@@ -208,7 +256,7 @@ impl Plan<'_> {
         if !errors.is_empty() {
             return Err(errors.join("; "));
         }
-        Ok((s, n))
+        Ok((s, world))
     }
 
     /// Why an episode failed under the sweep's criteria, or `None` for a success: the first
@@ -219,15 +267,24 @@ impl Plan<'_> {
     /// is: `episodes.csv`'s `success` and `failure` columns, the aggregates and the report's
     /// worst episodes all come from it.
     pub fn failure(&self, s: &Summary) -> Option<&'static str> {
+        self.failure_of(s, self.has_goal())
+    }
+
+    /// [`Plan::failure`] of a run that goes to a goal (`goal`) or not: with a goal, a run that
+    /// did not reach it fails with `timeout`, after `diverged`, `collided` and `violated` and
+    /// before the final error.
+    pub fn failure_of(&self, s: &Summary, goal: bool) -> Option<&'static str> {
         let c = &self.spec.success;
         // false for a NaN error too
         let within = |m: f64| s.final_e_x.hypot(s.final_e_y) <= m;
-        if s.status != Status::Completed {
+        if s.status == Status::Diverged {
             Some("diverged")
         } else if c.no_collision && s.collided {
             Some("collided")
         } else if c.no_avoidance_violation && s.avoidance_violated {
             Some("violated")
+        } else if goal && !reached_goal(s) {
+            Some("timeout")
         } else if c.max_final_error.is_some_and(|m| !within(m)) {
             Some(if s.stuck { "stuck" } else { "final_error" })
         } else {
@@ -248,14 +305,11 @@ impl Plan<'_> {
         let mut fields = vec![episode.to_string(), law.clone()];
         let values: Vec<String> = sampled.iter().map(|(_, v)| value_text(v)).collect();
         let metrics = metric_columns();
-        match self.scenario(episode, law) {
-            Ok((s, _)) => {
+        let columns = self.columns();
+        match self.episode(episode, law) {
+            Ok((s, world)) => {
                 let summary = Simulation::new(&s).run(&mut NullSink).unwrap_or_else(|e| unreachable!("NullSink: {e}"));
-                let status = match summary.status {
-                    Status::Completed => "completed",
-                    Status::Diverged => "diverged",
-                };
-                fields.push(status.into());
+                fields.push(status_text(&summary.status));
                 fields.push(summary.reason.clone().unwrap_or_default());
                 fields.extend(values);
                 fields.push(s.obstacles.len().to_string());
@@ -264,9 +318,10 @@ impl Plan<'_> {
                     fields.push(v.get(m).map(json_text).unwrap_or_default());
                 }
                 fields.push(format!("{:?}", summary.final_e_x.hypot(summary.final_e_y)));
-                let failure = self.failure(&summary);
+                let failure = self.failure_of(&summary, columns == Columns::Navigation);
                 fields.push(failure.is_none().to_string());
                 fields.push(failure.unwrap_or_default().to_string());
+                fields.extend(extra_fields(columns, &s, &world, &summary, &v, failure.is_none()));
             }
             Err(reason) => {
                 fields.push(INVALID.into());
@@ -277,6 +332,7 @@ impl Plan<'_> {
                 fields.push(String::new());
                 fields.push("false".into());
                 fields.push(INVALID.into());
+                fields.extend(columns.names().iter().map(|_| String::new()));
             }
         }
         Record { episode, law_index, fields }
@@ -314,6 +370,58 @@ impl Plan<'_> {
         let mut out = results.into_iter().collect::<std::io::Result<Vec<_>>>()?;
         out.sort_by_key(|r| (r.episode, r.law_index));
         Ok(out)
+    }
+}
+
+/// `t_opt` of an episode, s: the cellular world's shortest way at 2 m/s, or else the straight
+/// line from the start to the goal at 2 m/s (NaN without a goal).
+pub fn t_opt(s: &Scenario, world: &WorldInfo) -> f64 {
+    match (&world.cellular, &s.reference) {
+        (Some(w), _) => w.t_opt(),
+        (None, wmr_scenario::scenario::ReferenceCfg::Goal { goal, .. }) => {
+            straight_t_opt([s.robot.initial.x, s.robot.initial.y], *goal)
+        }
+        _ => f64::NAN,
+    }
+}
+
+/// The fields of the columns after `failure` ([`Columns`]) of a run: `v` is its summary as
+/// JSON (for the fields only some summaries have), `success` what [`Plan::failure_of`] said.
+fn extra_fields(
+    columns: Columns,
+    s: &Scenario,
+    world: &WorldInfo,
+    summary: &Summary,
+    v: &serde_json::Value,
+    success: bool,
+) -> Vec<String> {
+    let get = |k: &str| v.get(k).map(json_text).unwrap_or_default();
+    let float = |x: f64| if x.is_finite() { format!("{x:?}") } else { String::new() };
+    let people = world.people.map(|n| n.to_string()).unwrap_or_default();
+    match columns {
+        Columns::None => Vec::new(),
+        Columns::People => vec![people, get("contacts_driving"), get("contacts_at_rest")],
+        Columns::Navigation => {
+            let reached = reached_goal(summary);
+            let t = v.get("time_to_goal").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN);
+            let t_opt = t_opt(s, world);
+            let timeout = !reached && !summary.collided && summary.status != Status::Diverged;
+            let cellular = world.cellular.as_ref();
+            vec![
+                reached.to_string(),
+                get("time_to_goal"),
+                float(t_opt),
+                float(score(success, t, t_opt)),
+                timeout.to_string(),
+                get("contacts_driving"),
+                get("contacts_at_rest"),
+                cellular.map_or(String::new(), |w| float(w.narrowest_gap)),
+                cellular.map_or(String::new(), |w| float(w.path_length)),
+                cellular.map_or(String::new(), |w| float(w.fill)),
+                cellular.map_or(String::new(), |w| w.smoothing.to_string()),
+                people,
+            ]
+        }
     }
 }
 

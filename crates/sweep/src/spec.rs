@@ -41,9 +41,13 @@ pub struct SweepSpec {
     /// Distributions, one per key.
     #[serde(default)]
     pub vary: Vec<Vary>,
-    /// A random field of obstacles per episode.
+    /// A random world per episode: a field of obstacles (`kind = "field"`, the default) or a
+    /// narrow world of cylinders from a cellular automaton (`kind = "cellular"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub random_obstacles: Option<RandomObstacles>,
+    pub random_obstacles: Option<RandomWorld>,
+    /// People crossing the robot's way, drawn per episode (after `random_obstacles`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random_people: Option<RandomPeople>,
     /// What counts as a successful episode.
     #[serde(default)]
     pub success: SuccessCfg,
@@ -224,6 +228,350 @@ impl RandomObstacles {
     }
 }
 
+/// What `[random_obstacles]` draws, by its `kind`: a field of obstacles (`"field"`, the
+/// default, written without `kind` so that the files of sweeps from before kinds existed stay
+/// as they were) or a narrow world from a cellular automaton (`"cellular"`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum RandomWorld {
+    /// A random field of circles, polygons and walls ([`RandomObstacles`]).
+    Field(RandomObstacles),
+    /// A narrow world of cylinders grown by a cellular automaton ([`Cellular`]).
+    Cellular(Cellular),
+}
+
+/// The kinds `[random_obstacles]` takes.
+pub const WORLD_KINDS: [&str; 2] = ["field", "cellular"];
+
+impl RandomWorld {
+    /// The random field, if this is one.
+    pub fn field(&self) -> Option<&RandomObstacles> {
+        match self {
+            RandomWorld::Field(f) => Some(f),
+            RandomWorld::Cellular(_) => None,
+        }
+    }
+
+    /// The random field, if this is one (mutable).
+    pub fn field_mut(&mut self) -> Option<&mut RandomObstacles> {
+        match self {
+            RandomWorld::Field(f) => Some(f),
+            RandomWorld::Cellular(_) => None,
+        }
+    }
+
+    /// The cellular world, if this is one.
+    pub fn cellular(&self) -> Option<&Cellular> {
+        match self {
+            RandomWorld::Cellular(c) => Some(c),
+            RandomWorld::Field(_) => None,
+        }
+    }
+
+    /// Checks that need no scenario.
+    pub fn check(&self) -> Result<(), String> {
+        match self {
+            RandomWorld::Field(f) => f.check(),
+            RandomWorld::Cellular(c) => c.check(),
+        }
+    }
+}
+
+impl Serialize for RandomWorld {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Tagged<'a> {
+            kind: &'static str,
+            #[serde(flatten)]
+            cellular: &'a Cellular,
+        }
+        match self {
+            RandomWorld::Field(f) => f.serialize(s),
+            RandomWorld::Cellular(c) => Tagged { kind: "cellular", cellular: c }.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for RandomWorld {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mut table = toml::Table::deserialize(d)?;
+        let kind = match table.remove("kind") {
+            None => "field".to_string(),
+            Some(toml::Value::String(k)) => k,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "random_obstacles.kind = {other}: expected a string, one of \"field\", \"cellular\""
+                )))
+            }
+        };
+        let table = toml::Value::Table(table);
+        let located =
+            |e: toml::de::Error| D::Error::custom(format!("random_obstacles (kind \"{kind}\"): {}", e.message()));
+        match kind.as_str() {
+            "field" => table.clone().try_into().map(RandomWorld::Field).map_err(located),
+            "cellular" => table.clone().try_into().map(RandomWorld::Cellular).map_err(located),
+            other => {
+                let hint = wmr_scenario::load::did_you_mean(other, WORLD_KINDS)
+                    .map(|m| format!(" (did you mean \"{m}\"?)"))
+                    .unwrap_or_default();
+                Err(D::Error::custom(format!(
+                    "random_obstacles.kind: unknown kind \"{other}\"{hint}; the kinds are \"field\" (the default) and \
+                     \"cellular\""
+                )))
+            }
+        }
+    }
+}
+
+/// One number, or a range `[min, max]` that each episode draws a value from, uniformly.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Span {
+    /// The same value in every episode.
+    Fixed(f64),
+    /// A value drawn per episode, uniformly from `[min, max]`.
+    Range([f64; 2]),
+}
+
+impl Span {
+    /// `[min, max]` (both the value when it is fixed).
+    pub fn bounds(&self) -> [f64; 2] {
+        match *self {
+            Span::Fixed(v) => [v, v],
+            Span::Range(r) => r,
+        }
+    }
+
+    /// Check that `lo <= min <= max <= hi`, all finite; the message names `key` and `unit`.
+    pub fn check(&self, key: &str, unit: &str, lo: f64, hi: f64) -> Result<(), String> {
+        let [a, b] = self.bounds();
+        if !(a.is_finite() && b.is_finite() && lo <= a && a <= b && b <= hi) {
+            let what = match self {
+                Span::Fixed(_) => format!("{key} = {a:?}"),
+                Span::Range(_) => format!("{key} = [{a:?}, {b:?}]"),
+            };
+            return Err(format!(
+                "{what}: must be a number or [min, max] with {lo} <= min <= max <= {hi}{}",
+                if unit.is_empty() { String::new() } else { format!(" ({unit})") }
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One whole number, or a range `[min, max]` that each episode draws from, uniformly (both
+/// ends included).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Count {
+    /// The same number in every episode.
+    Fixed(u64),
+    /// A number drawn per episode, uniformly from `min..=max`.
+    Range([u64; 2]),
+}
+
+impl Count {
+    /// `[min, max]` (both the number when it is fixed).
+    pub fn bounds(&self) -> [u64; 2] {
+        match *self {
+            Count::Fixed(v) => [v, v],
+            Count::Range(r) => r,
+        }
+    }
+
+    /// Check that `min <= max <= hi`; the message names `key`.
+    pub fn check(&self, key: &str, hi: u64) -> Result<(), String> {
+        let [a, b] = self.bounds();
+        if a > b || b > hi {
+            return Err(format!("{key} = [{a}, {b}]: must be a whole number or [min, max] with min <= max <= {hi}"));
+        }
+        Ok(())
+    }
+}
+
+/// The cells of a cellular world are squares of this side, m; an occupied cell is a cylinder
+/// of half this radius at its centre, so that two occupied neighbours touch.
+pub const CELL: f64 = 0.15;
+
+/// A narrow world (`[random_obstacles] kind = "cellular"`): a field of `CELL` cells above the
+/// robot's start, filled at random and smoothed by a cellular automaton, closed by walls of
+/// cylinders on both sides and behind the start, with the goal beyond it. Only worlds with a way
+/// through for the robot's footprint are kept. `docs/navigation-benchmark.md` has the details.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cellular {
+    /// The field's width across the way, m (rounded to whole cells). Default 4.5 (30 cells).
+    #[serde(default = "default_field_size")]
+    pub width: f64,
+    /// The field's depth along the way, m (rounded to whole cells). Default 4.5 (30 cells).
+    #[serde(default = "default_field_size")]
+    pub depth: f64,
+    /// The share of the field's cells filled before smoothing: a fraction, or `[min, max]`
+    /// drawn per episode. The first difficulty knob: more fill, narrower gaps.
+    pub fill: Span,
+    /// The number of smoothing iterations of the automaton, or `[min, max]` drawn per episode.
+    /// The second difficulty knob: each iteration merges obstacles into larger ones and removes
+    /// lone cells.
+    pub smoothing: Count,
+    /// From the robot's start to the centres of the field's first row of cells, m (rounded to
+    /// whole cells, at least one). Default 1.05 (7 cells).
+    #[serde(default = "default_start_gap")]
+    pub start_gap: f64,
+    /// From the centres of the field's last row to the goal, m (rounded to whole cells, at least
+    /// one). Default 1.05 (7 cells).
+    #[serde(default = "default_start_gap")]
+    pub goal_gap: f64,
+    /// From the robot's start back to the centres of the wall behind it, m (rounded to whole
+    /// cells, at least one). Default 0.6 (4 cells).
+    #[serde(default = "default_behind")]
+    pub behind: f64,
+    /// Worlds drawn per episode before the episode gives up (each a new draw of the cells from
+    /// the episode's stream, with the same fill and smoothing). Default 200.
+    #[serde(default = "default_tries")]
+    pub max_tries: u32,
+}
+
+fn default_field_size() -> f64 {
+    4.5
+}
+
+fn default_start_gap() -> f64 {
+    1.05
+}
+
+fn default_behind() -> f64 {
+    0.6
+}
+
+fn default_tries() -> u32 {
+    200
+}
+
+/// A length rounded to whole cells (at least `min`).
+pub fn cells(len: f64, min: usize) -> usize {
+    ((len / CELL).round().max(0.0) as usize).max(min)
+}
+
+impl Cellular {
+    /// Checks that need no scenario; messages name the key.
+    pub fn check(&self) -> Result<(), String> {
+        let k = |name: &str| format!("random_obstacles.{name}");
+        self.fill.check(&k("fill"), "a fraction of the cells", 0.0, 1.0)?;
+        self.smoothing.check(&k("smoothing"), 100)?;
+        for (name, v, lo, hi) in [
+            ("width", self.width, 3.0 * CELL, 60.0),
+            ("depth", self.depth, CELL, 60.0),
+            ("start_gap", self.start_gap, CELL, 30.0),
+            ("goal_gap", self.goal_gap, CELL, 30.0),
+            ("behind", self.behind, CELL, 30.0),
+        ] {
+            if !(v.is_finite() && v >= lo - 1e-9 && v <= hi) {
+                return Err(format!("{} = {v:?}: must be between {lo} and {hi} m", k(name)));
+            }
+        }
+        if self.max_tries == 0 {
+            return Err(format!("{} must be at least 1", k("max_tries")));
+        }
+        Ok(())
+    }
+}
+
+/// People crossing the robot's way (`[random_people]`): circles that walk across the line
+/// from the start to the goal (or across a timed reference), straight on or back and forth,
+/// timed to meet the robot's way while the robot is there. `docs/navigation-benchmark.md` has
+/// the details.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomPeople {
+    /// The number of people, or `[min, max]` drawn per episode.
+    pub count: Count,
+    /// Walking speed, m/s: a value or `[min, max]`, drawn per person. Default [0.3, 1.2].
+    #[serde(default = "default_person_speed")]
+    pub speed: Span,
+    /// A person's radius, m: a value or `[min, max]`, drawn per person. Default [0.2, 0.3].
+    #[serde(default = "default_person_radius")]
+    pub radius: Span,
+    /// The share of people who go back and forth across the way (`turn_back_every`); the others
+    /// cross it once, straight on. Default 0.5.
+    #[serde(default = "default_pacing")]
+    pub pacing: f64,
+    /// How far a person going back and forth walks before turning back, m: a value or
+    /// `[min, max]`, drawn per person. Default [1.5, 4.0].
+    #[serde(default = "default_pace_length")]
+    pub pace_length: Span,
+    /// The angle between a person's way and the robot's, degrees (90: square across), drawn per
+    /// person, from either side. Default [45, 135].
+    #[serde(default = "default_crossing")]
+    pub crossing_deg: Span,
+    /// Where a person meets the robot's way, as a fraction of the robot's trip (of the way from
+    /// the start to the goal, or of the run for a timed reference), drawn per person. Default
+    /// [0.15, 0.85].
+    #[serde(default = "default_meet")]
+    pub meet: Span,
+    /// The robot's assumed speed along the way from its start to the goal, m/s, which times the
+    /// meetings (absent: half the goal reference's `speed_limit`). Not used with a timed
+    /// reference, whose own timing is used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_speed: Option<f64>,
+    /// No person's surface comes within `max(footprint, d_s) + start_margin` of the robot's
+    /// start at `t = 0` (such a draw is drawn again), m. Default 0.5.
+    #[serde(default = "default_people_margin")]
+    pub start_margin: f64,
+}
+
+fn default_person_speed() -> Span {
+    Span::Range([0.3, 1.2])
+}
+
+fn default_person_radius() -> Span {
+    Span::Range([0.2, 0.3])
+}
+
+fn default_pacing() -> f64 {
+    0.5
+}
+
+fn default_pace_length() -> Span {
+    Span::Range([1.5, 4.0])
+}
+
+fn default_crossing() -> Span {
+    Span::Range([45.0, 135.0])
+}
+
+fn default_meet() -> Span {
+    Span::Range([0.15, 0.85])
+}
+
+fn default_people_margin() -> f64 {
+    0.5
+}
+
+impl RandomPeople {
+    /// Checks that need no scenario; messages name the key.
+    pub fn check(&self) -> Result<(), String> {
+        let k = |name: &str| format!("random_people.{name}");
+        self.count.check(&k("count"), 1000)?;
+        self.speed.check(&k("speed"), "m/s", 1e-3, 20.0)?;
+        self.radius.check(&k("radius"), "m", 1e-3, 5.0)?;
+        self.pace_length.check(&k("pace_length"), "m", 1e-2, 100.0)?;
+        self.crossing_deg.check(&k("crossing_deg"), "degrees", 1.0, 179.0)?;
+        self.meet.check(&k("meet"), "a fraction of the trip", 0.0, 1.0)?;
+        if !(0.0..=1.0).contains(&self.pacing) {
+            return Err(format!("{} = {:?}: must be a share between 0 and 1", k("pacing"), self.pacing));
+        }
+        if let Some(v) = self.robot_speed {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{} = {v:?}: must be a speed above 0 (m/s)", k("robot_speed")));
+            }
+        }
+        if !self.start_margin.is_finite() {
+            return Err(format!("{} must be a finite number (m)", k("start_margin")));
+        }
+        Ok(())
+    }
+}
+
 fn default_margin() -> f64 {
     0.1
 }
@@ -293,6 +641,9 @@ impl SweepSpec {
         }
         if let Some(r) = &self.random_obstacles {
             r.check()?;
+        }
+        if let Some(p) = &self.random_people {
+            p.check()?;
         }
         Ok(())
     }

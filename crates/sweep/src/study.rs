@@ -107,8 +107,12 @@ pub fn check_densities(densities: &[f64]) -> Result<(), String> {
 /// dropped); an error if the sweep has no `[random_obstacles]`.
 pub fn at_density(spec: &SweepSpec, density: f64) -> Result<SweepSpec, String> {
     let mut s = spec.clone();
-    let Some(r) = s.random_obstacles.as_mut() else {
-        return Err("a density study varies the density of the sweep's [random_obstacles], and it has none".into());
+    let Some(r) = s.random_obstacles.as_mut().and_then(|r| r.field_mut()) else {
+        return Err(
+            "a density study varies the density of the sweep's [random_obstacles] field, and it has none (a cellular \
+             world has no density: vary its `fill` instead)"
+                .into(),
+        );
     };
     r.count = None;
     r.density = Some(density);
@@ -123,8 +127,8 @@ pub fn folder_name(density: f64) -> String {
 
 /// The points of one density, one per law, from its sweep's aggregates.
 pub fn points(spec: &SweepSpec, folder: &str, aggs: &[LawAggregate]) -> Vec<Point> {
-    let density = spec.random_obstacles.as_ref().and_then(|r| r.density).unwrap_or(f64::NAN);
-    let obstacles = spec.random_obstacles.as_ref().map_or(0, |r| r.count());
+    let density = spec.random_obstacles.as_ref().and_then(|r| r.field()).and_then(|r| r.density).unwrap_or(f64::NAN);
+    let obstacles = spec.random_obstacles.as_ref().and_then(|r| r.field()).map_or(0, |r| r.count());
     aggs.iter()
         .map(|a| {
             let valid = a.episodes - a.invalid;
@@ -257,7 +261,7 @@ mod tests {
     fn a_density_is_a_sweep_with_that_density() {
         let spec = SweepSpec::parse(SWEEP).unwrap();
         let s = at_density(&spec, 0.25).unwrap();
-        let r = s.random_obstacles.as_ref().unwrap();
+        let r = s.random_obstacles.as_ref().and_then(|r| r.field()).unwrap();
         assert_eq!((r.count, r.density, r.count()), (None, Some(0.25), 10), "0.25 / m² over 40 m²");
         assert_eq!(s.episodes, spec.episodes);
         assert!(at_density(&SweepSpec::parse("base='paper'\nepisodes=1\n").unwrap(), 0.1).is_err());
