@@ -42,7 +42,7 @@ pub fn episode_command(
         )));
     }
     let law = pick_law(&plan, file, law)?;
-    let (mut scenario, _) = plan.scenario(episode, law).map_err(|m| {
+    let (mut scenario, world) = plan.episode(episode, law).map_err(|m| {
         Fail::Usage(format!("episode {episode} under {law} cannot be built (the sweep records it as invalid): {m}"))
     })?;
     // the name and description say where the run comes from; neither changes the run
@@ -53,9 +53,32 @@ pub fn episode_command(
     let result = crate::run::run_to_dir(&scenario, &dir)?;
     let what = format!("{} --episode {episode} --law {law}", file.display());
     println!("{}", crate::run::describe(&what, &dir, &result.summary).replacen("wmr run ", "wmr sweep ", 1));
-    match plan.failure(&result.summary) {
+    let goal = plan.has_goal();
+    match plan.failure_of(&result.summary, goal) {
         None => println!("  in the sweep: a success"),
         Some(f) => println!("  in the sweep: failed ({f})"),
+    }
+    if let Some(w) = &world.cellular {
+        println!(
+            "  the world: fill {:.3}, {} smoothing iteration(s), {} cylinders; narrowest gap {:.3} m, shortest way {:.3} m",
+            w.fill,
+            w.smoothing,
+            world.drawn,
+            w.narrowest_gap,
+            w.path_length
+        );
+    }
+    if let Some(n) = world.people {
+        println!("  people: {n}");
+    }
+    if goal {
+        let t_opt = wmr_sweep::run::t_opt(&scenario, &world);
+        let success = plan.failure_of(&result.summary, true).is_none();
+        let t = result.summary.time_to_goal.unwrap_or(f64::NAN);
+        println!(
+            "  benchmark: t_opt {t_opt:.3} s, score {:.4} (t_opt / clip(t, 2 t_opt, 8 t_opt) for a success)",
+            wmr_sweep::navigation::score(success, t, t_opt)
+        );
     }
     println!("  rerun it: wmr run {}", shell_word(&dir.join("scenario.toml").display().to_string()));
     match result.summary.failure(&scenario) {

@@ -37,6 +37,20 @@ fn report(out: &SweepOutput, dir: &Path) {
             a.avoidance_violations,
             a.invalid
         );
+        if let Some(n) = &a.navigation {
+            let time = if n.mean_time_to_goal.is_finite() { format!("{:.1} s", n.mean_time_to_goal) } else { "-".into() };
+            eprintln!(
+                "  {:<14} benchmark: success {:.1} %, collision {:.1} %, timeout {:.1} %, mean time to goal {time}, mean score {:.3}",
+                "",
+                100.0 * n.success_rate,
+                100.0 * n.collision_rate,
+                100.0 * n.timeout_rate,
+                n.mean_score
+            );
+        }
+        if let Some(c) = &a.contacts {
+            eprintln!("  {:<14} contacts: {} while driving, {} at rest", "", c.driving, c.at_rest);
+        }
     }
     println!("wrote {}", dir.display());
 }

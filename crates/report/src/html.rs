@@ -628,6 +628,7 @@ pub(crate) fn sweep(
     data: &crate::sweep::SweepData,
     aggs: &[wmr_sweep::aggregate::LawAggregate],
     worst: &WorstList,
+    benchmark: &str,
     figs: &[Shown],
 ) -> String {
     let mut b = String::new();
@@ -667,6 +668,8 @@ pub(crate) fn sweep(
         );
         b.push_str(&percentile_table(aggs));
     }
+    // the navigation benchmark's section (empty for a sweep without a goal)
+    b.push_str(benchmark);
     b.push_str(&worst_section(&data.laws, aggs, worst));
     b.push_str("<h2 id=\"keys\">Varied keys</h2>\n");
     if data.keys.is_empty() {

@@ -26,6 +26,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use wmr_sim::output::write_atomic;
 
+mod benchmark;
 mod figures;
 pub mod geometry;
 mod html;
@@ -123,6 +124,7 @@ enum Figure<'a> {
     CompareTorques(&'a str, &'a [CompareRun<'a>]),
     SweepHist(&'a sweep::SweepData, sweep::Hist),
     SweepScatter(&'a sweep::SweepData, usize),
+    SweepBenchmark(&'a benchmark::Benchmark, usize),
     Convergence(&'a [(f64, f64, f64)]),
     StudyRates(&'a str, &'a [wmr_sweep::study::Point]),
 }
@@ -137,6 +139,7 @@ impl Figure<'_> {
             Figure::Torques(_) | Figure::CompareError(..) => (1200, 760),
             Figure::SweepHist(..) | Figure::Convergence(_) => (1200, 760),
             Figure::SweepScatter(..) => (1200, 820),
+            Figure::SweepBenchmark(..) => (1500, 760),
             Figure::StudyRates(..) => (1400, 1350),
         }
     }
@@ -154,6 +157,7 @@ impl Figure<'_> {
             Figure::SweepHist(_, sweep::Hist::FinalError) => "sweep_final_error_hist".into(),
             Figure::SweepHist(_, sweep::Hist::Clearance) => "sweep_clearance_hist".into(),
             Figure::SweepScatter(_, n) => format!("sweep_scatter_{n}"),
+            Figure::SweepBenchmark(_, n) => format!("sweep_benchmark_{n}"),
             Figure::Convergence(_) => "convergence".into(),
             Figure::StudyRates(..) => "study_rates".into(),
         }
@@ -170,6 +174,7 @@ impl Figure<'_> {
             Figure::CompareTorques(s, r) => figures::compare_torques(root, s, r),
             Figure::SweepHist(d, h) => sweep::histogram(root, d, h),
             Figure::SweepScatter(d, k) => sweep::scatter(root, d, k),
+            Figure::SweepBenchmark(b, l) => benchmark::figure(root, b, l),
             Figure::Convergence(h) => sweep::convergence(root, h),
             Figure::StudyRates(t, p) => study::rates(root, t, p),
         }
@@ -371,10 +376,22 @@ pub fn write_sweep_report_with(dir: &Path, sweep: &SweepReport) -> Result<Vec<Pa
     for (k, key) in data.keys.iter().enumerate() {
         figs.push((Figure::SweepScatter(&data, k), html::scatter_caption(k, &key.name)));
     }
+    // a sweep with a goal: the navigation benchmark's figures and section
+    let bench = benchmark::Benchmark::new(header, records, &data.laws);
+    if let Some(b) = &bench {
+        for l in 0..b.laws.len() {
+            figs.push((Figure::SweepBenchmark(b, l), benchmark::caption(b, l)));
+        }
+    }
     let (mut files, shown) = render_shown(dir, figs)?;
     let worst = wmr_sweep::aggregate::worst(header, records, &data.laws, WORST_PER_LAW);
+    let section = bench.as_ref().map_or(String::new(), |b| {
+        let worst = wmr_sweep::aggregate::worst_navigation(header, records, &b.laws, WORST_PER_LAW);
+        benchmark::section(b, aggregates, &worst, replay)
+    });
     let path = dir.join("report.html");
-    write(&path, html::sweep(title, &data, aggregates, &html::WorstList { worst: &worst, replay }, &shown).as_bytes())?;
+    let list = html::WorstList { worst: &worst, replay };
+    write(&path, html::sweep(title, &data, aggregates, &list, &section, &shown).as_bytes())?;
     files.push(path);
     Ok(files)
 }

@@ -155,6 +155,8 @@ mod tests {
             success_rate: k as f64 / 100.0,
             success_interval: wmr_sweep::aggregate::wilson(k, 100),
             metrics: Default::default(),
+            navigation: None,
+            contacts: None,
         };
         let p = wmr_sweep::study::points(&spec, "d", &[agg(97, 3)]);
         let (lo, hi) = rate_range("success", &p);

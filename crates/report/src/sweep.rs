@@ -265,7 +265,7 @@ impl Fit {
     }
 
     /// The plotters scale of this axis.
-    fn scale(&self) -> Scale<'static> {
+    pub(crate) fn scale(&self) -> Scale<'static> {
         if self.log {
             Scale::Log10
         } else {
@@ -274,7 +274,7 @@ impl Fit {
     }
 
     /// A value in axis coordinates (NaN if a log axis cannot show it).
-    fn at(&self, v: f64) -> f64 {
+    pub(crate) fn at(&self, v: f64) -> f64 {
         self.scale().to_axis(v)
     }
 

@@ -219,12 +219,17 @@ fn navigation(header: &[String], valid: &[&Record]) -> Option<NavAggregate> {
     })
 }
 
-/// The contacts of some valid records (`None` without the contact columns).
+/// The contacts of some valid records (`None` without the contact columns, or when no record
+/// has the counts: no world with moving obstacles).
 fn contacts(header: &[String], valid: &[&Record]) -> Option<Contacts> {
     let (d, s) =
         (header.iter().position(|h| h == "contacts_driving")?, header.iter().position(|h| h == "contacts_at_rest")?);
     let counts: Vec<(u64, u64)> =
         valid.iter().filter_map(|r| Some((r.fields.get(d)?.parse().ok()?, r.fields.get(s)?.parse().ok()?))).collect();
+    if counts.is_empty() {
+        // no summary had the counts: no world with moving obstacles
+        return None;
+    }
     Some(Contacts {
         episodes: counts.len(),
         driving: counts.iter().map(|c| c.0).sum(),

@@ -252,6 +252,8 @@ mod tests {
             success_rate: successes as f64 / valid as f64,
             success_interval: wilson(successes, valid),
             metrics: Default::default(),
+            navigation: None,
+            contacts: None,
         }
     }
 
