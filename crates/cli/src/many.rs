@@ -38,7 +38,8 @@ fn report(out: &SweepOutput, dir: &Path) {
             a.invalid
         );
         if let Some(n) = &a.navigation {
-            let time = if n.mean_time_to_goal.is_finite() { format!("{:.1} s", n.mean_time_to_goal) } else { "-".into() };
+            let time =
+                if n.mean_time_to_goal.is_finite() { format!("{:.1} s", n.mean_time_to_goal) } else { "-".into() };
             eprintln!(
                 "  {:<14} benchmark: success {:.1} %, collision {:.1} %, timeout {:.1} %, mean time to goal {time}, mean score {:.3}",
                 "",

@@ -198,7 +198,8 @@ pub(crate) fn figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, b: &Benc
         let style = outcome_colour(o).mix(0.7).filled();
         let dots = mine.iter().filter(|e| e.outcome == o && e.x.is_finite()).filter_map(|e| {
             let px = fit.map_or(e.x, |f| f.at(e.x)).clamp(x.0, x.1);
-            let py = if o == 0 && e.score.is_finite() { e.score } else { -0.05 * (0.1 + 0.9 * spread(e.episode, e.law)) };
+            let py =
+                if o == 0 && e.score.is_finite() { e.score } else { -0.05 * (0.1 + 0.9 * spread(e.episode, e.law)) };
             px.is_finite().then(|| Circle::new((px, py), 4, style))
         });
         c.draw_series(dots)?;
@@ -316,7 +317,10 @@ pub(crate) fn section(
     for a in aggs {
         let Some(n) = &a.navigation else { continue };
         let contacts = a.contacts.as_ref().map_or("\u{2013}".to_string(), |c| {
-            format!("{} / {} <div class=\"meaning\">in {} / {} episodes</div>", c.driving, c.at_rest, c.episodes_driving, c.episodes_at_rest)
+            format!(
+                "{} / {} <div class=\"meaning\">in {} / {} episodes</div>",
+                c.driving, c.at_rest, c.episodes_driving, c.episodes_at_rest
+            )
         });
         let score = if n.mean_score.is_finite() {
             format!(
