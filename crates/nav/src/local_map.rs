@@ -36,6 +36,7 @@ use wmr_core::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape, Vec2};
 
 use crate::planner::{Clearance, PlanSettings};
 use crate::scan::{Reading, Scan};
+use crate::tracks::{Track, TrackParams, Tracker};
 
 wmr_core::params! {
     /// The local map's parameters, the scenario's `[controller.local_map]` (used with
@@ -59,18 +60,25 @@ wmr_core::params! {
         reach: f64 = 1.5; "m", Valid::POSITIVE;
         /// The largest number of beams of a scan.
         max_beams: usize = 2048; "", Valid::between(1.0, 100_000.0);
+        /// How long the returns of something moving (a tracked cluster faster than
+        /// `min_speed`) are kept: short, so that a walker leaves no trail.
+        mover_persistence: f64 = 0.3; "s", Valid::POSITIVE;
+        /// Below this speed a tracked cluster counts as static.
+        min_speed: f64 = 0.25; "m/s", Valid::NON_NEGATIVE;
     }
 }
 
-/// One cell: its global index and its point (or none).
+/// One cell: its global index and its point (or none), with the velocity of the moving thing it
+/// came from (zero for a static return).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Cell {
     key: (i32, i32),
     point: Vec2,
     seen: f64,
+    velocity: Vec2,
 }
 
-const EMPTY: Cell = Cell { key: (i32::MIN, i32::MIN), point: [0.0; 2], seen: f64::NEG_INFINITY };
+const EMPTY: Cell = Cell { key: (i32::MIN, i32::MIN), point: [0.0; 2], seen: f64::NEG_INFINITY, velocity: [0.0; 2] };
 
 /// The points near the robot, selected at the last scan: what the controller's potential and
 /// safety layer see until the next scan.
@@ -85,6 +93,9 @@ pub struct LocalMap {
     /// The selected points: the nearest per sector around the robot.
     near: Vec<Obstacle>,
     scans: u64,
+    tracker: Tracker,
+    /// The current scan's hit points in the world frame (`None`: no return).
+    hits: Vec<Option<Vec2>>,
 }
 
 impl LocalMap {
@@ -99,6 +110,8 @@ impl LocalMap {
             occupied: Vec::with_capacity(n * n),
             near: Vec::with_capacity(params.sectors.max(1)),
             scans: 0,
+            tracker: Tracker::new(TrackParams { min_speed: params.min_speed, ..TrackParams::default() }),
+            hits: Vec::with_capacity(params.max_beams),
         }
     }
 
@@ -115,6 +128,11 @@ impl LocalMap {
     /// The scans folded in so far.
     pub fn scans(&self) -> u64 {
         self.scans
+    }
+
+    /// The clusters followed from scan to scan (people, carts, posts), with their velocities.
+    pub fn tracks(&self) -> impl Iterator<Item = &Track> {
+        self.tracker.tracks()
     }
 
     /// The points the controller sees now (the nearest per sector at the last scan).
@@ -158,7 +176,8 @@ impl LocalMap {
             let cell = self.cells[slot];
             let d = [cell.point[0] - origin[0], cell.point[1] - origin[1]];
             let far = libm::fabs(cell.point[0] - pose[0]).max(libm::fabs(cell.point[1] - pose[1])) > half_window;
-            let old = scan.time - cell.seen > self.params.persistence;
+            let keep = if cell.velocity == [0.0; 2] { self.params.persistence } else { self.params.mover_persistence };
+            let old = scan.time - cell.seen > keep;
             let mut seen_through = false;
             if !far && !old {
                 let r = libm::hypot(d[0], d[1]);
@@ -182,11 +201,22 @@ impl LocalMap {
                 i += 1;
             }
         }
+        // the scan's hit points, and the moving things among them
+        self.hits.clear();
+        for j in 0..n {
+            self.hits.push(match scan.reading(j) {
+                Reading::Hit(r) => {
+                    let (sa, ca) = libm::sincos(yaw + scan.angle(j));
+                    Some([origin[0] + r * ca, origin[1] + r * sa])
+                }
+                _ => None,
+            });
+        }
+        self.tracker.update(scan.time, origin, self.hits.iter().copied());
         // marking
         for j in 0..n {
-            if let Reading::Hit(r) = scan.reading(j) {
-                let (sa, ca) = libm::sincos(yaw + scan.angle(j));
-                let p = [origin[0] + r * ca, origin[1] + r * sa];
+            if let Some(p) = self.hits[j] {
+                let velocity = self.tracker.moving_track_of(j).map_or([0.0; 2], |t| t.velocity);
                 let key = self.key(p);
                 let slot = self.slot(key);
                 let cell = &mut self.cells[slot];
@@ -198,21 +228,24 @@ impl LocalMap {
                 }
                 cell.point = p;
                 cell.seen = scan.time;
+                cell.velocity = velocity;
             }
         }
-        self.select([pose[0], pose[1]]);
+        self.select([pose[0], pose[1]], scan.time);
     }
 
-    /// The nearest point per sector within `reach + d_d` of `z`.
-    fn select(&mut self, z: Vec2) {
+    /// The nearest point per sector within `reach + d_d` of `z`; a moving one with its
+    /// velocity, placed so that at `t` (s) it is where it was seen.
+    fn select(&mut self, z: Vec2, t: f64) {
         let sectors = self.params.sectors.max(1);
         self.near.clear();
         // (distance squared, point) per sector, in a fixed-capacity scratch of `near`
         let limit = self.params.reach + self.avoidance.d_d;
-        let mut best = [(f64::INFINITY, [0.0f64; 2]); 256];
+        let mut best = [(f64::INFINITY, [0.0f64; 2], [0.0f64; 2]); 256];
         let best = &mut best[..sectors.min(256)];
         for &slot in &self.occupied {
-            let p = self.cells[slot as usize].point;
+            let cell = self.cells[slot as usize];
+            let p = cell.point;
             let d = [p[0] - z[0], p[1] - z[1]];
             let d2 = d[0] * d[0] + d[1] * d[1];
             if d2 > limit * limit {
@@ -221,13 +254,16 @@ impl LocalMap {
             let a = libm::atan2(d[1], d[0]) + core::f64::consts::PI;
             let k = ((a / core::f64::consts::TAU * best.len() as f64) as usize).min(best.len() - 1);
             if d2 < best[k].0 {
-                best[k] = (d2, p);
+                best[k] = (d2, p, cell.velocity);
             }
         }
-        let shape = |p: Vec2| Shape::Circle { center: p, radius: self.params.point_radius };
-        for &(d2, p) in best.iter() {
+        let rp = self.params.point_radius;
+        for &(d2, p, v) in best.iter() {
             if d2.is_finite() {
-                self.near.push(Obstacle::new(shape(p), self.avoidance));
+                // the obstacle's shape is at t = 0: back from where it was seen at t
+                let centre = [p[0] - v[0] * t, p[1] - v[1] * t];
+                let shape = Shape::Circle { center: centre, radius: rp };
+                self.near.push(Obstacle { velocity: v, ..Obstacle::new(shape, self.avoidance) });
             }
         }
     }
@@ -269,8 +305,12 @@ impl Clearance for LocalMap {
     }
 
     /// A distance transform of the stored points over the grid: each cell keeps the nearest
-    /// point found among its own and its neighbours' (two passes, the 8-neighbour "dead
-    /// reckoning" transform: exact but for rare ties), in time linear in the cells.
+    /// point found among its own and its neighbours' (the 8-neighbour "dead reckoning"
+    /// transform: a forward and a backward pass), in time linear in the cells. Every point first
+    /// seeds the cells within the planner's clearance of it, so that where cells are blocked and
+    /// costs rise the clearance is exact; farther (where one nearest point per cell does not
+    /// always travel) it is within a few per cent, and never below the truth (a candidate is
+    /// always a real point).
     fn clearance_grid(
         &self,
         origin: Vec2,
@@ -294,7 +334,11 @@ impl Clearance for LocalMap {
             let c = centre(k);
             (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1])
         };
-        // seed: each point into its (clamped) cell, if near the box
+        // seed: each point into every cell within `stamp` of it (clamped to the box), where the
+        // costs and the blocking are decided; the passes below carry them farther
+        let stamp = s.clearance + s.inflate + self.params.point_radius + self.avoidance.d_s + h;
+        let reach = reach.max(stamp);
+        let rs = libm::ceil(stamp / h) as i64;
         for (i, &slot) in self.occupied.iter().enumerate() {
             let p = self.cells[slot as usize].point;
             let fx = (p[0] - origin[0]) / h;
@@ -303,11 +347,23 @@ impl Clearance for LocalMap {
             if fx < -rx || fy < -rx || fx > nx as f64 + rx || fy > ny as f64 + rx {
                 continue;
             }
-            let kx = (libm::floor(fx).max(0.0) as usize).min(nx - 1);
-            let ky = (libm::floor(fy).max(0.0) as usize).min(ny - 1);
-            let k = ky * nx + kx;
-            if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
-                cand[k] = i as u32;
+            let (cx, cy) = (libm::floor(fx) as i64, libm::floor(fy) as i64);
+            let (x0, x1) = ((cx - rs).max(0), (cx + rs).min(nx as i64 - 1));
+            let (y0, y1) = ((cy - rs).max(0), (cy + rs).min(ny as i64 - 1));
+            for ky in y0..=y1 {
+                for kx in x0..=x1 {
+                    let k = ky as usize * nx + kx as usize;
+                    if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
+                        cand[k] = i as u32;
+                    }
+                }
+            }
+            // a point outside the box still seeds the border cell nearest it
+            if x0 > x1 || y0 > y1 {
+                let k = (cy.clamp(0, ny as i64 - 1) as usize) * nx + cx.clamp(0, nx as i64 - 1) as usize;
+                if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
+                    cand[k] = i as u32;
+                }
             }
         }
         let relax = |cand: &mut [u32], k: usize, j: usize| {
@@ -381,5 +437,119 @@ impl PotentialField for LocalMap {
 
     fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
         self.near.as_slice().nearby_body(body, t, range, out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scan from `origin` (m, heading 0, the sensor at P0) against discs `(c, r)`: exact
+    /// ranges, +inf where nothing is within `range_max`.
+    fn cast(origin: Vec2, discs: &[(Vec2, f64)], beams: usize, out: &mut Vec<f32>) {
+        out.clear();
+        for i in 0..beams {
+            let a = -2.356 + 4.712 * i as f64 / (beams - 1) as f64;
+            let d = [libm::cos(a), libm::sin(a)];
+            let mut best = f64::INFINITY;
+            for &(c, r) in discs {
+                let f = [origin[0] - c[0], origin[1] - c[1]];
+                let b = f[0] * d[0] + f[1] * d[1];
+                let q = f[0] * f[0] + f[1] * f[1] - r * r;
+                let disc = b * b - q;
+                if disc >= 0.0 {
+                    let t = -b - libm::sqrt(disc);
+                    if t > 0.0 && t < best {
+                        best = t;
+                    }
+                }
+            }
+            out.push(if best <= 30.0 { best as f32 } else { f32::INFINITY });
+        }
+    }
+
+    fn scan(ranges: &[f32], time: f64) -> Scan<'_> {
+        Scan {
+            time,
+            angle_min: -2.356,
+            angle_increment: 4.712 / (ranges.len() - 1) as f64,
+            range_min: 0.1,
+            range_max: 30.0,
+            mount: [0.0; 3],
+            ranges,
+        }
+    }
+
+    #[test]
+    fn marks_hits_clears_what_moved_and_forgets_old_points() {
+        let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.05, d_d: 0.4 });
+        let mut r = Vec::new();
+        // a post 1 m ahead and one 2 m to the left
+        let posts = [([1.0, 0.0], 0.1), ([0.0, 2.0], 0.1)];
+        cast([0.0, 0.0], &posts, 720, &mut r);
+        map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+        assert!(map.points() > 5, "{}", map.points());
+        // every stored point lies on a post's surface
+        for (p, _) in map.stored() {
+            let on = posts.iter().any(|(c, rad)| (libm::hypot(p[0] - c[0], p[1] - c[1]) - rad).abs() < 1e-6);
+            assert!(on, "{p:?}");
+        }
+        // the nearest point is handed to the controller: clearance from (0.5, 0) is 0.4 - d_s - r_p
+        let c = map.clearance([0.5, 0.0], 0.0, 2.0);
+        assert!((c - (0.4 - 0.05 - 0.05)).abs() < 2e-3, "{c}");
+        assert!(!map.nearby_points().is_empty());
+        // the first post moves away: the next scan sees through where it was and clears it
+        cast([0.0, 0.0], &posts[1..], 720, &mut r);
+        map.integrate(&scan(&r, 0.1), [0.0, 0.0, 0.0]);
+        assert!(map.stored().all(|(p, _)| libm::hypot(p[0], p[1] - 2.0) < 0.2), "the moved post's points are gone");
+        // the robot turns its back (nothing seen): the other post is kept until persistence runs out
+        let empty = vec![f32::NAN; 720];
+        map.integrate(&scan(&empty, 1.0), [0.0, 0.0, 0.0]);
+        assert!(map.points() > 0);
+        map.integrate(&scan(&empty, 3.2), [0.0, 0.0, 0.0]);
+        assert_eq!(map.points(), 0);
+    }
+
+    #[test]
+    fn the_planner_grid_is_the_distance_to_the_nearest_point() {
+        let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.05, d_d: 0.4 });
+        let mut r = Vec::new();
+        let posts: Vec<(Vec2, f64)> =
+            (0..8).map(|i| ([1.0 + 0.3 * i as f64, 0.5 * (i % 3) as f64 - 0.5], 0.08)).collect();
+        cast([0.0, 0.0], &posts, 720, &mut r);
+        map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+        let s = PlanSettings {
+            resolution: 0.1,
+            window_margin: 1.0,
+            clearance: 0.4,
+            hard_clearance: 0.05,
+            range: 1.5,
+            inflate: 0.0,
+        };
+        let (nx, ny) = (40, 30);
+        let (mut clear, mut blocked, mut scratch) = (vec![0.0f32; nx * ny], vec![false; nx * ny], vec![0u32; nx * ny]);
+        map.clearance_grid([-0.5, -1.5], 0.1, nx, ny, 0.0, &s, &mut clear, &mut blocked, &mut scratch);
+        let mut worst: f64 = 0.0;
+        for k in 0..nx * ny {
+            let z = [-0.5 + ((k % nx) as f64 + 0.5) * 0.1, -1.5 + ((k / nx) as f64 + 0.5) * 0.1];
+            let exact = map.clearance(z, 0.0, 1.5);
+            // never nearer than the truth (a candidate is a real point), within 2 % beyond it
+            assert!(
+                clear[k] as f64 >= exact - 1e-6 && (clear[k] as f64 - exact) <= 0.02 * (exact + 0.1),
+                "cell {k} at {z:?}: {} vs {exact}",
+                clear[k]
+            );
+            worst = worst.max(clear[k] as f64 - exact);
+            assert_eq!(blocked[k], (clear[k] as f64) < 0.05);
+        }
+        // near the points, where blocking is decided, it is exact
+        for (k, c) in clear.iter().enumerate() {
+            let z = [-0.5 + ((k % nx) as f64 + 0.5) * 0.1, -1.5 + ((k / nx) as f64 + 0.5) * 0.1];
+            let exact = map.clearance(z, 0.0, 1.5);
+            if exact < s.clearance {
+                assert!((*c as f64 - exact).abs() < 1e-6, "cell {k}: {c} vs {exact}");
+            }
+        }
+        assert!(worst < 0.03, "{worst}");
     }
 }
