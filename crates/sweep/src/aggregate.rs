@@ -213,7 +213,8 @@ fn navigation(header: &[String], valid: &[&Record]) -> Option<NavAggregate> {
         mean_time_to_goal: mean(&times),
         mean_time_ratio: mean(&ratios),
         mean_score: m,
-        score_interval: [(m - half).max(0.0), (m + half).min(0.5)],
+        // one score has no interval (NaN, which `max` and `min` would hide)
+        score_interval: if half.is_nan() { [f64::NAN; 2] } else { [(m - half).max(0.0), (m + half).min(0.5)] },
         mean_t_opt: mean(&valid.iter().filter_map(|r| number(r, "t_opt")).collect::<Vec<_>>()),
         mean_narrowest_gap: mean(&valid.iter().filter_map(|r| number(r, "narrowest_gap")).collect::<Vec<_>>()),
     })
@@ -604,6 +605,160 @@ mod tests {
         assert!(w[0][0].final_e_xy.is_nan() && w[0][1].final_e_xy == 0.9 && w[0][0].obstacles == "3");
         assert_eq!(w[1].len(), 1);
         assert_eq!(worst(&header, &records, &laws, 2)[0].len(), 2);
+    }
+
+    /// Hand-made navigation records: `(episode, law, status, success, collided, timeout,
+    /// time_to_goal, t_opt, score, contacts (driving, at rest), narrowest_gap)`.
+    #[allow(clippy::type_complexity)]
+    fn nav_records(
+        rows: &[(u64, usize, &str, bool, bool, bool, &str, &str, &str, (&str, &str), &str)],
+    ) -> (Vec<String>, Vec<Record>) {
+        let header: Vec<String> = [
+            "episode",
+            "law",
+            "status",
+            "reason",
+            "obstacles",
+            "collided",
+            "success",
+            "failure",
+            "reached",
+            "time_to_goal",
+            "t_opt",
+            "score",
+            "timeout",
+            "contacts_driving",
+            "contacts_at_rest",
+            "narrowest_gap",
+        ]
+        .map(String::from)
+        .to_vec();
+        let records = rows
+            .iter()
+            .map(|&(e, l, st, ok, hit, late, t, t_opt, score, (d, r), gap)| {
+                let failure = if ok {
+                    ""
+                } else if st == "invalid" {
+                    "invalid"
+                } else if hit {
+                    "collided"
+                } else if late {
+                    "timeout"
+                } else {
+                    "diverged"
+                };
+                Record {
+                    episode: e,
+                    law_index: l,
+                    fields: [
+                        e.to_string(),
+                        format!("law{l}"),
+                        st.into(),
+                        String::new(),
+                        "300".into(),
+                        hit.to_string(),
+                        ok.to_string(),
+                        failure.into(),
+                        (st == "reached_goal").to_string(),
+                        t.into(),
+                        t_opt.into(),
+                        score.into(),
+                        late.to_string(),
+                        d.into(),
+                        r.into(),
+                        gap.into(),
+                    ]
+                    .to_vec(),
+                }
+            })
+            .collect();
+        (header, records)
+    }
+
+    #[test]
+    fn navigation_aggregates_hand_values() {
+        // law 0: two successes (scores 0.5 and 0.25), a collision after reaching, a timeout, a
+        // divergence, an invalid episode; law 1: one success
+        let (header, records) = nav_records(&[
+            (0, 0, "reached_goal", true, false, false, "8.0", "4.0", "0.5", ("0", "0"), "0.45"),
+            (1, 0, "reached_goal", true, false, false, "16.0", "4.0", "0.25", ("0", "1"), "0.60"),
+            (2, 0, "reached_goal", false, true, false, "9.0", "4.0", "0.0", ("2", "0"), "0.39"),
+            (3, 0, "completed", false, false, true, "", "4.0", "0.0", ("0", "0"), "0.39"),
+            (4, 0, "diverged", false, false, false, "", "4.0", "0.0", ("0", "0"), "0.50"),
+            (5, 0, "invalid", false, false, false, "", "", "", ("", ""), ""),
+            (0, 1, "reached_goal", true, false, false, "12.0", "4.0", "0.3333333333333333", ("", ""), "0.45"),
+        ]);
+        let aggs = aggregate(&header, &records, &["law0".into(), "law1".into()]);
+        let n = aggs[0].navigation.as_ref().unwrap();
+        assert_eq!((n.valid, n.successes, n.collisions, n.timeouts, n.diverged), (5, 2, 1, 1, 1));
+        assert_eq!((n.success_rate, n.collision_rate, n.timeout_rate), (0.4, 0.2, 0.2));
+        assert_eq!(n.success_interval, wilson(2, 5));
+        assert_eq!(n.mean_time_to_goal, 12.0, "over the successes only: (8 + 16) / 2");
+        assert_eq!(n.mean_time_ratio, 3.0);
+        assert_eq!(n.mean_score, 0.15, "(0.5 + 0.25 + 0 + 0 + 0) / 5");
+        // sample standard deviation of [0.5, 0.25, 0, 0, 0] about 0.15: sqrt((0.35^2 + 0.1^2 + 3 * 0.15^2) / 4) = sqrt(0.2 / 4)
+        let half = Z95 * (0.2f64 / 4.0 / 5.0).sqrt();
+        assert!(
+            (n.score_interval[1] - (0.15 + half)).abs() < 1e-12 && n.score_interval[0] == 0.0,
+            "{:?}",
+            n.score_interval
+        );
+        assert_eq!(n.mean_t_opt, 4.0);
+        assert!((n.mean_narrowest_gap - (0.45 + 0.60 + 0.39 + 0.39 + 0.50) / 5.0).abs() < 1e-12);
+        let c = aggs[0].contacts.as_ref().unwrap();
+        assert_eq!((c.episodes, c.driving, c.at_rest, c.episodes_driving, c.episodes_at_rest), (5, 2, 1, 1, 1));
+        // law 1: no success is lost, no contact counted (none has the counts)
+        let n = aggs[1].navigation.as_ref().unwrap();
+        assert_eq!((n.valid, n.successes, n.mean_score), (1, 1, 0.3333333333333333));
+        assert!(n.score_interval[0].is_nan() || n.score_interval[1].is_nan(), "one value: no interval");
+        assert!(aggs[1].contacts.is_none());
+        // the markdown has the benchmark's table and the contacts
+        let md = markdown("t", &aggs);
+        assert!(
+            md.contains("## Navigation benchmark") && md.contains("| law0 | 5 | 40.0 % [") && md.contains("0.1500"),
+            "{md}"
+        );
+        assert!(md.contains("## Contacts with obstacles") && md.contains("| law0 | 5 | 2 | 1 | 1 | 1 |"), "{md}");
+        // a sweep without the columns has neither, and its markdown is as it was
+        let plain = aggregate(&header[..8], &records, &["law0".into()]);
+        assert!(plain[0].navigation.is_none() && plain[0].contacts.is_none());
+        let md = markdown("t", &plain);
+        assert!(!md.contains("Navigation") && !md.contains("Contacts"), "{md}");
+        let j = serde_json::to_string(&plain).unwrap();
+        assert!(!j.contains("navigation") && !j.contains("contacts"), "{j}");
+    }
+
+    #[test]
+    fn worst_navigation_episodes_lowest_score_then_collisions() {
+        let (header, records) = nav_records(&[
+            (0, 0, "reached_goal", true, false, false, "8.0", "4.0", "0.5", ("", ""), ""),
+            (1, 0, "reached_goal", true, false, false, "16.0", "4.0", "0.25", ("", ""), ""),
+            (2, 0, "completed", false, false, true, "", "4.0", "0.0", ("", ""), ""),
+            (3, 0, "reached_goal", false, true, false, "9.0", "4.0", "0.0", ("", ""), ""),
+            (4, 0, "diverged", false, false, false, "", "4.0", "0.0", ("", ""), ""),
+            (5, 0, "invalid", false, false, false, "", "", "", ("", ""), ""),
+            (6, 0, "completed", false, true, false, "", "4.0", "0.0", ("", ""), ""),
+            (7, 0, "reached_goal", true, false, false, "20.0", "4.0", "0.2", ("", ""), ""),
+        ]);
+        let w = worst_navigation(&header, &records, &["law0".into()], 10);
+        let order: Vec<(u64, &str)> = w[0].iter().map(|w| (w.episode, w.outcome.as_str())).collect();
+        // the collisions first (the one that never reached the goal is the slower), then the
+        // divergence, the timeout, then the successes by score
+        assert_eq!(
+            order,
+            [
+                (6, "collided"),
+                (3, "collided"),
+                (4, "diverged"),
+                (2, "timeout"),
+                (7, "success"),
+                (1, "success"),
+                (0, "success")
+            ]
+        );
+        assert_eq!(worst_navigation(&header, &records, &["law0".into()], 3)[0].len(), 3);
+        // without a score column there is no list
+        assert!(worst_navigation(&header[..8], &records, &["law0".into()], 3)[0].is_empty());
     }
 
     #[test]
