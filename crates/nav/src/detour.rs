@@ -97,6 +97,7 @@ impl Navigator {
                 window_margin: params.window_margin,
                 clearance: params.clearance,
                 hard_clearance: params.hard_clearance,
+                optimistic: false,
                 range: max_d_s + params.clearance + 2.0 * params.resolution + inflate,
                 inflate,
             },

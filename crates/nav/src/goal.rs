@@ -211,6 +211,7 @@ mod tests {
                 hard_clearance: 0.05,
                 range: 0.9,
                 inflate: 0.0,
+                optimistic: false,
             },
             max_cells: 40_000,
             lookahead: 0.6,

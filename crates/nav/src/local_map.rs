@@ -525,6 +525,7 @@ mod tests {
             hard_clearance: 0.05,
             range: 1.5,
             inflate: 0.0,
+            optimistic: false,
         };
         let (nx, ny) = (40, 30);
         let (mut clear, mut blocked, mut scratch) = (vec![0.0f32; nx * ny], vec![false; nx * ny], vec![0u32; nx * ny]);

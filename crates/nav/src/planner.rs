@@ -86,6 +86,11 @@ pub struct PlanSettings {
     pub range: f64,
     /// Taken off every clearance: the footprint's inner radius (0 for a point robot), m.
     pub inflate: f64,
+    /// Block a cell only when none of its points can keep `hard_clearance`: its centre's
+    /// clearance below `hard_clearance - h / sqrt 2` (a clearance changes by at most the
+    /// distance moved). A gap a few centimetres wider than the robot then stays open at any
+    /// grid offset; the controller's safety layer holds the exact clearance along the way.
+    pub optimistic: bool,
 }
 
 /// Largest number of points of a (string-pulled) path.
@@ -224,8 +229,12 @@ impl GridPlanner {
             return false;
         }
         let centre = |ix: usize, iy: usize| [lo[0] + (ix as f64 + 0.5) * h, lo[1] + (iy as f64 + 0.5) * h];
+        let mut grid_settings = *p;
+        if p.optimistic {
+            grid_settings.hard_clearance -= h * core::f64::consts::FRAC_1_SQRT_2;
+        }
         // the parents' buffer is free until the search: the clearance's scratch
-        world.clearance_grid(lo, h, nx, ny, t, p, &mut self.clear, &mut self.blocked, &mut self.parent);
+        world.clearance_grid(lo, h, nx, ny, t, &grid_settings, &mut self.clear, &mut self.blocked, &mut self.parent);
         let cell = |q: Vec2| {
             let ix = (((q[0] - lo[0]) / h) as usize).min(nx - 1);
             let iy = (((q[1] - lo[1]) / h) as usize).min(ny - 1);

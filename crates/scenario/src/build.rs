@@ -207,6 +207,7 @@ pub fn goal_planner(s: &Scenario, params: &ControllerParams, max_d_s: f64) -> Op
             hard_clearance: d.hard_clearance,
             range: max_d_s + d.clearance + 2.0 * d.resolution + inflate,
             inflate,
+            optimistic: true,
         },
         max_cells: d.max_cells,
         lookahead: d.lookahead,
