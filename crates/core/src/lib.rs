@@ -37,6 +37,7 @@ pub mod paper;
 pub mod params;
 pub mod plant;
 pub mod potential;
+pub mod ray;
 pub mod reference;
 pub mod safety;
 
