@@ -38,26 +38,57 @@ fn accept(t: f64, max: f64) -> Option<f64> {
     (t >= 0.0 && t <= max).then_some(t)
 }
 
-/// The first `t` in `[0, max]` where `o + t d` is within `r` of `c` (`d` a unit vector).
+/// The first `t` in `[0, max]` (m) where the ray `o + t d` (`d` a unit vector) is within `r`
+/// (m) of `c` (m): [`Shape::ray_cast`] of a [`Shape::Circle`], the same arithmetic, for callers
+/// that hold a circle's centre and radius and have checked that `o` and `d` are finite.
 #[inline]
-pub(crate) fn circle(o: Vec2, d: Vec2, c: Vec2, r: f64, max: f64) -> Option<f64> {
-    let oc = [o[0] - c[0], o[1] - c[1]];
-    let cc = dot(oc, oc) - r * r;
-    if cc <= 0.0 {
-        // inside or on the circle
-        return accept(0.0, max);
+pub fn circle(o: Vec2, d: Vec2, c: Vec2, r: f64, max: f64) -> Option<f64> {
+    CircleRays::new(o, c, r).cast(d, max)
+}
+
+/// Rays from one origin against one circle: what does not depend on the direction, computed
+/// once. [`cast`](Self::cast) gives exactly what [`circle`] gives (the same operations in the same
+/// order), so a fan of beams can share the work.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CircleRays {
+    /// `o - c`, m.
+    oc: Vec2,
+    /// `|o - c|^2 - r^2`, m^2 (`<= 0`: the origin is inside).
+    cc: f64,
+    /// `r^2`, m^2.
+    r2: f64,
+}
+
+impl CircleRays {
+    /// Rays from `o` (m) against the circle of centre `c` (m) and radius `r` (m).
+    #[inline]
+    pub fn new(o: Vec2, c: Vec2, r: f64) -> Self {
+        let oc = [o[0] - c[0], o[1] - c[1]];
+        let r2 = r * r;
+        Self { oc, cc: dot(oc, oc) - r2, r2 }
     }
-    let b = dot(oc, d);
-    if !(b < 0.0) {
-        // outside and not moving towards the centre (or NaN)
-        return None;
+
+    /// The first `t` in `[0, max]` (m) along the unit direction `d` where the ray meets the
+    /// circle ([`circle`]).
+    #[inline]
+    pub fn cast(&self, d: Vec2, max: f64) -> Option<f64> {
+        let (oc, cc) = (self.oc, self.cc);
+        if cc <= 0.0 {
+            // inside or on the circle
+            return accept(0.0, max);
+        }
+        let b = dot(oc, d);
+        if b.is_nan() || b >= 0.0 {
+            // outside and not moving towards the centre (or NaN)
+            return None;
+        }
+        let p = [oc[0] - b * d[0], oc[1] - b * d[1]];
+        let disc = self.r2 - dot(p, p);
+        if disc.is_nan() || disc < 0.0 {
+            return None;
+        }
+        accept(cc / (libm::sqrt(disc) - b), max)
     }
-    let p = [oc[0] - b * d[0], oc[1] - b * d[1]];
-    let disc = r * r - dot(p, p);
-    if !(disc >= 0.0) {
-        return None;
-    }
-    accept(cc / (libm::sqrt(disc) - b), max)
 }
 
 /// Clip `[t0, t1]` to where `o + t d` is within `[lo, hi]` along one axis (`o`, `d` the
@@ -87,7 +118,7 @@ impl Polygon {
             let den = dot(n, d);
             if den == 0.0 {
                 // parallel to the edge: never crosses its line
-                if !(num <= 0.0) {
+                if num.is_nan() || num > 0.0 {
                     return None;
                 }
                 continue;
@@ -98,7 +129,7 @@ impl Polygon {
             } else {
                 t1 = f64::min(t1, t);
             }
-            if !(t0 <= t1) {
+            if t0.is_nan() || t1.is_nan() || t0 > t1 {
                 return None;
             }
         }
@@ -116,7 +147,7 @@ impl Segment {
         };
         let e = [b[0] - a[0], b[1] - a[1]];
         let len2 = dot(e, e);
-        if !(len2 > 0.0) {
+        if len2.is_nan() || len2 <= 0.0 {
             // a disc
             return caps;
         }

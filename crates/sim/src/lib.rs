@@ -16,6 +16,7 @@
 #![forbid(unsafe_code)]
 
 pub mod disturbance;
+pub mod lidar;
 pub mod metrics;
 pub mod output;
 pub mod plant;

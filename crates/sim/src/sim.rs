@@ -14,6 +14,12 @@
 //!
 //! Steps 2, 4 and 5 are [`wmr_core::Controller::step`]. The clock is `k * Ts`, never a running
 //! sum, so no rounding accumulates in `t`.
+//!
+//! With a lidar (`[sensors.lidar]`), a tick at which a scan is due casts it between steps 1 and
+//! 2, from the true state at `t_k` ([`crate::lidar`]), and hands it to the control session
+//! (`Session::scan`), which folds it into its local map in that same tick's step with that
+//! step's measured pose; [`Simulation::run`] also gives it to the sink ([`Sink::scan`], with the
+//! robot's true pose at `t_k`). Without a lidar nothing of this runs.
 
 use std::time::Instant;
 
@@ -22,6 +28,7 @@ use wmr_core::{Measurement, PlantState};
 use wmr_nav::Session;
 use wmr_scenario::{build, Scenario};
 
+use crate::lidar::Lidar;
 use crate::metrics::{Metrics, Status, Summary, TickFacts};
 use crate::plant::SimPlant;
 use crate::sink::{Row, Sink};
@@ -52,22 +59,52 @@ pub struct Simulation {
     n: u64,
     dt: f64,
     log_every: u64,
+    /// The simulated lidar, with `[sensors.lidar]`.
+    lidar: Option<Lidar>,
+    /// The robot's true pose `[x, y, theta]` when the current tick took a scan.
+    scanned: Option<[f64; 3]>,
+    /// Scans the session refused (`Session::scan`'s error): none for a validated scenario.
+    refused: u64,
 }
 
 impl Simulation {
     /// Build a simulation at `t = 0` from a (validated) scenario.
     pub fn new(scenario: &Scenario) -> Self {
         let scenario = scenario.clone().resolve();
+        let world = World::new(build::obstacles(&scenario), scenario.robot.footprint_radius);
+        // the ray index only for a lidar
+        let world = if scenario.sensors.lidar.is_some() { world.with_rays() } else { world };
+        let lidar = scenario.sensors.lidar.map(|p| Lidar::new(&p, scenario.simulation.seed, &world));
         Self {
             plant: SimPlant::new(&scenario),
-            world: World::new(build::obstacles(&scenario), scenario.robot.footprint_radius),
+            world,
             session: build::session(&scenario),
             footprint: scenario.robot.footprint_radius,
             n: scenario.ticks(),
             dt: scenario.simulation.step,
             log_every: scenario.simulation.log_every.max(1),
+            lidar,
+            scanned: None,
+            refused: 0,
             scenario,
         }
+    }
+
+    /// The simulated lidar (`[sensors.lidar]`), with its last scan.
+    pub fn lidar(&self) -> Option<&Lidar> {
+        self.lidar.as_ref()
+    }
+
+    /// The number of scans the control session refused (`wmr_nav::scan::ScanError`); zero for a
+    /// scenario `wmr check` accepts.
+    pub fn refused_scans(&self) -> u64 {
+        self.refused
+    }
+
+    /// True if the last [`tick`](Self::tick) took a lidar scan (then [`lidar`](Self::lidar)
+    /// holds it).
+    pub fn scanned(&self) -> bool {
+        self.scanned.is_some()
     }
 
     /// The detour planner, if the controller has one (`[controller.detour]`).
@@ -117,6 +154,17 @@ impl Simulation {
         // the heading is measured exactly
         let sc = libm::sincos(s.theta);
         let sc_m = if m.theta == s.theta { sc } else { libm::sincos(m.theta) };
+        // a lidar scan due now: cast from the true state at t_k, folded in by this tick's step
+        self.scanned = None;
+        if let Some(lidar) = &mut self.lidar {
+            let pose = [s.x, s.y, s.theta];
+            if lidar.scan_if_due(&self.world, pose, t) {
+                if self.session.scan(&lidar.view()).is_err() {
+                    self.refused += 1;
+                }
+                self.scanned = Some(pose);
+            }
+        }
         // 2-5: the session detects the obstacles within the sensors' range (from the true
         // position), samples the reference and runs the controller
         let cmd = self.session.step_sincos(t, &m, sc_m, [s.x, s.y]);
@@ -186,6 +234,9 @@ impl Simulation {
         while !self.finished() {
             let k = self.plant.tick_index();
             let (row, facts) = self.tick();
+            if let (Some(pose), Some(lidar)) = (self.scanned, &self.lidar) {
+                sink.scan(&lidar.view(), pose)?;
+            }
             metrics.add(k, &row, facts);
             if k % self.log_every == 0 || k == self.n {
                 sink.row(&row)?;
