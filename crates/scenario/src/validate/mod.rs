@@ -288,7 +288,12 @@ fn avoidance_and_start(s: &Scenario, v: &mut Checks) {
             ),
         );
     }
-    if r.footprint_radius.is_finite() && a.safe_distance.is_finite() && r.footprint_radius > a.safe_distance {
+    // (with a polygon footprint, d_s counts from its edge: no such region)
+    if r.footprint.is_none()
+        && r.footprint_radius.is_finite()
+        && a.safe_distance.is_finite()
+        && r.footprint_radius > a.safe_distance
+    {
         v.warning(
             "avoidance.safe_distance",
             format!(
