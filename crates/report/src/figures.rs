@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 use wmr_scenario::Scenario;
-use wmr_sim::{Row, Summary};
+use wmr_sim::{Row, Status, Summary};
 
 use crate::geometry::{bbox, bounds, circle, outline, outline_with, SEGMENTS};
 use crate::plot::{
@@ -89,9 +89,14 @@ pub(crate) fn num(x: f64) -> String {
     s
 }
 
+/// True if the run diverged (a goal run that stopped at its goal did not).
+fn diverged(s: &Summary) -> bool {
+    s.stopped_at.is_some() && s.status == Status::Diverged
+}
+
 /// "diverged at t = ..." for a run that stopped early.
 fn stop_label(s: &Summary) -> Option<(f64, String)> {
-    let t = s.stopped_at?;
+    let t = s.stopped_at.filter(|_| diverged(s))?;
     Some((t, format!("diverged at t = {} s", num(t))))
 }
 
@@ -523,7 +528,7 @@ pub(crate) fn fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
         label: Some(format!("footprint (r = {} m) and heading every {} s", num(foot), num(every))),
     };
     draw_footprints(&mut chart, &fp, r)?;
-    draw_ends(&mut chart, rows, input.summary.stopped_at.is_some(), true, r)?;
+    draw_ends(&mut chart, rows, diverged(&input.summary), true, r)?;
     if rows.is_empty() {
         chart.plotting_area().draw(&Text::new(
             "no trajectory rows".to_string(),
@@ -1028,7 +1033,7 @@ pub(crate) fn compare_path<DB: DrawingBackend>(
         dashed(&mut c, p, colour::GREY.stroke_width(2), (i == 0).then_some("reference"), r)?;
     }
     for (i, (run, p)) in runs.iter().zip(&paths).enumerate() {
-        let status = if run.summary.stopped_at.is_some() { " (diverged)" } else { "" };
+        let status = if diverged(&run.summary) { " (diverged)" } else { "" };
         line(&mut c, p, run_colour(i).stroke_width(2), Some(&format!("{}{status}", run.label)), r)?;
         if let Some(end) = p.iter().rev().find(|p| finite(**p)).filter(|p| inside(**p, r)) {
             c.draw_series(std::iter::once(
