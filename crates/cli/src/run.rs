@@ -6,13 +6,19 @@ use wmr_record::{McapOptions, McapSink};
 use wmr_scenario::Scenario;
 use wmr_sim::output::{write_atomic, AtomicFile};
 use wmr_sim::sink::Tee;
-use wmr_sim::{CsvSink, Decimator, NullSink, Row, Simulation, Sink, Status, Summary};
+use wmr_sim::{CsvSink, Decimator, NullSink, Row, ScanKeeper, Simulation, Sink, Status, Summary};
 
 use crate::fail::Fail;
 use crate::places::create_dir;
 
 /// Most rows kept in memory for the figures, however long the run.
 pub const FIGURE_ROWS: u64 = 20_000;
+
+/// Most lidar scans kept in memory for Fig. 5 and the replay, however long the run.
+pub const KEPT_SCANS: u64 = 300;
+
+/// Most beams of each kept scan (evenly spaced over the fan).
+pub const KEPT_BEAMS: usize = 240;
 
 /// What one run produced.
 pub struct RunOutput {
@@ -49,6 +55,9 @@ pub fn run_to_dir_with(scenario: &Scenario, dir: &Path, mcap: Option<McapOptions
     let mut sim = Simulation::new(scenario);
     let logged = sim.steps() / scenario.simulation.log_every.max(1) + 2;
     let mut keep = Decimator::for_rows(logged, FIGURE_ROWS);
+    let expected_scans =
+        scenario.sensors.lidar.map_or(0, |l| (l.rate * scenario.simulation.duration).floor().max(0.0) as u64 + 1);
+    let mut scans = ScanKeeper::for_scans(expected_scans, KEPT_SCANS, KEPT_BEAMS);
     let rec_path = dir.join(wmr_record::FILE_NAME);
     let mut rec = match mcap {
         Some(o) => {
@@ -62,10 +71,11 @@ pub fn run_to_dir_with(scenario: &Scenario, dir: &Path, mcap: Option<McapOptions
         Some(r) => r,
         None => &mut none,
     };
-    let summary = sim.run(&mut Tee(&mut csv, &mut Tee(&mut keep, extra))).map_err(|e| match &rec {
-        Some(_) => Fail::Run(format!("cannot write {} or {}: {}", traj.display(), rec_path.display(), e.0)),
-        None => io(&traj, e.0),
-    })?;
+    let summary =
+        sim.run(&mut Tee(&mut csv, &mut Tee(&mut Tee(&mut keep, &mut scans), extra))).map_err(|e| match &rec {
+            Some(_) => Fail::Run(format!("cannot write {} or {}: {}", traj.display(), rec_path.display(), e.0)),
+            None => io(&traj, e.0),
+        })?;
     csv.into_inner().and_then(AtomicFile::commit).map_err(|e| io(&traj, e))?;
     if let Some(r) = rec {
         r.into_inner().and_then(AtomicFile::commit).map_err(|e| io(&rec_path, e))?;
@@ -82,6 +92,7 @@ pub fn run_to_dir_with(scenario: &Scenario, dir: &Path, mcap: Option<McapOptions
         summary: &summary,
         rows: &keep.rows,
         scenario_toml: &toml,
+        scans: &scans.scans,
     };
     wmr_report::write_report(dir, &input).map_err(|e| Fail::Run(e.to_string()))?;
     Ok(RunOutput { summary, rows: keep.rows })

@@ -8,11 +8,14 @@
 use serde::Serialize;
 
 /// Schema name, file and text of each Foxglove schema used (schema encoding `jsonschema`).
-pub const SCHEMAS: [(&str, &str, &str); 4] = [
+/// (`foxglove.LaserScan` is written only into recordings of scenarios with a lidar; its text is
+/// wmr's own, `schemas/foxglove/README.md`.)
+pub const SCHEMAS: [(&str, &str, &str); 5] = [
     ("foxglove.FrameTransform", "FrameTransform.json", include_str!("../schemas/foxglove/FrameTransform.json")),
     ("foxglove.FrameTransforms", "FrameTransforms.json", include_str!("../schemas/foxglove/FrameTransforms.json")),
     ("foxglove.PoseInFrame", "PoseInFrame.json", include_str!("../schemas/foxglove/PoseInFrame.json")),
     ("foxglove.SceneUpdate", "SceneUpdate.json", include_str!("../schemas/foxglove/SceneUpdate.json")),
+    ("foxglove.LaserScan", "LaserScan.json", include_str!("../schemas/foxglove/LaserScan.json")),
 ];
 
 /// The text of the Foxglove schema named `name` (one of [`SCHEMAS`]).

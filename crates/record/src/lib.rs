@@ -51,6 +51,7 @@ use std::io::{self, Write};
 
 use mcap::records::Metadata;
 use serde::Serialize;
+use wmr_nav::scan::Scan;
 use wmr_scenario::Scenario;
 use wmr_sim::{Row, Sink};
 
@@ -109,6 +110,8 @@ struct Channels {
     reference_pose: u16,
     robot_path: u16,
     reference_path: u16,
+    /// `/wmr/scan`, with a lidar.
+    scan: Option<u16>,
 }
 
 /// Points of a path, at most [`PATH_POINTS`], evenly spaced over the rows offered.
@@ -186,6 +189,10 @@ pub struct McapSink<W: Write> {
     reference_path: PathKeeper,
     text: RowText,
     done: bool,
+    /// Scans recorded.
+    scans: u32,
+    /// The JSON of the last scan (reused).
+    scan_text: Vec<u8>,
 }
 
 impl<W: Write> McapSink<W> {
@@ -245,6 +252,14 @@ impl<W: Write> McapSink<W> {
         scene_messages.push((footprint, scene::robot(scenario, stamp)));
         let reference_path = channel(&mut out, update, topics::REFERENCE_PATH, &none)?;
         let robot_path = channel(&mut out, update, topics::ROBOT_PATH, &none)?;
+        // the scans last, so that a recording without a lidar is what it always was
+        let scan = match scenario.sensors.lidar {
+            Some(_) => {
+                let laser = schema(&mut out, "foxglove.LaserScan")?;
+                Some(channel(&mut out, laser, topics::SCAN, &none)?)
+            }
+            None => None,
+        };
         let every = options.every.max(1);
         let metadata = BTreeMap::from([
             ("scenario".to_string(), scenario.name.clone()),
@@ -256,7 +271,7 @@ impl<W: Write> McapSink<W> {
         Ok(Self {
             out: Some(out),
             finished: None,
-            channels: Channels { tf, obstacles_tf, robot_pose, reference_pose, robot_path, reference_path },
+            channels: Channels { tf, obstacles_tf, robot_pose, reference_pose, robot_path, reference_path, scan },
             groups,
             scene: scene_messages,
             moving,
@@ -269,6 +284,8 @@ impl<W: Write> McapSink<W> {
             reference_path: PathKeeper::default(),
             text: RowText::new(),
             done: false,
+            scans: 0,
+            scan_text: Vec::new(),
         })
     }
 
@@ -410,6 +427,66 @@ impl<W: Write> Sink for McapSink<W> {
         }
         self.offered += 1;
         Ok(())
+    }
+
+    /// `/wmr/scan`: the scan in the world frame, its origin the sensor's true pose (`pose`
+    /// composed with the mount), at the scan's time; each range as its shortest `f32` text,
+    /// `null` where it is not finite.
+    fn scan(&mut self, scan: &Scan<'_>, pose: [f64; 3]) -> io::Result<()> {
+        let Some(id) = self.channels.scan else { return Ok(()) };
+        if self.done {
+            return Err(io::Error::other("the recording is finished"));
+        }
+        let ns = nanos(scan.time);
+        let (s, c) = libm::sincos(pose[2]);
+        let [mx, my, myaw] = scan.mount;
+        let (x, y, yaw) = (pose[0] + c * mx - s * my, pose[1] + s * mx + c * my, pose[2] + myaw);
+        let end = scan.angle_min + scan.ranges.len().saturating_sub(1) as f64 * scan.angle_increment;
+        let q = foxglove::Quaternion::yaw(yaw);
+        let t = Time::from_nanos(ns);
+        let b = &mut self.scan_text;
+        b.clear();
+        let mut f64s = ryu::Buffer::new();
+        let mut num = |b: &mut Vec<u8>, v: f64| {
+            if v.is_finite() {
+                b.extend_from_slice(f64s.format_finite(v).as_bytes());
+            } else {
+                b.extend_from_slice(b"null");
+            }
+        };
+        let _ = write!(
+            b,
+            "{{\"timestamp\":{{\"sec\":{},\"nsec\":{}}},\"frame_id\":\"{WORLD}\",\"pose\":{{\"position\":{{\"x\":",
+            t.sec, t.nsec
+        );
+        num(b, x);
+        b.extend_from_slice(b",\"y\":");
+        num(b, y);
+        b.extend_from_slice(b",\"z\":0.0},\"orientation\":{\"x\":0.0,\"y\":0.0,\"z\":");
+        num(b, q.z);
+        b.extend_from_slice(b",\"w\":");
+        num(b, q.w);
+        b.extend_from_slice(b"}},\"start_angle\":");
+        num(b, scan.angle_min);
+        b.extend_from_slice(b",\"end_angle\":");
+        num(b, end);
+        b.extend_from_slice(b",\"ranges\":[");
+        let mut f32s = ryu::Buffer::new();
+        for (i, r) in scan.ranges.iter().enumerate() {
+            if i > 0 {
+                b.push(b',');
+            }
+            if r.is_finite() {
+                b.extend_from_slice(f32s.format_finite(*r).as_bytes());
+            } else {
+                b.extend_from_slice(b"null");
+            }
+        }
+        b.extend_from_slice(b"],\"intensities\":[]}");
+        let seq = self.scans;
+        self.scans = self.scans.wrapping_add(1);
+        let out = self.out.as_mut().ok_or_else(|| io::Error::other("the recording is finished"))?;
+        out.message(id, seq, ns, &self.scan_text)
     }
 
     fn finish(&mut self) -> io::Result<()> {

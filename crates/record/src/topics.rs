@@ -19,6 +19,9 @@ pub const REFERENCE_PATH: &str = "/wmr/reference/path";
 pub const OBSTACLES: &str = "/wmr/obstacles";
 /// The avoidance regions `L <= d_s` (`foxglove.SceneUpdate`, translucent), once.
 pub const AVOIDANCE: &str = "/wmr/obstacles/avoidance";
+/// The lidar's scans (`foxglove.LaserScan`, frame `world`, the sensor's true pose at the scan),
+/// every scan; only in scenarios with a lidar (`[sensors.lidar]`).
+pub const SCAN: &str = "/wmr/scan";
 /// The detection regions `L < d_d` (`foxglove.SceneUpdate`, translucent), once.
 pub const DETECTION: &str = "/wmr/obstacles/detection";
 

@@ -298,3 +298,74 @@ fn values_that_are_not_finite_are_null() {
     assert!(r.messages["/wmr/avoidance"].iter().all(|m| m.1["potential"] == 0.0));
     assert!(r.messages[topics::OBSTACLES][0].1["entities"].as_array().unwrap().is_empty());
 }
+
+/// A lidar run: one `foxglove.LaserScan` per scan on `/wmr/scan`, at the scan's time, in the
+/// world frame at the sensor's true pose, the ranges those the sink was handed (as `f32`, `null`
+/// where not finite), and every message valid against the schema's required fields; without a
+/// lidar there is no such channel (and `the_bytes_mcap_writer_writes_for_the_same_records`
+/// still holds with one).
+#[test]
+fn lidar_scans_are_laser_scans() {
+    struct Scans(Vec<(f64, Vec<f32>, [f64; 3])>);
+    impl Sink for Scans {
+        fn row(&mut self, _row: &Row) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn scan(&mut self, scan: &wmr_nav::scan::Scan<'_>, pose: [f64; 3]) -> std::io::Result<()> {
+            self.0.push((scan.time, scan.ranges.to_vec(), pose));
+            Ok(())
+        }
+    }
+    let text = format!(
+        "{}\n[sensors.lidar]\nbeams = 90\nmount = [0.1, 0.0, 10.0]\nrange_max = 3.0\n",
+        wmr_scenario::shipped::find("complex").unwrap().text
+    );
+    let s = load::from_str(&text, "complex-lidar", &["simulation.duration=2.0".to_string()]).unwrap().scenario;
+    assert!(s.sensors.lidar.is_some());
+    let mut sim = Simulation::new(&s);
+    let mut sink = McapSink::new(Vec::new(), &sim.scenario, &McapOptions::default()).unwrap();
+    let mut keep = Scans(Vec::new());
+    sim.run(&mut wmr_sim::sink::Tee(&mut sink, &mut keep)).unwrap();
+    let bytes = sink.into_inner().unwrap();
+    let got = read(&bytes);
+    assert_eq!(got.channels[topics::SCAN], ("foxglove.LaserScan".into(), "jsonschema".into(), "json".into()));
+    let msgs = &got.messages[topics::SCAN];
+    assert_eq!(msgs.len(), 41);
+    assert_eq!(msgs.len(), keep.0.len());
+    let schema: serde_json::Value =
+        serde_json::from_str(wmr_record::foxglove::schema("foxglove.LaserScan").unwrap()).unwrap();
+    let required: Vec<&str> = schema["required"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let mut nulls = 0;
+    for ((ns, m), (t, ranges, pose)) in msgs.iter().zip(&keep.0) {
+        assert_eq!(*ns, nanos(*t));
+        for k in &required {
+            assert!(m.get(*k).is_some(), "no {k}");
+        }
+        assert_eq!(m["frame_id"], "world");
+        let (x, y) = (m["pose"]["position"]["x"].as_f64().unwrap(), m["pose"]["position"]["y"].as_f64().unwrap());
+        let (st, ct) = pose[2].sin_cos();
+        assert!((x - (pose[0] + 0.1 * ct)).abs() < 1e-12 && (y - (pose[1] + 0.1 * st)).abs() < 1e-12);
+        let yaw = 2.0
+            * m["pose"]["orientation"]["z"].as_f64().unwrap().atan2(m["pose"]["orientation"]["w"].as_f64().unwrap());
+        let d = (yaw - pose[2] - 10f64.to_radians()).rem_euclid(std::f64::consts::TAU);
+        assert!(d < 1e-9 || d > std::f64::consts::TAU - 1e-9, "{yaw} {pose:?}");
+        let start = m["start_angle"].as_f64().unwrap();
+        let end = m["end_angle"].as_f64().unwrap();
+        assert!((start + 135f64.to_radians()).abs() < 1e-12 && (end - 135f64.to_radians()).abs() < 1e-12);
+        let rs = m["ranges"].as_array().unwrap();
+        assert_eq!(rs.len(), 90);
+        for (v, r) in rs.iter().zip(ranges) {
+            if r.is_finite() {
+                assert_eq!(v.as_f64().unwrap() as f32, *r);
+            } else {
+                assert!(v.is_null());
+                nulls += 1;
+            }
+        }
+        assert_eq!(m["intensities"], serde_json::json!([]));
+    }
+    // at 3 m, many beams see nothing (+inf), and 1 % drop out (NaN): both null
+    assert!(nulls > 0);
+    let no_lidar = record(&scenario("complex", &["simulation.duration=1.0"]), &McapOptions::default()).0;
+    assert!(!read(&no_lidar).channels.contains_key(topics::SCAN));
+}

@@ -42,6 +42,7 @@ fn main() {
         summary: &summary,
         rows: &keep.rows,
         scenario_toml: &toml,
+        scans: &[],
     };
     println!("{file}: {} obstacles, {} rows", resolved.obstacles.len(), keep.rows.len());
     let timed = |what: &str, f: &dyn Fn() -> Result<Vec<std::path::PathBuf>, wmr_report::ReportError>| {

@@ -33,6 +33,7 @@ fn main() {
         summary: &summary,
         rows: &keep.rows,
         scenario_toml: &toml,
+        scans: &[],
     };
     match wmr_report::write_report(std::path::Path::new(&dir), &input) {
         Ok(files) => files.iter().for_each(|f| println!("{}", f.display())),

@@ -357,6 +357,24 @@ struct Footprints<'r> {
     min_gap: f64,
     /// Legend label of the first footprint.
     label: Option<String>,
+    /// The footprint polygon in the robot's frame about P0 (`robot.footprint`), m; `None`: the
+    /// circle of `radius`.
+    polygon: Option<&'r [[f64; 2]]>,
+}
+
+/// The footprint `f` at `c` with heading `theta`: its polygon turned and moved, closed, or the
+/// circle of its radius.
+fn footprint_outline(f: &Footprints, c: (f64, f64), theta: f64) -> Vec<(f64, f64)> {
+    match f.polygon {
+        Some(p) if p.len() > 2 => {
+            let (ct, st) = (theta.cos(), theta.sin());
+            let mut ring: Vec<(f64, f64)> =
+                p.iter().map(|v| (c.0 + ct * v[0] - st * v[1], c.1 + st * v[0] + ct * v[1])).collect();
+            ring.push(ring[0]);
+            ring
+        }
+        _ => circle(c, f.radius),
+    }
 }
 
 fn draw_footprints<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, f: &Footprints, r: Ranges) -> Drawn {
@@ -385,7 +403,7 @@ fn draw_footprints<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, f: &F
             continue;
         }
         last = Some(c);
-        let ring = circle(c, foot);
+        let ring = footprint_outline(f, c, row.theta);
         if ring.len() > 2 {
             let body = clip_polygon(&ring, r.0, r.1);
             if body.len() > 2 {
@@ -435,6 +453,62 @@ fn draw_footprints<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, f: &F
         chart
             .plotting_area()
             .draw(&(EmptyElement::at(tag) + Text::new(words, (0, 0), text(14, &colour::GREY, h, v))))?;
+    }
+    Ok(())
+}
+
+/// The extent of a polygon along its frame's x and y axes, m.
+fn polygon_size(p: &[[f64; 2]]) -> (f64, f64) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for v in p {
+        for k in 0..2 {
+            lo[k] = lo[k].min(v[k]);
+            hi[k] = hi[k].max(v[k]);
+        }
+    }
+    (hi[0] - lo[0], hi[1] - lo[1])
+}
+
+/// How many of the kept scans Fig. 5 draws.
+const FIG5_SCANS: usize = 5;
+
+/// The indices of `k` of `n` items evenly spread, first and last included.
+fn spread(n: usize, k: usize) -> Vec<usize> {
+    match (n, k) {
+        (0, _) | (_, 0) => Vec::new(),
+        _ if n <= k => (0..n).collect(),
+        (_, 1) => vec![n - 1],
+        _ => {
+            let mut idx: Vec<usize> = (0..k).map(|j| (j * (n - 1) + (k - 1) / 2) / (k - 1)).collect();
+            idx.dedup();
+            idx
+        }
+    }
+}
+
+/// The hit points of a few lidar scans evenly spread in time (light dots), each scan's sensor
+/// position marked; a legend entry giving their times. Nothing without scans.
+fn draw_scans<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, scans: &[wmr_sim::KeptScan], r: Ranges) -> Drawn {
+    let picked = spread(scans.len(), FIG5_SCANS);
+    if picked.is_empty() {
+        return Ok(());
+    }
+    let hit = colour::VERMILLION.mix(0.35).filled();
+    let times: Vec<String> = picked.iter().map(|&i| num(scans[i].t)).collect();
+    let label = format!("lidar hits of {} scans (t = {} s)", picked.len(), times.join(", "));
+    let mut labelled = false;
+    for &i in &picked {
+        let sc = &scans[i];
+        let pts: Vec<(f64, f64)> = sc.hits.iter().map(|p| (p[0], p[1])).filter(|p| inside(*p, r)).collect();
+        let ann = chart.draw_series(pts.iter().map(|p| Circle::new(*p, 2, hit)))?;
+        if !labelled {
+            ann.label(label.clone()).legend(|(x, y)| Circle::new((x + 13, y), 3, colour::VERMILLION.mix(0.6).filled()));
+            labelled = true;
+        }
+        let o = (sc.origin[0], sc.origin[1]);
+        if inside(o, r) {
+            chart.draw_series(std::iter::once(Cross::new(o, 4, colour::VERMILLION.stroke_width(1))))?;
+        }
     }
     Ok(())
 }
@@ -512,6 +586,7 @@ pub(crate) fn fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
     };
     // names go where they are largest: in the zoom if there is one
     draw_obstacles(&mut chart, &obs, r, true, plan.is_none(), &path, px_per_m)?;
+    draw_scans(&mut chart, input.scans, r)?;
     dashed(&mut chart, &reference, colour::GREY.stroke_width(2), Some("reference z_r(t)"), r)?;
     line(&mut chart, &path, colour::BLUE.stroke_width(2), Some("path of P0"), r)?;
     let fp = Footprints {
@@ -520,7 +595,14 @@ pub(crate) fn fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
         every,
         tag_gap: 46.0 / px_per_m,
         min_gap: 0.0,
-        label: Some(format!("footprint (r = {} m) and heading every {} s", num(foot), num(every))),
+        label: Some(match &s.robot.footprint {
+            Some(p) if p.len() > 2 => {
+                let (w, h) = polygon_size(p);
+                format!("footprint ({} m x {} m) and heading every {} s", num(w), num(h), num(every))
+            }
+            _ => format!("footprint (r = {} m) and heading every {} s", num(foot), num(every)),
+        }),
+        polygon: s.robot.footprint.as_deref(),
     };
     draw_footprints(&mut chart, &fp, r)?;
     draw_ends(&mut chart, rows, input.summary.stopped_at.is_some(), true, r)?;
@@ -654,8 +736,15 @@ fn draw_zoom<'a, DB: DrawingBackend + 'a>(
     draw_obstacles(&mut c, obs, r, false, true, &path, plan.px_per_m)?;
     dashed(&mut c, &reference, colour::GREY.stroke_width(2), None, r)?;
     line(&mut c, &path, colour::BLUE.stroke_width(2), None, r)?;
-    let fp =
-        Footprints { rows, radius: foot, every: fine, tag_gap: 44.0 / plan.px_per_m, min_gap: 0.9 * foot, label: None };
+    let fp = Footprints {
+        rows,
+        radius: foot,
+        every: fine,
+        tag_gap: 44.0 / plan.px_per_m,
+        min_gap: 0.9 * foot,
+        label: None,
+        polygon: input.scenario.robot.footprint.as_deref(),
+    };
     draw_footprints(&mut c, &fp, r)?;
     draw_ends(&mut c, rows, false, false, r)?;
     // the zoomed box on the main plot

@@ -47,6 +47,9 @@ pub struct ReportInput<'a> {
     pub rows: &'a [wmr_sim::Row],
     /// The resolved scenario as TOML text, shown verbatim in the report.
     pub scenario_toml: &'a str,
+    /// Some of the lidar's scans, evenly spread in time (`wmr_sim::ScanKeeper`; empty without
+    /// a lidar): Fig. 5 draws the hits of a few, the replay the one at the time shown.
+    pub scans: &'a [wmr_sim::KeptScan],
 }
 
 /// One run of `wmr compare`.

@@ -21,6 +21,10 @@ pub const VIEW_JS: &str = include_str!("replay/view.js");
 
 const REPLAY_JS: &str = include_str!("replay/replay.js");
 
+/// The lidar's scans and the footprint polygon on the replay: embedded only for runs that have
+/// them, so that the reports of other runs stay as they were.
+const EXTRAS_JS: &str = include_str!("replay/extras.js");
+
 /// Most frames the replay embeds; a longer run is decimated evenly (the last row is kept).
 pub const MAX_FRAMES: usize = 2400;
 
@@ -118,7 +122,24 @@ fn data_json(input: &ReportInput, near: Option<&[usize]>) -> String {
         }
         out.push(']');
     }
-    out.push_str("}}");
+    out.push('}');
+    if !input.scans.is_empty() {
+        // the kept scans: times, sensor positions, hit points (to 1 mm)
+        let mm = |x: f64| if x.is_finite() { num((x * 1000.0).round() / 1000.0) } else { "null".into() };
+        let (mut t, mut o, mut p) = (String::new(), String::new(), String::new());
+        for (k, sc) in input.scans.iter().enumerate() {
+            let sep = if k > 0 { "," } else { "" };
+            let _ = write!(t, "{sep}{}", num(sc.t));
+            let _ = write!(o, "{sep}[{},{}]", mm(sc.origin[0]), mm(sc.origin[1]));
+            let _ = write!(p, "{sep}[");
+            for (j, h) in sc.hits.iter().enumerate() {
+                let _ = write!(p, "{}{},{}", if j > 0 { "," } else { "" }, mm(h[0]), mm(h[1]));
+            }
+            p.push(']');
+        }
+        let _ = write!(out, ",\"scans\":{{\"t\":[{t}],\"o\":[{o}],\"p\":[{p}]}}");
+    }
+    out.push('}');
     out
 }
 
@@ -168,7 +189,19 @@ pub fn section(input: &ReportInput) -> String {
     b.push_str(
         "<p class=\"facts\">The logged run played back: drag the scrubber or click a plot to seek; the red line marks \
          the time shown. Shaded around each obstacle: its detection region (blue, dashed edge) and avoidance region \
-         (orange).</p>\n\
+         (orange).</p>\n",
+    );
+    if !input.scans.is_empty() {
+        let _ = writeln!(
+            b,
+            "<p class=\"facts\">The lidar: the last kept scan at or before the time shown, its beams faint and its \
+             hits as orange dots ({} of the run's scans kept, evenly spread in time, up to {} hits drawn per scan).</p>",
+            input.scans.len(),
+            input.scans.iter().map(|s| s.hits.len()).max().unwrap_or(0)
+        );
+    }
+    b.push_str(
+        "\
          <div class=\"wmr-replay\" id=\"wmr-replay\">\n\
          <div class=\"bar\"><button type=\"button\" id=\"wmr-replay-play\">Play</button>\
          <label>speed <select id=\"wmr-replay-speed\"><option value=\"1\">1\u{d7}</option><option value=\"5\" selected>5\u{d7}</option>\
@@ -186,6 +219,9 @@ pub fn section(input: &ReportInput) -> String {
         script_safe(&data_json(input, near.as_deref()))
     );
     let _ = writeln!(b, "<script>{}</script>", script_safe(VIEW_JS));
+    if !input.scans.is_empty() || input.scenario.robot.footprint.as_ref().is_some_and(|p| p.len() > 2) {
+        let _ = writeln!(b, "<script>{}</script>", script_safe(EXTRAS_JS));
+    }
     let _ = writeln!(b, "<script>{}</script>", script_safe(REPLAY_JS));
     b
 }
@@ -242,6 +278,7 @@ mod tests {
             summary: &summary,
             rows: &keep.rows,
             scenario_toml: &toml,
+            scans: &[],
         };
         let html = section(&input);
         assert!(!html.contains("http://") && !html.contains("https://"));

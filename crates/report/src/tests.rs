@@ -36,7 +36,14 @@ fn shipped(name: &'static str) -> &'static Run {
 }
 
 fn input<'a>(title: &'a str, run: &'a Run, toml: &'a str) -> ReportInput<'a> {
-    ReportInput { title, scenario: &run.scenario, summary: &run.summary, rows: &run.rows, scenario_toml: toml }
+    ReportInput {
+        title,
+        scenario: &run.scenario,
+        summary: &run.summary,
+        rows: &run.rows,
+        scenario_toml: toml,
+        scans: &[],
+    }
 }
 
 /// A fresh, empty folder for one test.
@@ -248,7 +255,7 @@ fn odd_data_never_panics() {
     for (name, scenario, summary, rows) in &cases {
         let dir = temp_dir(&format!("odd-{name}"));
         let toml = "name = \"odd <&>\"\n";
-        let inp = ReportInput { title: name, scenario, summary, rows, scenario_toml: toml };
+        let inp = ReportInput { title: name, scenario, summary, rows, scenario_toml: toml, scans: &[] };
         let files = write_report(&dir, &inp).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(files.len(), 9, "{name}");
         for f in &files {

@@ -279,6 +279,73 @@ impl Sink for Decimator {
     }
 }
 
+/// One lidar scan as the figures and the report's replay draw it: where the sensor was and
+/// where its beams hit, in the world frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KeptScan {
+    /// The scan's time, s.
+    pub t: f64,
+    /// The sensor's position in the world, m.
+    pub origin: [f64; 2],
+    /// The hit points of the kept beams with a finite range, in beam order, m.
+    pub hits: Vec<[f64; 2]>,
+}
+
+/// Keeps about `capacity` scans, evenly spaced in time, each with at most about `beams` of
+/// its beams (evenly spaced over the fan), as world-frame hit points: memory stays bounded
+/// however long the run. Rows are ignored.
+#[derive(Clone, Debug)]
+pub struct ScanKeeper {
+    /// Scans kept so far.
+    pub scans: Vec<KeptScan>,
+    stride: u64,
+    beams: usize,
+    seen: u64,
+}
+
+impl ScanKeeper {
+    /// Keep every `stride`-th scan offered, each thinned to at most about `beams` beams.
+    pub fn with_stride(stride: u64, beams: usize) -> Self {
+        Self { scans: Vec::new(), stride: stride.max(1), beams: beams.max(1), seen: 0 }
+    }
+
+    /// A keeper of about `capacity` of `expected` scans.
+    pub fn for_scans(expected: u64, capacity: u64, beams: usize) -> Self {
+        Self::with_stride(expected.div_ceil(capacity.max(1)), beams)
+    }
+}
+
+impl Sink for ScanKeeper {
+    #[inline]
+    fn row(&mut self, _row: &Row) -> io::Result<()> {
+        Ok(())
+    }
+
+    fn scan(&mut self, scan: &Scan<'_>, pose: [f64; 3]) -> io::Result<()> {
+        let take = self.seen % self.stride == 0;
+        self.seen += 1;
+        if !take {
+            return Ok(());
+        }
+        // the sensor's world pose from the robot's and the mount
+        let (s, c) = libm::sincos(pose[2]);
+        let [mx, my, myaw] = scan.mount;
+        let (ox, oy, yaw) = (pose[0] + c * mx - s * my, pose[1] + s * mx + c * my, pose[2] + myaw);
+        let n = scan.ranges.len();
+        let every = n.div_ceil(self.beams).max(1);
+        let mut hits = Vec::with_capacity(n.div_ceil(every));
+        for (i, r) in scan.ranges.iter().enumerate().step_by(every) {
+            let r = f64::from(*r);
+            if r.is_finite() {
+                let (sa, ca) = libm::sincos(yaw + scan.angle_min + i as f64 * scan.angle_increment);
+                hits.push([ox + r * ca, oy + r * sa]);
+            }
+        }
+        self.scans.push(KeptScan { t: scan.time, origin: [ox, oy], hits });
+        Ok(())
+    }
+}
+
 /// Sends every row to two sinks.
 pub struct Tee<'a, A: Sink + ?Sized, B: Sink + ?Sized>(pub &'a mut A, pub &'a mut B);
 
