@@ -196,9 +196,19 @@ impl Metrics {
 
     /// A run that may end early (at a goal): its final errors are the means over the last
     /// `final_window` before it ends (a ring of that many ticks, allocated here).
-    pub fn with_early_end(mut self) -> Self {
-        self.recent = Vec::with_capacity(self.recent_len);
+    ///
+    /// `buffer` holds the window's errors (a buffer of [`early_end_len`](Self::early_end_len)
+    /// entries allocated beforehand costs no allocation here).
+    pub fn with_early_end(mut self, mut buffer: Vec<[f64; 3]>) -> Self {
+        buffer.clear();
+        buffer.reserve_exact(self.recent_len);
+        self.recent = buffer;
         self
+    }
+
+    /// The number of ticks in the final window of a run that may end early.
+    pub fn early_end_len(&self) -> usize {
+        self.recent_len
     }
 
     /// Count contact events, split by whether the robot was at rest (worlds with moving obstacles).

@@ -72,6 +72,8 @@ pub struct Simulation {
     scanned: Option<[f64; 3]>,
     /// Scans the session refused (`Session::scan`'s error): none for a validated scenario.
     refused: u64,
+    /// The buffer of a goal run's final window (made here, so that a run allocates nothing).
+    recent: Vec<[f64; 3]>,
 }
 
 impl Simulation {
@@ -98,6 +100,12 @@ impl Simulation {
             lidar,
             scanned: None,
             refused: 0,
+            recent: match scenario.reference {
+                ReferenceCfg::Goal { .. } => Vec::with_capacity(
+                    Metrics::new(scenario.simulation.step, scenario.ticks(), FINAL_WINDOW, false).early_end_len(),
+                ),
+                _ => Vec::new(),
+            },
             scenario,
         }
     }
@@ -250,7 +258,8 @@ impl Simulation {
             metrics = metrics.with_contacts();
         }
         if self.goal.is_some() {
-            metrics = metrics.with_early_end();
+            // the window's buffer was made with the simulation: the run allocates nothing
+            metrics = metrics.with_early_end(std::mem::take(&mut self.recent));
         }
         let mut diverged = None;
         let mut reached = false;
