@@ -234,6 +234,10 @@ fn status_html(s: &Summary) -> String {
             let why = s.reason.as_deref().map(|r| format!(": {r}")).unwrap_or_default();
             format!("<span class=\"status bad\">diverged{}{}</span>", escape(&at), escape(&why))
         }
+        Status::ReachedGoal => {
+            let at = s.time_to_goal.map(|t| format!(" at t = {} s", number(t))).unwrap_or_default();
+            format!("<span class=\"status ok\">reached the goal{}</span>", escape(&at))
+        }
     }
 }
 
@@ -624,6 +628,7 @@ pub(crate) fn sweep(
     data: &crate::sweep::SweepData,
     aggs: &[wmr_sweep::aggregate::LawAggregate],
     worst: &WorstList,
+    benchmark: &str,
     figs: &[Shown],
 ) -> String {
     let mut b = String::new();
@@ -663,6 +668,8 @@ pub(crate) fn sweep(
         );
         b.push_str(&percentile_table(aggs));
     }
+    // the navigation benchmark's section (empty for a sweep without a goal)
+    b.push_str(benchmark);
     b.push_str(&worst_section(&data.laws, aggs, worst));
     b.push_str("<h2 id=\"keys\">Varied keys</h2>\n");
     if data.keys.is_empty() {

@@ -5,9 +5,13 @@
 //! playground, the ROS 2 node) builds the same thing from the same file.
 
 use wmr_core::controller::KinematicLaw;
+use wmr_core::footprint::Footprint;
+use wmr_core::geometry::Polygon;
 use wmr_core::math::deg;
 use wmr_core::reference::{Circle, Goal, Lemniscate, Line, Sinusoid};
 use wmr_core::{Avoidance, ControllerParams, LawParams, Measurement, Obstacle, Plant, RobotParams};
+use wmr_nav::goal::{Goal as GoalTarget, GoalPlanner, GoalSettings};
+use wmr_nav::planner::PlanSettings;
 use wmr_nav::reference::{Ends, Spline};
 use wmr_nav::{LocalMap, Navigator, ObstacleMap, Reference, Session};
 
@@ -49,6 +53,15 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
         observer: s.observer,
         torque_limit: s.robot.torque_limit,
         safety: c.safety,
+        footprint: footprint(s),
+    }
+}
+
+/// The robot's footprint: the polygon of `robot.footprint` (validated convex), or a point.
+pub fn footprint(s: &Scenario) -> Footprint {
+    match s.robot.footprint.as_deref().map(Polygon::new) {
+        Some(Ok(p)) => Footprint::polygon(p),
+        _ => Footprint::Point,
     }
 }
 
@@ -137,13 +150,25 @@ pub fn session(scenario: &Scenario) -> Session {
     let s = scenario.clone().resolve();
     let params = controller_params(&s);
     let obstacles = obstacles(&s);
-    let navigator = s.controller.detour.filter(|d| d.enabled).map(|p| {
+    let max_d_s = obstacles.iter().map(|o| o.avoidance.d_s).fold(s.avoidance.safe_distance, f64::max);
+    let goal = goal_planner(&s, &params, max_d_s);
+    // going to a goal, the goal planner plans around what is in the way: no detour planner
+    let navigator = s.controller.detour.filter(|d| d.enabled && goal.is_none()).map(|p| {
         let max_d_s = obstacles.iter().map(|o| o.avoidance.d_s).fold(0.0, f64::max);
-        Navigator::new(p, max_d_s)
+        Navigator::new(p, max_d_s, params.footprint.inner_radius())
     });
-    // the map's grid lists what the safety layer and the planner look at
-    let range =
-        params.safety.filter(|p| p.enabled).map_or(0.0, |p| p.range).max(navigator.as_ref().map_or(0.0, |n| n.range()));
+    // the map's grid lists what the safety layer and the planner look at (from a footprint's
+    // edge: as far again as the footprint reaches from P0)
+    let mut range = params
+        .safety
+        .filter(|p| p.enabled)
+        .map_or(0.0, |p| p.range)
+        .max(navigator.as_ref().map_or(0.0, |n| n.range()))
+        .max(goal.as_ref().map_or(0.0, |g| g.range()));
+    let reach = params.footprint.outer_radius();
+    if reach > 0.0 {
+        range = range.max(s.avoidance.detection_distance) + reach;
+    }
     let lidar = s.sensors.perception == Perception::Lidar;
     // seeing through a lidar, the controller is told of no obstacle at all
     let told = if lidar { Vec::new() } else { obstacles };
@@ -155,10 +180,43 @@ pub fn session(scenario: &Scenario) -> Session {
         let avoidance = Avoidance { d_s: a.safe_distance, d_d: a.detection_distance };
         session = session.with_local_map(LocalMap::new(s.controller.local_map.unwrap_or_default(), avoidance));
     }
+    if let Some(g) = goal {
+        session = session.with_goal(g);
+    }
     match navigator {
         Some(n) => session.with_navigator(n),
         None => session,
     }
+}
+
+/// The goal planner of a goal reference: the grid settings of `[controller.detour]` (or its
+/// defaults), the goal's speed limit, and the deceleration the safety layer counts on (1 m/s^2
+/// without one) as the profile's acceleration.
+pub fn goal_planner(s: &Scenario, params: &ControllerParams, max_d_s: f64) -> Option<GoalPlanner> {
+    let ReferenceCfg::Goal { goal, heading_deg, tolerance, speed_limit } = &s.reference else { return None };
+    let d = s.controller.detour.unwrap_or_default();
+    let n = &params.nominal;
+    let accel =
+        params.safety.filter(|p| p.enabled).map_or(1.0, |p| p.brake(n.mass, n.wheel_radius, params.torque_limit));
+    let inflate = params.footprint.inner_radius();
+    let settings = GoalSettings {
+        plan: PlanSettings {
+            resolution: d.resolution,
+            window_margin: d.window_margin,
+            clearance: d.clearance,
+            hard_clearance: d.hard_clearance,
+            range: max_d_s + d.clearance + 2.0 * d.resolution + inflate,
+            inflate,
+            optimistic: true,
+        },
+        max_cells: d.max_cells,
+        lookahead: d.lookahead,
+        replan: d.replan,
+        accel,
+    };
+    let target =
+        GoalTarget { position: *goal, heading: heading_deg.map(deg), tolerance: *tolerance, speed_limit: *speed_limit };
+    Some(GoalPlanner::new(target, settings))
 }
 
 /// The initial measurement of a scenario's robot without sensor noise (its initial state),

@@ -12,12 +12,14 @@ pub enum Status {
     Completed,
     /// Stopped early: the state became non-finite or left physical bounds.
     Diverged,
+    /// Stopped early: the goal of a `goal` reference was reached.
+    ReachedGoal,
 }
 
 /// The summary of a run: SPEC S9's metrics under their exact names, and how the run ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// `"completed"` or `"diverged"`.
+    /// `"completed"`, `"diverged"` or `"reached_goal"`.
     pub status: Status,
     /// Why the run diverged (absent when it completed).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -71,6 +73,19 @@ pub struct Summary {
     /// Start of the first such interval without progress, s (null when never stuck).
     #[serde(default)]
     pub stuck_at: Option<f64>,
+    /// A goal run: the time at which the robot's true position came within the goal's
+    /// tolerance, s (absent when it did not, or without a goal).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_to_goal: Option<f64>,
+    /// A world with moving obstacles: the contacts (runs of ticks with the footprint on an
+    /// obstacle) that began while the robot moved (`|v| >= 0.05 m/s`): the ones it drove into
+    /// (absent without moving obstacles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts_driving: Option<u64>,
+    /// A world with moving obstacles: the contacts that began while the robot was at rest
+    /// (`|v| < 0.05 m/s`): the other moved into it (absent without moving obstacles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts_at_rest: Option<u64>,
     /// Number of integration steps taken (`N` for a completed run).
     pub steps: u64,
     /// Wall-clock time of the run, s (the one field that differs between identical runs).
@@ -120,7 +135,18 @@ pub struct Metrics {
     effort: f64,
     eso_sq: [f64; 4],
     stuck: StuckDetector,
+    /// Contact events `(driving, at rest)`, when counted ([`Metrics::with_contacts`]).
+    contacts: Option<[u64; 2]>,
+    in_contact: bool,
+    time_to_goal: Option<f64>,
+    /// A run that may stop early (at a goal): the last `final_window` of `(e_x, e_y, |e_theta|)`,
+    /// a ring of that many ticks (empty otherwise).
+    recent: Vec<[f64; 3]>,
+    recent_len: usize,
 }
+
+/// Below this true speed (m/s) a contact counts as the other's doing.
+pub const AT_REST_SPEED: f64 = 0.05;
 
 /// What a tick contributes beyond its [`Row`].
 #[derive(Clone, Copy, Debug, Default)]
@@ -160,7 +186,40 @@ impl Metrics {
             effort: 0.0,
             eso_sq: [0.0; 4],
             stuck: StuckDetector::new(StuckParams::default()),
+            contacts: None,
+            in_contact: false,
+            time_to_goal: None,
+            recent: Vec::new(),
+            recent_len: (w as usize).max(1),
         }
+    }
+
+    /// A run that may end early (at a goal): its final errors are the means over the last
+    /// `final_window` before it ends (a ring of that many ticks, allocated here).
+    ///
+    /// `buffer` holds the window's errors (a buffer of [`early_end_len`](Self::early_end_len)
+    /// entries allocated beforehand costs no allocation here).
+    pub fn with_early_end(mut self, mut buffer: Vec<[f64; 3]>) -> Self {
+        buffer.clear();
+        buffer.reserve_exact(self.recent_len);
+        self.recent = buffer;
+        self
+    }
+
+    /// The number of ticks in the final window of a run that may end early.
+    pub fn early_end_len(&self) -> usize {
+        self.recent_len
+    }
+
+    /// Count contact events, split by whether the robot was at rest (worlds with moving obstacles).
+    pub fn with_contacts(mut self) -> Self {
+        self.contacts = Some([0, 0]);
+        self
+    }
+
+    /// The goal was reached at `t` (s).
+    pub fn reached_goal(&mut self, t: f64) {
+        self.time_to_goal.get_or_insert(t);
     }
 
     /// Use other stuck-detection settings than [`StuckParams::default`].
@@ -182,6 +241,14 @@ impl Metrics {
         if f.integrates {
             self.iae += e_xy * self.dt;
         }
+        if self.recent.capacity() > 0 {
+            let e = [r.e_x, r.e_y, r.e_theta.abs()];
+            if self.recent.len() < self.recent_len {
+                self.recent.push(e);
+            } else {
+                self.recent[(self.ticks as usize - 1) % self.recent_len] = e;
+            }
+        }
         if k >= self.final_from {
             self.final_sum[0] += r.e_x;
             self.final_sum[1] += r.e_y;
@@ -190,6 +257,12 @@ impl Metrics {
         }
         self.min_clearance = self.min_clearance.min(r.clearance);
         self.collided |= f.collided;
+        if let Some(c) = &mut self.contacts {
+            if f.collided && !self.in_contact {
+                c[usize::from(r.v.abs() < AT_REST_SPEED)] += 1;
+            }
+        }
+        self.in_contact = f.collided;
         self.violated |= f.violated;
         self.detection_ticks += f.in_detection as u64;
         let tau = [r.tau_r, r.tau_l];
@@ -214,8 +287,15 @@ impl Metrics {
     pub fn summary(&self, steps: u64, duration: f64, wall_seconds: f64) -> Summary {
         let n = self.ticks.max(1) as f64;
         let rms = |s: f64| (s / n).sqrt();
-        let fin = self.final_n.max(1) as f64;
-        let nan_if_none = |x: f64| if self.final_n == 0 { f64::NAN } else { x / fin };
+        // a run that ended early: the means over its own last window
+        let (final_sum, final_n) = if self.final_n == 0 && !self.recent.is_empty() {
+            let sum = self.recent.iter().fold([0.0; 3], |a, e| [a[0] + e[0], a[1] + e[1], a[2] + e[2]]);
+            (sum, self.recent.len() as u64)
+        } else {
+            (self.final_sum, self.final_n)
+        };
+        let fin = final_n.max(1) as f64;
+        let nan_if_none = |x: f64| if final_n == 0 { f64::NAN } else { x / fin };
         let eso = |i: usize| self.has_observer.then(|| rms(self.eso_sq[i]));
         Summary {
             status: Status::Completed,
@@ -226,9 +306,9 @@ impl Metrics {
             rms_e_theta: rms(self.sq[2]),
             max_e_xy: self.max_e_xy,
             iae_e_xy: self.iae,
-            final_e_x: nan_if_none(self.final_sum[0]),
-            final_e_y: nan_if_none(self.final_sum[1]),
-            final_abs_e_theta: nan_if_none(self.final_sum[2]),
+            final_e_x: nan_if_none(final_sum[0]),
+            final_e_y: nan_if_none(final_sum[1]),
+            final_abs_e_theta: nan_if_none(final_sum[2]),
             min_clearance: self.min_clearance.is_finite().then_some(self.min_clearance),
             collided: self.collided,
             avoidance_violated: self.violated,
@@ -242,6 +322,9 @@ impl Metrics {
             eso_rms_error_f_omega: eso(3),
             stuck: self.stuck.stuck_at.is_some(),
             stuck_at: self.stuck.stuck_at,
+            time_to_goal: self.time_to_goal,
+            contacts_driving: self.contacts.map(|c| c[0]),
+            contacts_at_rest: self.contacts.map(|c| c[1]),
             steps,
             wall_seconds,
         }

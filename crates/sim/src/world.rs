@@ -40,6 +40,7 @@
 //! margin of 1e-9 m for rounding): `tests/lidar.rs` compares them on random worlds. Nothing is
 //! allocated per cast; the buffers are a [`FanCast`], made once per fan.
 
+use wmr_core::footprint::Body;
 use wmr_core::ray::CircleRays;
 use wmr_core::{Obstacle, Shape, Vec2};
 pub use wmr_nav::obstacles::Contact;
@@ -635,11 +636,12 @@ impl Caster<'_> {
 }
 
 impl World {
-    /// The world of `obstacles` for a robot of footprint radius `footprint` (m).
-    pub fn new(obstacles: Vec<Obstacle>, footprint: f64) -> Self {
+    /// The world of `obstacles`, indexed for queries from as far as `reach` (m): a point robot's
+    /// footprint radius, or what a footprint polygon needs (its reach plus `d_d`).
+    pub fn new(obstacles: Vec<Obstacle>, reach: f64) -> Self {
         // without the index every obstacle is an extra, tested on its own
         let rays = RayIndex { grid: None, extras: (0..obstacles.len() as u32).collect() };
-        Self { map: ObstacleMap::new(obstacles, None, footprint), rays }
+        Self { map: ObstacleMap::new(obstacles, None, reach), rays }
     }
 
     /// The same world indexed for [`cast`](Self::cast) (module docs); without the index every
@@ -659,6 +661,13 @@ impl World {
     #[inline]
     pub fn contact(&self, z: Vec2, t: f64, footprint: f64) -> Contact {
         self.map.contact(z, t, footprint)
+    }
+
+    /// The true distances from a footprint polygon placed at the robot's true pose ([`Body`]):
+    /// from its edge, a collision below zero.
+    #[inline]
+    pub fn contact_body(&self, body: &Body, t: f64) -> Contact {
+        self.map.contact_body(body, t, 0.0)
     }
 
     /// The first obstacle surface along the ray `origin + s dir` (m; `dir` a unit vector) at
