@@ -55,16 +55,19 @@ OBSTACLES
 
 [simulation]
 duration = 100.0         # s
+log_every = 20           # a row every 20 ms in trajectory.csv
 
+# the robot of sweeps/jackal.toml
 [robot]
 mass = 17.0              # kg
-inertia = 0.65           # kg m^2, about P0
-com_offset = 0.05        # m
+inertia = 0.41           # kg m^2 about P0
+com_offset = 0.02        # m
 half_track = 0.1875      # m (track 0.375 m)
 wheel_radius = 0.098     # m
-footprint_radius = 0.27  # m, the box's circumscribed circle
-footprint = [[-0.16, -0.165], [0.26, -0.165], [0.26, 0.165], [-0.16, 0.165]] # m, 0.42 x 0.33 about the centre of mass
-torque_limit = 4.0       # N m per wheel: about what 0.5 of friction on 83 N per wheel carries
+footprint_radius = 0.267 # m: the box's circumradius
+footprint = [[0.21, 0.165], [-0.21, 0.165], [-0.21, -0.165], [0.21, -0.165]] # m, 0.42 x 0.33
+torque_limit = 8.0       # N m per side
+ground_friction = 1.0
 
 [robot.initial]
 x = {curve(-1.0):.4f}             # m
@@ -73,11 +76,21 @@ heading_deg = 90.0
 v = 0.0                  # m/s
 omega = 0.0              # rad/s
 
+[friction]
+viscous_v = 0.85         # N s/m
+coulomb_v = 0.51         # N
+viscous_omega = 0.085    # N m s
+coulomb_omega = 0.051    # N m
+
+[disturbance]
+v = []
+omega = []
+
 [reference]
 kind = "goal"
 goal = [{curve(7.0):.4f}, 7.0]      # m
 tolerance = 0.1          # m
-speed_limit = 0.5        # m/s
+speed_limit = 1.0        # m/s
 
 [avoidance]
 safe_distance = 0.05     # d_s, m from the footprint's edge
@@ -94,6 +107,7 @@ range_max = 30.0         # m
 rate = 20.0              # Hz
 noise_std = 0.01         # m
 dropout = 0.01
+mount = [0.12, 0.0, 0.0] # m, m, degrees
 
 [controller.local_map]
 persistence = 3.0        # s

@@ -1,25 +1,45 @@
-//! The simulated lidar's cost (issue 21): 720 beams over 270 degrees, out to 30 m, in a narrow
-//! world: 0.075 m discs on a 0.15 m lattice over 8.4 m x 8.4 m with 35 % of the cells filled
-//! (about 900 discs), walls of discs around it (220 more), a corridor 0.9 m wide through the
-//! middle, and three people (0.2 m discs) walking back and forth in it.
+//! The simulated lidar's cost and the controller's on its scans (issue 21). The lidar is a
+//! usual robot's: 720 beams over 270 degrees, 0.1 to 30 m, 1 cm noise, 1 % dropout, 20 Hz.
 //!
-//! - `lidar/cast_corridor`, `lidar/cast_clutter`: one scan's exact ranges through the world's
-//!   ray index ([`World::cast`]), from poses along the corridor (where beams run far down it)
-//!   and from free lattice points inside the clutter (where every beam closes near).
-//! - `lidar/scan_corridor`: the same with the sensor model (1 cm noise, 1 % dropout, `f32`).
-//! - `lidar/brute_force`: one scan testing every beam against every obstacle, for comparison.
-//! - `episode/*`: the whole 100 s episode (100,001 ticks, 2,001 scans): without a lidar, with
-//!   the lidar scanning (the controller told the obstacles), and seeing through it
-//!   (`sensors.perception = "lidar"`, the controller's local map fed by the scans).
+//! Worlds:
+//! - **narrow**: `scenarios/narrow.toml`, a BARN-like cellular world of 1,145 cylinders of
+//!   radius 0.075 m on 0.15 m cells (a 9 m x 6 m field with a winding channel, walls around),
+//!   a Jackal-like robot (17 kg, 0.42 m x 0.33 m box) seeing only through the lidar
+//!   (`sensors.perception = "lidar"`, its local map), the `enhanced` law, a goal beyond the
+//!   field 8 m away; the run ends there, or, held at the goal, lasts 100 s (100,001 ticks,
+//!   2,001 scans).
+//! - **clutter**: 100 obstacles of mixed shapes (discs, boxes, convex polygons, walls, 0.1 to
+//!   0.5 m) at random over 20 m x 20 m (0.25 per m^2, the clutter sweeps' highest density),
+//!   ten of them moving.
 //!
-//! Run: `cargo bench -p wmr-bench --bench lidar` (throughput in scans or ticks, "elem/s").
+//! Benchmarks:
+//! - `lidar/cast_narrow`, `lidar/cast_clutter`: one scan's exact ranges through the world's
+//!   ray index (`World::cast`), from the poses of the narrow episode and from free points of
+//!   the clutter; `lidar/scan_narrow`: the same with the sensor model (noise, dropout, `f32`);
+//!   `lidar/brute_force_narrow`: every beam against every obstacle, for comparison.
+//! - `controller/replay_narrow`: the control session alone (local map, potential, safety
+//!   layer, planners) over the narrow episode's recorded measurements and scans, every scan
+//!   folded in.
+//! - `episode/narrow_*`: the whole episode to the goal: without a lidar (the obstacles known),
+//!   with the lidar scanning but the obstacles known, and seeing only through the lidar; and
+//!   `narrow_100s_seeing_through_lidar`, held at the goal for the whole 100 s.
+//!
+//! `cargo bench -p wmr-bench --bench lidar` (throughput in scans or ticks, "elem/s");
+//! `WMR_LIDAR_CPU=1 cargo bench -p wmr-bench --bench lidar -- cpu` prints CPU times (not wall
+//! times, which swing on a busy machine): the episodes, a scan, and the controller's ticks with
+//! and without a scan to fold.
+
+use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use wmr_scenario::scenario::{LidarParams, ObstacleCfg, Perception, ReferenceCfg};
-use wmr_scenario::{build, load, Scenario};
+use wmr_core::geometry::{Polygon, Segment};
+use wmr_core::{Avoidance, Measurement, Obstacle, Shape};
+use wmr_nav::scan::Scan;
+use wmr_scenario::scenario::{LidarParams, Perception, ReferenceCfg};
+use wmr_scenario::{build, laws, load, Scenario};
 use wmr_sim::lidar::Lidar;
 use wmr_sim::world::{Fan, FanCast, World};
-use wmr_sim::{NullSink, Simulation};
+use wmr_sim::{NullSink, Row, Simulation, Sink};
 
 /// A reproducible number in `[0, 1)` from `k` (splitmix64).
 fn unit(k: u64) -> f64 {
@@ -29,59 +49,26 @@ fn unit(k: u64) -> f64 {
     (z ^ (z >> 31)) as f64 / 18_446_744_073_709_551_616.0
 }
 
-fn disc(center: [f64; 2], radius: f64, velocity: Option<[f64; 2]>, turn_back_every: Option<f64>) -> ObstacleCfg {
-    ObstacleCfg::Circle {
-        name: None,
-        center,
-        radius,
-        velocity,
-        turn_back_every,
-        safe_distance: None,
-        detection_distance: None,
-    }
-}
-
-/// The lattice's cell centres, with whether each is filled.
-fn lattice() -> Vec<([f64; 2], bool)> {
-    let mut cells = Vec::new();
-    for i in 0..56 {
-        for j in 0..56 {
-            let p = [-4.125 + 0.15 * i as f64, -4.125 + 0.15 * j as f64];
-            let corridor = p[1].abs() < 0.45;
-            cells.push((p, !corridor && unit((i * 56 + j) as u64) < 0.35));
+/// The narrow episode: `scenarios/narrow.toml` with the `enhanced` law, every tick logged;
+/// `perception` `None` removes the lidar (the obstacles known, as without one). With `hold`
+/// the goal's tolerance is 1 um, so that the run does not end when the robot gets there but
+/// holds the goal, still scanning, for the whole 100 s.
+fn narrow(perception: Option<Perception>, hold: bool) -> Scenario {
+    let text = include_str!("../../../scenarios/narrow.toml");
+    let mut s = load::from_str(text, "narrow", &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
+    laws::apply_law(&mut s, "enhanced").unwrap();
+    s.simulation.log_every = 1;
+    if hold {
+        if let ReferenceCfg::Goal { tolerance, .. } = &mut s.reference {
+            *tolerance = 1e-6;
         }
     }
-    cells
-}
-
-/// The narrow world: the paper's robot and controller (the `enhanced` law, which drives nose
-/// first with feed-forward) tracking a line down the corridor at 0.07 m/s for 100 s.
-fn narrow(perception: Option<Perception>) -> Scenario {
-    let mut s = load::from_shipped("paper").unwrap();
-    wmr_scenario::laws::apply_law(&mut s, "enhanced").unwrap();
-    s.name = "narrow".into();
-    s.obstacles = lattice().into_iter().filter(|c| c.1).map(|(p, _)| disc(p, 0.075, None, None)).collect();
-    // walls of discs around the lattice
-    for k in 0..55 {
-        let a = -4.2 + 0.15 * k as f64;
-        for p in [[a, -4.2], [-a, 4.2], [4.2, a], [-4.2, -a]] {
-            s.obstacles.push(disc(p, 0.075, None, None));
+    match perception {
+        Some(p) => s.sensors.perception = p,
+        None => {
+            s.sensors.lidar = None;
+            s.sensors.perception = Perception::Known;
         }
-    }
-    // three people walking up and down the corridor
-    for (x, v) in [(-1.5, 0.25), (0.8, -0.2), (2.5, 0.3)] {
-        s.obstacles.push(disc([x, 0.25], 0.2, Some([v, 0.0]), Some(4.0)));
-    }
-    s.robot.initial.x = -3.6;
-    s.robot.initial.y = 0.0;
-    s.robot.initial.heading_deg = 0.0;
-    s.robot.initial.v = 0.0;
-    s.robot.initial.omega = 0.0;
-    s.reference = ReferenceCfg::Line { start: [-3.6, 0.0], heading_deg: 0.0, speed: 0.07 };
-    s.simulation.duration = 100.0;
-    if let Some(p) = perception {
-        s.sensors.lidar = Some(LidarParams::default());
-        s.sensors.perception = p;
     }
     s.resolve()
 }
@@ -90,37 +77,159 @@ fn world(s: &Scenario) -> World {
     World::new(build::obstacles(s), s.robot.footprint_radius).with_rays()
 }
 
-/// Sensor poses `[x, y, yaw]` along the corridor.
-fn corridor_poses() -> Vec<[f64; 3]> {
-    (0..64)
-        .map(|k| [-3.6 + 7.0 * k as f64 / 63.0, 0.1 * (unit(1000 + k) - 0.5), 0.4 * (unit(2000 + k) - 0.5)])
+/// The clutter world: 100 mixed shapes over `[-10, 10]^2` m, every tenth moving.
+fn clutter() -> Vec<Obstacle> {
+    let mut obs = Vec::new();
+    for i in 0..100u64 {
+        let u = |k: u64| unit(10_000 + 16 * i + k);
+        let (x, y) = (-10.0 + 20.0 * u(0), -10.0 + 20.0 * u(1));
+        let size = 0.1 + 0.4 * u(2);
+        let a = std::f64::consts::TAU * u(3);
+        let shape = match i % 4 {
+            0 => Shape::Circle { center: [x, y], radius: 0.5 * size },
+            1 => {
+                let (h, w) = (0.5 * size, 0.5 * size * (0.5 + u(4)));
+                let (c, s) = (a.cos(), a.sin());
+                let v: Vec<[f64; 2]> = [[-h, -w], [h, -w], [h, w], [-h, w]]
+                    .iter()
+                    .map(|p| [x + c * p[0] - s * p[1], y + s * p[0] + c * p[1]])
+                    .collect();
+                Shape::Polygon(Polygon::new(&v).unwrap())
+            }
+            2 => {
+                let k = 5 + (i / 4) as usize % 4;
+                let v: Vec<[f64; 2]> = (0..k)
+                    .map(|j| {
+                        let b = a + std::f64::consts::TAU * j as f64 / k as f64;
+                        [x + 0.5 * size * b.cos(), y + 0.5 * size * b.sin()]
+                    })
+                    .collect();
+                Shape::Polygon(Polygon::new(&v).unwrap())
+            }
+            _ => Shape::Segment(Segment::new([x, y], [x + 4.0 * size * a.cos(), y + 4.0 * size * a.sin()], 0.05)),
+        };
+        let mut o = Obstacle::new(shape, Avoidance::default());
+        if i % 10 == 5 {
+            o.velocity = [0.6 * (u(5) - 0.5), 0.6 * (u(6) - 0.5)];
+            o.turn_back_every = 4.0;
+        }
+        obs.push(o);
+    }
+    obs
+}
+
+/// Sensor poses at free points of the clutter (at least 0.4 m from every obstacle at t = 0).
+fn clutter_poses(w: &World) -> Vec<[f64; 3]> {
+    (0..4000u64)
+        .map(|k| {
+            [
+                -9.0 + 18.0 * unit(50_000 + 3 * k),
+                -9.0 + 18.0 * unit(50_001 + 3 * k),
+                std::f64::consts::TAU * unit(50_002 + 3 * k),
+            ]
+        })
+        .filter(|p| w.contact([p[0], p[1]], 0.0, 0.25).distance > 0.4)
+        .take(64)
         .collect()
 }
 
-/// Sensor poses at free lattice points inside the clutter (no disc in the cell or next to it).
-fn clutter_poses() -> Vec<[f64; 3]> {
-    let cells = lattice();
-    let filled = |p: [f64; 2]| cells.iter().any(|(q, f)| *f && (q[0] - p[0]).hypot(q[1] - p[1]) < 0.16);
-    cells
-        .iter()
-        .filter(|(p, f)| !f && p[1].abs() > 0.6 && p[0].abs() < 3.8 && p[1].abs() < 3.8 && !filled(*p))
-        .take(64)
-        .enumerate()
-        .map(|(k, (p, _))| [p[0], p[1], std::f64::consts::TAU * unit(3000 + k as u64)])
-        .collect()
+/// Every row and scan of a run.
+#[derive(Default)]
+struct Recording {
+    rows: Vec<Row>,
+    /// (time s, ranges m)
+    scans: Vec<(f64, Vec<f32>)>,
+}
+
+impl Sink for Recording {
+    fn row(&mut self, row: &Row) -> std::io::Result<()> {
+        self.rows.push(*row);
+        Ok(())
+    }
+    fn scan(&mut self, scan: &Scan<'_>, _pose: [f64; 3]) -> std::io::Result<()> {
+        self.scans.push((scan.time, scan.ranges.to_vec()));
+        Ok(())
+    }
+}
+
+/// The narrow episode seeing through the lidar, recorded.
+fn record_narrow() -> (Scenario, Recording) {
+    let s = narrow(Some(Perception::Lidar), false);
+    let mut rec = Recording::default();
+    Simulation::new(&s).run(&mut rec).unwrap();
+    (s, rec)
+}
+
+/// The sensor poses of a recording's scan ticks.
+fn scan_poses(rec: &Recording) -> Vec<[f64; 3]> {
+    let mut poses = Vec::new();
+    let mut j = 0;
+    for (t, _) in &rec.scans {
+        while j < rec.rows.len() && rec.rows[j].t < *t {
+            j += 1;
+        }
+        if let Some(r) = rec.rows.get(j) {
+            poses.push([r.x, r.y, r.theta]);
+        }
+    }
+    poses
+}
+
+/// Replay a recording through a fresh control session: every row's true state as the
+/// measurement (the narrow scenario's sensors are exact), every scan handed over at its tick.
+/// Returns (when `timed`) the wall time of the steps with a scan to fold and of the others, s,
+/// and the number of scans handed over.
+fn replay(s: &Scenario, rec: &Recording, lidar: &LidarParams, timed: bool) -> (f64, f64, usize) {
+    let mut session = build::session(s);
+    let fov = lidar.fov_deg.to_radians();
+    let (mut with, mut without, mut j) = (0.0, 0.0, 0);
+    for r in &rec.rows {
+        let m = Measurement { x: r.x, y: r.y, theta: r.theta, v: r.v, omega: r.omega };
+        let start = timed.then(Instant::now);
+        let scanned = rec.scans.get(j).is_some_and(|(t, _)| *t == r.t);
+        if scanned {
+            let (t, ranges) = &rec.scans[j];
+            let scan = Scan {
+                time: *t,
+                angle_min: -0.5 * fov,
+                angle_increment: fov / (lidar.beams - 1) as f64,
+                range_min: lidar.range_min,
+                range_max: lidar.range_max,
+                mount: [lidar.mount[0], lidar.mount[1], lidar.mount[2].to_radians()],
+                ranges,
+            };
+            session.scan(&scan).unwrap();
+            j += 1;
+        }
+        std::hint::black_box(session.step(r.t, &m));
+        if let Some(t0) = start {
+            let dt = t0.elapsed().as_secs_f64();
+            if scanned {
+                with += dt;
+            } else {
+                without += dt;
+            }
+        }
+    }
+    (with, without, j)
 }
 
 fn scans(c: &mut Criterion) {
-    let s = narrow(Some(Perception::Known));
-    let w = world(&s);
-    let p = LidarParams::default();
+    let (s, rec) = record_narrow();
+    let narrow_world = world(&s);
+    let clutter_world = World::new(clutter(), 0.25).with_rays();
+    let p = s.sensors.lidar.unwrap();
     let fov = p.fov_deg.to_radians();
     let fan = Fan::new(-0.5 * fov, fov / (p.beams - 1) as f64, p.beams);
     let mut g = c.benchmark_group("lidar");
     g.throughput(Throughput::Elements(1));
-    for (name, poses) in [("cast_corridor", corridor_poses()), ("cast_clutter", clutter_poses())] {
+    let narrow_poses = scan_poses(&rec);
+    let clutter_poses = clutter_poses(&clutter_world);
+    for (name, w, poses) in
+        [("cast_narrow", &narrow_world, &narrow_poses), ("cast_clutter", &clutter_world, &clutter_poses)]
+    {
         assert!(poses.len() >= 32, "{name}: {} poses", poses.len());
-        let mut cast = FanCast::new(&fan, &w);
+        let mut cast = FanCast::new(&fan, w);
         let mut k = 0usize;
         g.bench_function(name, |b| {
             b.iter(|| {
@@ -140,43 +249,48 @@ fn scans(c: &mut Criterion) {
             per(st.cells)
         );
     }
-    let poses = corridor_poses();
-    let mut lidar = Lidar::new(&p, 1, &w);
+    let mut lidar = Lidar::new(&p, 1, &narrow_world);
     let mut k = 0usize;
-    g.bench_function("scan_corridor", |b| {
+    g.bench_function("scan_narrow", |b| {
         b.iter(|| {
-            let q = poses[k % poses.len()];
+            let q = narrow_poses[k % narrow_poses.len()];
             k += 1;
-            lidar.scan(&w, q, 0.05 * k as f64);
+            lidar.scan(&narrow_world, q, 0.05 * k as f64);
             std::hint::black_box(lidar.view().ranges[360])
         })
     });
     let mut dirs = vec![[0.0; 2]; fan.len()];
     g.sample_size(10);
-    g.bench_function("brute_force", |b| {
+    g.bench_function("brute_force_narrow", |b| {
         b.iter(|| {
-            let q = poses[k % poses.len()];
+            let q = narrow_poses[k % narrow_poses.len()];
             k += 1;
             fan.directions(q[2], &mut dirs);
             let mut hits = 0usize;
             for d in &dirs {
-                hits += usize::from(w.cast_ray([q[0], q[1]], *d, 1.0, p.range_max).is_some());
+                hits += usize::from(narrow_world.cast_ray([q[0], q[1]], *d, 1.0, p.range_max).is_some());
             }
             hits
         })
     });
+    g.finish();
+    let mut g = c.benchmark_group("controller");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(rec.rows.len() as u64));
+    g.bench_function("replay_narrow", |b| b.iter(|| replay(&s, &rec, &p, false).2));
     g.finish();
 }
 
 fn episode(c: &mut Criterion) {
     let mut g = c.benchmark_group("episode");
     g.sample_size(10);
-    for (name, perception) in [
-        ("no_lidar", None),
-        ("lidar_scanning", Some(Perception::Known)),
-        ("seeing_through_lidar", Some(Perception::Lidar)),
+    for (name, perception, hold) in [
+        ("narrow_no_lidar", None, false),
+        ("narrow_lidar_scanning", Some(Perception::Known), false),
+        ("narrow_seeing_through_lidar", Some(Perception::Lidar), false),
+        ("narrow_100s_seeing_through_lidar", Some(Perception::Lidar), true),
     ] {
-        let s = narrow(perception);
+        let s = narrow(perception, hold);
         g.throughput(Throughput::Elements(s.ticks() + 1));
         g.bench_function(name, |b| b.iter(|| Simulation::new(&s).run(&mut NullSink).unwrap()));
     }
@@ -193,82 +307,66 @@ fn cpu_seconds() -> f64 {
     (ticks(11) + ticks(12)) / 100.0
 }
 
-/// `WMR_LIDAR_CPU=1 cargo bench -p wmr-bench --bench lidar -- cpu`: the CPU time (not wall time)
-/// of the 100 s episodes and of the lidar alone over the poses of the episode, for a busy
-/// machine where criterion's wall times swing.
+/// `WMR_LIDAR_CPU=1 cargo bench -p wmr-bench --bench lidar -- cpu`: CPU times (module docs).
 fn cpu(c: &mut Criterion) {
     if std::env::var("WMR_LIDAR_CPU").is_err() {
         return;
     }
     let _ = c;
-    for (name, perception) in [
-        ("no_lidar", None),
-        ("lidar_scanning", Some(Perception::Known)),
-        ("seeing_through_lidar", Some(Perception::Lidar)),
+    let repeats = 5;
+    for (name, perception, hold) in [
+        ("no_lidar", None, false),
+        ("lidar_scanning", Some(Perception::Known), false),
+        ("seeing_through_lidar", Some(Perception::Lidar), false),
+        ("100s_seeing_through_lidar", Some(Perception::Lidar), true),
     ] {
-        let s = narrow(perception);
-        let mut keep = wmr_sim::Decimator::with_stride(50);
+        let s = narrow(perception, hold);
         let t = cpu_seconds();
-        let summary = Simulation::new(&s).run(&mut keep).unwrap();
-        let episode = cpu_seconds() - t;
-        let w = world(&s);
-        let mut lidar = Lidar::new(&LidarParams::default(), 1, &w);
-        let mut cast = FanCast::new(lidar.fan(), &w);
-        let repeats = 10;
-        let t = cpu_seconds();
+        let mut summary = None;
         for _ in 0..repeats {
-            for r in &keep.rows {
-                let q = lidar.sensor_pose([r.x, r.y, r.theta]);
-                w.cast([q[0], q[1]], q[2], r.t, 30.0, lidar.fan(), &mut cast);
-            }
+            summary = Some(Simulation::new(&s).run(&mut NullSink).unwrap());
         }
-        let casts = cpu_seconds() - t;
-        let t = cpu_seconds();
-        for _ in 0..repeats {
-            for r in &keep.rows {
-                lidar.scan(&w, [r.x, r.y, r.theta], r.t);
-            }
-        }
-        let scans = cpu_seconds() - t;
-        let n = (repeats * keep.rows.len()) as f64;
+        let episode = (cpu_seconds() - t) / repeats as f64;
+        let summary = summary.unwrap();
         eprintln!(
-            "{name}: episode {episode:.2} s CPU ({:?}, ends at x = {:.2} m); over its {} scan poses: cast {:.1} us, scan with noise {:.1} us CPU per scan",
+            "episode narrow {name}: {episode:.3} s CPU for {} ticks ({:?}, time to goal {:?} s, collided {}, min clearance {:.4} m)",
+            summary.steps,
             summary.status,
-            keep.rows.last().map_or(f64::NAN, |r| r.x),
-            keep.rows.len(),
-            casts / n * 1e6,
-            scans / n * 1e6
+            summary.time_to_goal,
+            summary.collided,
+            summary.min_clearance.unwrap_or(f64::NAN)
         );
     }
+    let (s, rec) = record_narrow();
+    let w = world(&s);
+    let p = s.sensors.lidar.unwrap();
+    let poses = scan_poses(&rec);
+    let mut lidar = Lidar::new(&p, 1, &w);
+    let t = cpu_seconds();
+    for _ in 0..repeats {
+        for (k, q) in poses.iter().enumerate() {
+            lidar.scan(&w, *q, 0.05 * k as f64);
+        }
+    }
+    let per_scan = (cpu_seconds() - t) / (repeats * poses.len()) as f64;
+    eprintln!(
+        "scan narrow: {:.1} us CPU per scan (720 beams, noise and dropout), {} scans",
+        per_scan * 1e6,
+        poses.len()
+    );
+    let t = cpu_seconds();
+    for _ in 0..repeats {
+        replay(&s, &rec, &p, false);
+    }
+    let session = (cpu_seconds() - t) / repeats as f64;
+    let (with, without, n) = replay(&s, &rec, &p, true);
+    let ticks = rec.rows.len();
+    eprintln!(
+        "controller on scans, narrow: {session:.3} s CPU for {ticks} steps and {n} scans; per tick {:.2} us with a scan to fold, {:.2} us without (wall, one pass)",
+        with / n as f64 * 1e6,
+        without / (ticks - n) as f64 * 1e6
+    );
 }
 
 criterion_group!(benches, scans, episode, cpu);
 criterion_main!(benches);
-
-#[allow(dead_code)]
-fn probe() {
-    use std::time::Instant;
-    let Ok(d) = std::env::var("WMR_PROBE") else { return };
-    let d: f64 = d.parse().unwrap();
-    for (name, perception) in
-        [("no_lidar", None), ("lidar_scanning", Some(Perception::Known)), ("seeing", Some(Perception::Lidar))]
-    {
-        let mut s = narrow(perception);
-        s.simulation.duration = d;
-        let t = Instant::now();
-        let mut keep = wmr_sim::Decimator::with_stride(50);
-        let sum = Simulation::new(&s).run(&mut keep).unwrap();
-        let el = t.elapsed().as_secs_f64();
-        // the lidar alone over the episode's poses
-        let w = world(&s);
-        let mut lidar = Lidar::new(&LidarParams::default(), 1, &w);
-        let t2 = Instant::now();
-        for r in &keep.rows {
-            lidar.scan(&w, [r.x, r.y, r.theta], r.t);
-        }
-        let el2 = t2.elapsed().as_secs_f64();
-        let st = lidar.stats();
-        eprintln!("{name}: episode {el:.3} s ({:?}, collided {}), lidar alone {:.1} us/scan over {} scans: {:.0} looked at {:.0} tests {:.0} cells; end at ({:.2}, {:.2})",
-            sum.status, sum.collided, el2 / keep.rows.len() as f64 * 1e6, keep.rows.len(), st.obstacles as f64 / st.casts as f64, st.tests as f64 / st.casts as f64, st.cells as f64 / st.casts as f64, keep.rows.last().unwrap().x, keep.rows.last().unwrap().y);
-    }
-}

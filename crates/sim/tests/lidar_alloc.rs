@@ -84,8 +84,9 @@ fn lidar_runs_do_not_allocate_per_tick() {
         scenario(&complex, "complex-lidar", &["simulation.duration=20.0", "obstacles[2].velocity=[0.05, 0.0]"], None),
         // the enhanced law: safety layer and detour planner on the local map
         scenario(&corridor, "corridor-lidar", &["simulation.duration=20.0"], Some("enhanced")),
-        // the narrow world: 1,145 cylinders, a box footprint, a goal, 720 beams at 20 Hz
-        scenario(narrow, "narrow", &["simulation.duration=15.0"], Some("enhanced")),
+        // the narrow world: 1,145 cylinders, a box footprint, a goal 8 m away (not reached in
+        // 5 s), 720 beams at 20 Hz
+        scenario(narrow, "narrow", &["simulation.duration=5.0"], Some("enhanced")),
     ];
     for s in &cases {
         let mut sim = Simulation::new(s);
