@@ -348,7 +348,8 @@ fn lidar_scans_are_laser_scans() {
         let yaw = 2.0
             * m["pose"]["orientation"]["z"].as_f64().unwrap().atan2(m["pose"]["orientation"]["w"].as_f64().unwrap());
         let d = (yaw - pose[2] - 10f64.to_radians()).rem_euclid(std::f64::consts::TAU);
-        assert!(d < 1e-9 || d > std::f64::consts::TAU - 1e-9, "{yaw} {pose:?}");
+        // (the angle between them, either way round)
+        assert!(d.min(std::f64::consts::TAU - d) < 1e-9, "{yaw} {pose:?}");
         let start = m["start_angle"].as_f64().unwrap();
         let end = m["end_angle"].as_f64().unwrap();
         assert!((start + 135f64.to_radians()).abs() < 1e-12 && (end - 135f64.to_radians()).abs() < 1e-12);
