@@ -1,6 +1,11 @@
 //! The complete controller of one tick (SPEC S2 steps 2, 4 and 5): observer update,
 //! kinematic law, dynamic law, wheel-torque mapping and saturation.
 //!
+//! Under [`Drive::Velocity`] (a robot that takes body velocity commands and closes its own
+//! wheel-speed loop, [`crate::velocity`]) the tick stops after the kinematic law and the safety
+//! layer: the velocity observer is updated, the command corrected (or sent as is) and clamped to
+//! what the safety layer allows, and [`Command::velocity`] holds it; no torque is computed.
+//!
 //! Parameters ([`ControllerParams`]) are fixed during a run; state ([`ControllerState`]) is
 //! what [`Controller::step`] updates. The controller only knows the *nominal* model
 //! (`C0`, wheel radius, half track), never the plant's true parameters.
@@ -22,7 +27,24 @@ use crate::potential::{Near, PotentialEval, PotentialField, MAX_NEARBY};
 use crate::reference::RefSample;
 use crate::safety::{accel_cap, allocate, clamp_to, project, speed_interval, turn_interval, Barriers, SpeedInterval};
 pub use crate::safety::{RepulsionBound, SafetyParams};
+#[cfg(feature = "velocity")]
+use crate::velocity::Correction;
+#[cfg(feature = "velocity")]
+pub use crate::velocity::{VelocityObserver, VelocityParams};
 use crate::Vec2;
+
+/// What the robot takes as its command.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Drive {
+    /// Wheel torques `(tau_r, tau_l)`, N m (SPEC S1; the paper's).
+    #[default]
+    Torque,
+    /// A body velocity `(v m/s, omega rad/s)` held until the next command, which the robot's own
+    /// wheel-speed loop follows ([`crate::velocity`], feature `velocity`); the controller runs at
+    /// the command rate, the period it is stepped with.
+    #[cfg(feature = "velocity")]
+    Velocity(VelocityParams),
+}
 
 /// Which kinematic (outer-loop) law turns the tracking error into reference velocities.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -80,6 +102,8 @@ pub struct ControllerParams {
     /// The robot's footprint ([`crate::footprint`]): distances from P0 (paper), or from a
     /// convex polygon's edge.
     pub footprint: Footprint,
+    /// What the robot takes as its command: wheel torques (paper) or a body velocity.
+    pub drive: Drive,
 }
 
 impl Default for ControllerParams {
@@ -93,6 +117,7 @@ impl Default for ControllerParams {
             torque_limit: None,
             safety: None,
             footprint: Footprint::Point,
+            drive: Drive::Torque,
         }
     }
 }
@@ -103,6 +128,16 @@ impl ControllerParams {
         match self.law {
             LawParams::Ladrc(l) => l.observer(),
             _ => self.observer,
+        }
+    }
+
+    /// True if an observer runs: the dynamic law's (torque drive) or the velocity observer
+    /// (velocity drive with [`Correction::Observer`](crate::velocity::Correction::Observer)).
+    pub fn uses_observer(&self) -> bool {
+        match &self.drive {
+            Drive::Torque => self.law.uses_observer(),
+            #[cfg(feature = "velocity")]
+            Drive::Velocity(v) => v.correction == Correction::Observer,
         }
     }
 }
@@ -124,6 +159,9 @@ pub struct ControllerState {
     /// State of the DWA law (its held choice).
     #[cfg(feature = "dwa")]
     pub dwa: DwaState,
+    /// The velocity observer (velocity drive; present but not updated otherwise).
+    #[cfg(feature = "velocity")]
+    pub velocity: VelocityObserver,
 }
 
 /// What one controller tick produces (all at `t_k`).
@@ -146,6 +184,10 @@ pub struct Command {
     /// True if the safety layer changed the command (projected `u_d`, clamped `v_r` or
     /// `omega_r`, capped the acceleration).
     pub safety_active: bool,
+    /// Under velocity drive, the command sent `(v m/s, omega rad/s)`, to hold until the next
+    /// command (then `wheels`, `tau_bar` and `u` are zero: the robot's own loop makes the
+    /// torques); `None` under torque drive, whose command is `wheels`.
+    pub velocity: Option<Vec2>,
 }
 
 /// The controller: parameters, precomputed constants, state.
@@ -184,6 +226,14 @@ impl Controller {
                 guided: None,
                 #[cfg(feature = "dwa")]
                 dwa: DwaState::default(),
+                #[cfg(feature = "velocity")]
+                velocity: VelocityObserver::new(
+                    &match params.drive {
+                        Drive::Velocity(v) => v,
+                        Drive::Torque => VelocityParams::default(),
+                    },
+                    [first.v, first.omega],
+                ),
             },
             law_fal,
             repulsion: params.kinematic.repulsion_bound(),
@@ -219,6 +269,16 @@ impl Controller {
         self.state.guided = across;
     }
 
+    /// Tell the controller that nothing was applied over the last period instead of its command
+    /// (zero torque, or a zero velocity command): its observer is fed that at the next step.
+    pub fn applied_zero(&mut self) {
+        self.state.u_prev = [0.0; 2];
+        #[cfg(feature = "velocity")]
+        {
+            self.state.velocity.u_prev = [0.0; 2];
+        }
+    }
+
     /// One tick at time `t` (s) with period `dt` (s): observer update from the previous
     /// interval, kinematic law, dynamic law, mapping and saturation (SPEC S2 steps 2, 4, 5).
     /// Under saturation the observer is fed the *applied* input next tick (no wind-up).
@@ -247,7 +307,8 @@ impl Controller {
     ) -> Command {
         let p = &self.params;
         let y = [m.v, m.omega];
-        let uses_observer = p.law.uses_observer();
+        // the torque-level observer (under velocity drive the velocity observer runs instead)
+        let uses_observer = p.law.uses_observer() && p.drive == Drive::Torque;
         if uses_observer {
             self.state.eso.step(y, self.state.u_prev, dt);
         }
@@ -282,7 +343,13 @@ impl Controller {
                 None => world.nearby([m.x, m.y], t, sp.range, &mut near),
                 Some(b) => world.nearby_body(b, t, sp.range, &mut near),
             };
-            barriers = sp.barriers(&near[..n.min(MAX_NEARBY)], self.brake);
+            let near = &near[..n.min(MAX_NEARBY)];
+            barriers = match &p.drive {
+                Drive::Torque => sp.barriers(near, self.brake),
+                // a velocity-driven robot reacts late: it must start braking earlier
+                #[cfg(feature = "velocity")]
+                Drive::Velocity(v) => sp.barriers_with_lag(near, self.brake, v.reaction_time(dt)),
+            };
         }
         // with a footprint, turning moves its nearest points: the planar conditions hold at the
         // measured turning rate
@@ -324,10 +391,13 @@ impl Controller {
             }
         };
         let mut interval: Option<SpeedInterval> = None;
+        // the turning rates a footprint allows (read by the velocity output)
+        let mut turn: Option<(f64, f64)> = None;
         if let (Some(sp), Some(_)) = (&p.safety, &body) {
             // a footprint: the turning rate first (the interval that keeps every corner out at
             // the measured planar velocity), then the speed at that turning rate
             let (lo, hi) = turn_interval(barriers.as_slice(), zdot, sp.turn_rate_limit);
+            turn = Some((lo, hi));
             if kin.omega_r < lo || kin.omega_r > hi {
                 kin.omega_r = clamp_to(kin.omega_r, lo, hi);
                 kin.omega_r_dot = 0.0;
@@ -359,6 +429,12 @@ impl Controller {
             }
             interval = Some(si);
         }
+        #[cfg(feature = "velocity")]
+        if let Drive::Velocity(vp) = p.drive {
+            return self.velocity_output(&vp, y, kin, interval, turn, potential, safety_active, dt);
+        }
+        #[cfg(not(feature = "velocity"))]
+        let _ = turn;
         let nu_r = [kin.v_r, kin.omega_r];
         let e_nu = [nu_r[0] - y[0], nu_r[1] - y[1]];
         let ff = kin.ff;
@@ -405,6 +481,58 @@ impl Controller {
             potential,
             saturated,
             safety_active,
+            velocity: None,
+        }
+    }
+
+    /// The end of a tick under velocity drive (module docs): the velocity observer's update, the
+    /// command (corrected or plain), clamped to the speed interval `interval` and the turning
+    /// rates the safety layer allows (`turn` for a footprint, else its `turn_rate_limit`).
+    #[cfg(feature = "velocity")]
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn velocity_output(
+        &mut self,
+        vp: &VelocityParams,
+        y: Vec2,
+        kin: KinematicOutput,
+        interval: Option<SpeedInterval>,
+        turn: Option<(f64, f64)>,
+        potential: PotentialEval,
+        mut safety_active: bool,
+        dt: f64,
+    ) -> Command {
+        let observer = vp.correction == Correction::Observer;
+        let obs = &mut self.state.velocity;
+        let nu_r = [kin.v_r, kin.omega_r];
+        let mut u = if observer {
+            obs.step(y, dt);
+            obs.command(nu_r, kin.ff, dt)
+        } else {
+            nu_r
+        };
+        // the correction must not take the command past what the safety layer allows
+        if let Some(si) = &interval {
+            let c = clamp_to(u[0], si.lo, si.hi);
+            safety_active |= c != u[0];
+            u[0] = c;
+        }
+        if let Some(sp) = &self.params.safety {
+            let c = match turn {
+                Some((lo, hi)) => clamp_to(u[1], lo, hi),
+                None => clamp_abs(u[1], sp.turn_rate_limit),
+            };
+            safety_active |= c != u[1];
+            u[1] = c;
+        }
+        obs.u_prev = u;
+        Command {
+            kin,
+            eso: if observer { obs.state } else { EsoState::default() },
+            potential,
+            safety_active,
+            velocity: Some(u),
+            ..Command::default()
         }
     }
 }

@@ -40,8 +40,10 @@ pub mod plant;
 pub mod potential;
 pub mod reference;
 pub mod safety;
+#[cfg(feature = "velocity")]
+pub mod velocity;
 
-pub use controller::{Command, Controller, ControllerParams, KinematicLaw, LawParams, Measurement};
+pub use controller::{Command, Controller, ControllerParams, Drive, KinematicLaw, LawParams, Measurement};
 pub use geometry::Shape;
 pub use kanayama::KanayamaParams;
 pub use kinematic::{HeadingMode, KinematicParams};

@@ -198,6 +198,35 @@ impl SafetyParams {
         }
     }
 
+    /// `beta(h)` for a robot that reacts `lag` seconds after a command (a velocity-driven robot,
+    /// [`crate::velocity`]), m/s, with the deceleration `a_b` (m/s^2); `lag = 0` is
+    /// [`beta`](Self::beta). Two changes (`docs/velocity.md`, "The lag in the safety layer"):
+    ///
+    /// * the braking part: moving on at `v` for `lag`, then braking at `a_b`, the robot needs
+    ///   `v lag + v^2 / (2 a_b)` to stop, which is at most `h` for
+    ///   `v <= a_b (sqrt(lag^2 + 2 h / a_b) - lag) = 2 h / (sqrt(lag^2 + 2 h / a_b) + lag)`;
+    /// * the linear part: `h' = -alpha h` through a first-order lag `lag` is
+    ///   `lag h'' + h' + alpha h = 0`, which does not overshoot (h stays positive) for
+    ///   `alpha <= 1 / (4 lag)`; the gain is lowered to that where it is larger.
+    #[inline]
+    pub fn beta_with_lag(&self, h: f64, a_b: f64, lag: f64) -> f64 {
+        if lag <= 0.0 {
+            return self.beta(h, a_b);
+        }
+        let alpha = self.alpha.min(0.25 / lag);
+        if h <= 0.0 {
+            alpha * h
+        } else {
+            let lin = alpha * h;
+            let brake = 2.0 * h / (libm::sqrt(lag * lag + 2.0 * h / a_b) + lag);
+            if lin < brake {
+                lin
+            } else {
+                brake
+            }
+        }
+    }
+
     /// The barrier conditions of the obstacles in `near`.
     #[inline]
     pub fn barriers(&self, near: &[Near], a_b: f64) -> Barriers {
@@ -206,6 +235,21 @@ impl SafetyParams {
             let h = o.l - o.d_s - self.margin;
             let k = o.normal[1] * o.lever[0] - o.normal[0] * o.lever[1];
             b.items[b.len] = Barrier { n: o.normal, rhs: -self.beta(h, a_b) + dot(o.velocity, o.normal), k };
+            b.len += 1;
+        }
+        b
+    }
+
+    /// [`barriers`](Self::barriers) for a robot that reacts `lag` seconds late
+    /// ([`beta_with_lag`](Self::beta_with_lag)).
+    #[inline]
+    pub fn barriers_with_lag(&self, near: &[Near], a_b: f64, lag: f64) -> Barriers {
+        let mut b = Barriers::default();
+        for o in near.iter().take(MAX_NEARBY) {
+            let h = o.l - o.d_s - self.margin;
+            let k = o.normal[1] * o.lever[0] - o.normal[0] * o.lever[1];
+            b.items[b.len] =
+                Barrier { n: o.normal, rhs: -self.beta_with_lag(h, a_b, lag) + dot(o.velocity, o.normal), k };
             b.len += 1;
         }
         b
@@ -494,6 +538,25 @@ mod tests {
             let f = 0.5 * (w[0] + w[1]);
             proptest::prop_assert!((f - clamp_abs(fwd, (1.0 - res) * lim)).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn beta_with_lag_stops_in_time() {
+        let s = SafetyParams::default();
+        // lag 0: the torque-drive barrier, bit for bit
+        assert_eq!(s.beta_with_lag(0.3, 2.0, 0.0).to_bits(), s.beta(0.3, 2.0).to_bits());
+        // h = 1 m, a_b = 2, lag 0.15 s: v = 2 (sqrt(0.0225 + 1) - 0.15) = 1.7223...; the linear part
+        // alpha = min(2, 0.25 / 0.15 = 1.667) gives 1.667: the smaller
+        let v = 2.0 * (libm::sqrt(0.0225 + 1.0) - 0.15);
+        assert!((s.beta_with_lag(1.0, 2.0, 0.15) - 0.25 / 0.15).abs() < 1e-15);
+        // far out the braking part rules: h = 4, v = 2 (sqrt(0.0225 + 4) - 0.15)
+        let v4 = 2.0 * (libm::sqrt(0.0225 + 4.0) - 0.15);
+        assert!((s.beta_with_lag(4.0, 2.0, 0.15) - v4).abs() < 1e-14);
+        // at that speed the robot moving on for the lag, then braking, stops exactly at h
+        for (h, v) in [(1.0, v), (4.0, v4)] {
+            assert!((v * 0.15 + v * v / 4.0 - h).abs() < 1e-12);
+        }
+        assert!(s.beta_with_lag(-0.1, 2.0, 0.15) < 0.0);
     }
 
     #[test]

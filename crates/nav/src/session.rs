@@ -23,6 +23,11 @@
 //!    - samples the reference at `t_k`, runs the kinematic and dynamic laws, saturates;
 //! 3. applies the returned wheel torques (N m, right then left) until `t_k+1 = t_k + Ts`.
 //!
+//! Under velocity drive (`wmr_core::Drive::Velocity`) the period `Ts` is the command period, the
+//! observer advanced in step 2 is the velocity observer (fed the velocity command of the previous
+//! step), and step 3 sends the returned body velocity ([`Step::velocity`], m/s and rad/s) to the
+//! robot, which holds it until the next command.
+//!
 //! The controller is a discrete-time one designed for its period `Ts` (the scenario's
 //! `simulation.step`): it always integrates its observer over `Ts`, whatever the spacing of the
 //! times it is given; the times are checked (increasing, no more than 1.5 `Ts` apart) and used
@@ -100,8 +105,13 @@ impl StepStatus {
 /// The answer of one [`Session::step`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Step {
-    /// Wheel torques to apply until the next step, N m: `[right, left]`.
+    /// Wheel torques to apply until the next step, N m: `[right, left]` (zero under velocity
+    /// drive).
     pub wheels: Vec2,
+    /// Under velocity drive (`wmr_core::Drive::Velocity`), the body velocity to command until the
+    /// next step, `[v m/s, omega rad/s]` (zero when the status is not `Ok`); `None` under
+    /// torque drive.
+    pub velocity: Option<Vec2>,
     /// What the step did.
     pub status: StepStatus,
 }
@@ -365,18 +375,21 @@ impl Session {
             StepStatus::TimeSkipped
         } else {
             let cmd = self.step_sincos(t, m, libm::sincos(m.theta), [m.x, m.y]);
-            if cmd.wheels[0].is_finite() && cmd.wheels[1].is_finite() {
+            let out = cmd.velocity.unwrap_or(cmd.wheels);
+            if out[0].is_finite() && out[1].is_finite() {
                 self.status = StepStatus::Ok;
-                return Step { wheels: cmd.wheels, status: StepStatus::Ok };
+                return Step { wheels: cmd.wheels, velocity: cmd.velocity, status: StepStatus::Ok };
             }
             StepStatus::NonFiniteCommand
         };
         self.status = status;
         if status != StepStatus::NonFiniteTime {
-            // the caller applies zero torque until the next step: the observer assumes so
-            self.controller.state.u_prev = [0.0; 2];
+            // the caller applies zero torque (or commands zero velocity) until the next step:
+            // the observer assumes so
+            self.controller.applied_zero();
         }
-        Step { wheels: [0.0; 2], status }
+        let velocity = (self.params.drive != wmr_core::Drive::Torque).then_some([0.0; 2]);
+        Step { wheels: [0.0; 2], velocity, status }
     }
 
     /// The step without input checks, as the simulator calls it: `sincos` is that of
@@ -409,10 +422,11 @@ impl Session {
         cmd
     }
 
-    /// Tell the session that zero torques were applied instead of the last command (an outer
-    /// safety layer, e.g. a watchdog, overrode it): the observer is fed zero input next step.
+    /// Tell the session that zero torques were applied (or a zero velocity commanded) instead of
+    /// the last command (an outer safety layer, e.g. a watchdog, overrode it): the observer is
+    /// fed zero input next step.
     pub fn applied_zero(&mut self) {
-        self.controller.state.u_prev = [0.0; 2];
+        self.controller.applied_zero();
     }
 
     /// True once a step has started the controller from its measurement.

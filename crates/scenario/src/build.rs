@@ -9,7 +9,7 @@ use wmr_core::footprint::Footprint;
 use wmr_core::geometry::Polygon;
 use wmr_core::math::deg;
 use wmr_core::reference::{Circle, Goal, Lemniscate, Line, Sinusoid};
-use wmr_core::{Avoidance, ControllerParams, LawParams, Measurement, Obstacle, Plant, RobotParams};
+use wmr_core::{Avoidance, ControllerParams, Drive, LawParams, Measurement, Obstacle, Plant, RobotParams};
 use wmr_nav::goal::{Goal as GoalTarget, GoalPlanner, GoalSettings};
 use wmr_nav::planner::PlanSettings;
 use wmr_nav::reference::{Ends, Spline};
@@ -17,7 +17,7 @@ use wmr_nav::{LocalMap, Navigator, ObstacleMap, Reference, Session};
 
 use crate::diagnostic::Severity;
 use crate::load;
-use crate::scenario::{KinematicLawKind, LawKind, Perception, ReferenceCfg, Scenario, SplineEnd};
+use crate::scenario::{Drive as DriveKind, KinematicLawKind, LawKind, Perception, ReferenceCfg, Scenario, SplineEnd};
 
 /// The controller's nominal model: the `[nominal]` table, each absent key the robot's.
 pub fn nominal(s: &Scenario) -> RobotParams {
@@ -54,6 +54,10 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
         torque_limit: s.robot.torque_limit,
         safety: c.safety,
         footprint: footprint(s),
+        drive: match s.robot.drive {
+            DriveKind::Torque => Drive::Torque,
+            DriveKind::Velocity => Drive::Velocity(c.velocity.unwrap_or_default()),
+        },
     }
 }
 
@@ -145,7 +149,8 @@ pub fn reference(cfg: &ReferenceCfg) -> Reference {
 }
 
 /// The control session of a (validated) scenario: its controller ([`controller_params`]), its
-/// reference, its obstacles and detection range, its period, and its detour planner.
+/// reference, its obstacles and detection range, its period (`simulation.step`, or the command
+/// period of a velocity-driven robot, [`Scenario::control_period`]), and its detour planner.
 pub fn session(scenario: &Scenario) -> Session {
     let s = scenario.clone().resolve();
     let params = controller_params(&s);
@@ -174,7 +179,7 @@ pub fn session(scenario: &Scenario) -> Session {
     let told = if lidar { Vec::new() } else { obstacles };
     let map = ObstacleMap::new(told, s.sensors.detection_range, s.robot.footprint_radius).with_safety_range(range);
     let mut session =
-        Session::from_params(params, reference(&s.reference), map, s.robot.footprint_radius, s.simulation.step);
+        Session::from_params(params, reference(&s.reference), map, s.robot.footprint_radius, s.control_period());
     if lidar {
         let a = &s.avoidance;
         let avoidance = Avoidance { d_s: a.safe_distance, d_d: a.detection_distance };

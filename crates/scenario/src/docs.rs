@@ -8,14 +8,16 @@ use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, LadrcParams, PdPa
 use wmr_core::dwa::DwaParams;
 use wmr_core::params::{Field, Params};
 use wmr_core::safety::SafetyParams;
+use wmr_core::velocity::VelocityParams;
 use wmr_core::{EsoParams, Friction, KanayamaParams, KinematicParams};
 use wmr_nav::{DetourParams, LocalMapParams};
 
-use crate::scenario::LidarParams;
+use crate::scenario::{LidarParams, WheelLoopParams};
 
 /// Every parameter table of a scenario: its dotted path and its rows.
 pub fn tables() -> Vec<(&'static str, String)> {
     vec![
+        ("robot.wheel_loop", rows::<WheelLoopParams>("robot.wheel_loop")),
         ("friction", rows::<Friction>("friction")),
         ("observer", rows::<EsoParams>("observer")),
         ("controller.kinematic", rows::<KinematicParams>("controller.kinematic")),
@@ -28,6 +30,7 @@ pub fn tables() -> Vec<(&'static str, String)> {
         ("controller.detour", rows::<DetourParams>("controller.detour")),
         ("controller.dwa", rows::<DwaParams>("controller.dwa")),
         ("controller.local_map", rows::<LocalMapParams>("controller.local_map")),
+        ("controller.velocity", rows::<VelocityParams>("controller.velocity")),
         ("sensors.lidar", rows::<LidarParams>("sensors.lidar")),
     ]
 }

@@ -10,11 +10,15 @@ use wmr_core::controller::{ComputedTorqueParams, EsoLawParams, LadrcParams, PdPa
 use wmr_core::dwa::DwaParams;
 use wmr_core::params::{Bound, Valid};
 use wmr_core::safety::SafetyParams;
+use wmr_core::velocity::VelocityParams;
 use wmr_core::{EsoParams, Friction, KanayamaParams, KinematicParams};
 use wmr_nav::{DetourParams, LocalMapParams};
 
 /// The default of `simulation.max_obstacles`: a guard against a runaway generated world.
 pub const MAX_OBSTACLES: usize = 10_000;
+
+/// The command rate of a velocity-driven robot when `robot.command_rate` is absent, Hz.
+pub const DEFAULT_COMMAND_RATE: f64 = 20.0;
 
 /// One experiment: robot, world, controller and simulation settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -135,8 +139,52 @@ pub struct RobotCfg {
     /// (`wmr.mujoco`, docs/mujoco.md).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground_friction: Option<f64>,
+    /// What the robot takes as its command: `"torque"` (wheel torques, the paper's) or
+    /// `"velocity"` (a body velocity held between command instants, followed by the robot's own
+    /// wheel-speed loop `[robot.wheel_loop]`; docs/velocity.md).
+    #[serde(default, skip_serializing_if = "Drive::is_torque")]
+    pub drive: Drive,
+    /// The rate at which a velocity-driven robot is sent commands (each held until the next), Hz
+    /// (absent: [`DEFAULT_COMMAND_RATE`]). Its period must be a whole number of `simulation.step`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub command_rate: Option<f64>,
+    /// The wheel-speed loop of a velocity-driven robot (absent: the defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_loop: Option<WheelLoopParams>,
     /// Initial state.
     pub initial: InitialCfg,
+}
+
+/// What the robot takes as its command (`robot.drive`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Drive {
+    /// Wheel torques (SPEC S1, the paper's).
+    #[default]
+    Torque,
+    /// A body velocity `(v, omega)`, through the robot's wheel-speed loop.
+    Velocity,
+}
+
+impl Drive {
+    /// True for the paper's `"torque"`.
+    pub fn is_torque(&self) -> bool {
+        *self == Drive::Torque
+    }
+}
+
+wmr_core::params! {
+    #![serde]
+    /// The wheel-speed loop of a velocity-driven robot (`[robot.wheel_loop]`, docs/velocity.md): per
+    /// wheel a PI on the wheel's speed, run every simulation step in front of the dynamics, with
+    /// the robot's torque limit and conditional integration against wind-up. Defaults are a
+    /// typical motor controller's.
+    pub struct WheelLoopParams {
+        /// The proportional gain on the wheel-speed error.
+        kp: f64 = 0.5; "N m s/rad", Valid::POSITIVE;
+        /// The integral gain on the wheel-speed error.
+        ki: f64 = 5.0; "N m/rad", Valid::NON_NEGATIVE;
+    }
 }
 
 impl Default for RobotCfg {
@@ -151,6 +199,9 @@ impl Default for RobotCfg {
             footprint: None,
             torque_limit: None,
             ground_friction: None,
+            drive: Drive::Torque,
+            command_rate: None,
+            wheel_loop: None,
             initial: InitialCfg::default(),
         }
     }
@@ -747,6 +798,10 @@ pub struct ControllerCfg {
     /// "lidar"`; absent: defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub local_map: Option<LocalMapParams>,
+    /// The velocity output (used with `robot.drive = "velocity"`; absent: defaults): the
+    /// velocity observer and its correction of the command (`docs/velocity.md`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<VelocityParams>,
 }
 
 impl Default for ControllerCfg {
@@ -764,6 +819,7 @@ impl Default for ControllerCfg {
             detour: None,
             dwa: None,
             local_map: None,
+            velocity: None,
         }
     }
 }
@@ -806,6 +862,27 @@ impl Scenario {
     /// Number of control ticks `N = round(T / Ts)`; the run has `N + 1` ticks, `k = 0..=N`.
     pub fn ticks(&self) -> u64 {
         (self.simulation.duration / self.simulation.step).round() as u64
+    }
+
+    /// The command rate of a velocity-driven robot, Hz (`robot.command_rate` or
+    /// [`DEFAULT_COMMAND_RATE`]); `None` under torque drive.
+    pub fn command_rate(&self) -> Option<f64> {
+        (self.robot.drive == Drive::Velocity).then(|| self.robot.command_rate.unwrap_or(DEFAULT_COMMAND_RATE))
+    }
+
+    /// Simulation steps per control period: 1 under torque drive (the controller runs every
+    /// step, SPEC S2), `round(1 / (command_rate step))` under velocity drive (at least 1).
+    pub fn command_every(&self) -> u64 {
+        match self.command_rate() {
+            Some(rate) => (1.0 / (rate * self.simulation.step)).round().max(1.0) as u64,
+            None => 1,
+        }
+    }
+
+    /// The controller's period, s: `simulation.step` under torque drive, `command_every` steps
+    /// under velocity drive.
+    pub fn control_period(&self) -> f64 {
+        self.command_every() as f64 * self.simulation.step
     }
 
     /// Fill in every value that defaults to another one (the nominal model defaults to the

@@ -192,6 +192,22 @@ cases! {
         "[robot.initial]\nx = 1.0\ny = 1.5\n\n[[obstacles]]\nkind = \"circle\"\ncenter = [1.0, 1.98]\nradius = 0.2\n", [],
         ["bad.toml:1:", "`robot.initial`", "inside the avoidance region of obstacle `obstacle 1` (obstacles[0])",
          "0.280 m from its surface", "d_s = 0.3"];
+    command_rate_not_whole_steps: "drive", "[robot]\ndrive = \"velocity\"\ncommand_rate = 30.0\n", [],
+        ["`robot.command_rate`", "is not a whole number of simulation steps", "the nearest rates that are: 29.41 Hz (34 steps) and 30.3 Hz (33 steps)"];
+    command_rate_above_step_rate: "drive", "[robot]\ndrive = \"velocity\"\ncommand_rate = 2000.0\n", [],
+        ["`robot.command_rate`", "is faster than the simulation (1000 Hz", "use at most 1000"];
+    command_rate_zero: "drive", "[robot]\ndrive = \"velocity\"\ncommand_rate = 0.0\n", [],
+        ["`robot.command_rate`", "must be positive, got 0"];
+    unknown_drive: "unknown kind", "[robot]\ndrive = \"velocty\"\n", [],
+        ["`robot.drive`", "did you mean `velocity`?"];
+    wheel_loop_unstable: "drive", "[robot]\ndrive = \"velocity\"\n\n[robot.wheel_loop]\nkp = 30.0\n", [],
+        ["`robot.wheel_loop.kp`", "the wheel loop is unstable at this step", "use kp below 12.5 N m s/rad"];
+    wheel_loop_negative_ki: "gain sign", "[robot]\ndrive = \"velocity\"\n\n[robot.wheel_loop]\nki = -1.0\n", [],
+        ["`robot.wheel_loop.ki`", "must not be negative, got -1"];
+    velocity_time_constant_zero: "gain sign", "[robot]\ndrive = \"velocity\"\n\n[controller.velocity]\ntime_constant = 0.0\n", [],
+        ["`controller.velocity.time_constant`", "must be positive, got 0"];
+    command_rate_under_torque_drive: "warning", "[robot]\ncommand_rate = 50.0\n", [],
+        ["warning: bad.toml:", "`robot.command_rate`", "is used only by a velocity-driven robot"];
     footprint_larger_than_ds: "warning", "[robot]\nfootprint_radius = 0.35\n", [],
         ["warning: bad.toml:", "`avoidance.safe_distance`", "avoidance cannot prevent contact"];
 

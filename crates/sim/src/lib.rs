@@ -22,6 +22,7 @@ pub mod plant;
 pub mod sensors;
 pub mod sim;
 pub mod sink;
+pub mod wheel_loop;
 pub mod world;
 
 pub use metrics::{Status, Summary};

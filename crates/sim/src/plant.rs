@@ -6,6 +6,11 @@
 //! Tick order: [`measure`](SimPlant::measure) at `t_k` (exactly once per tick: the sensors'
 //! noise streams and delay line advance with it), then [`step`](SimPlant::step) with the wheel
 //! torques held over `[t_k, t_k+1)`, which integrates to `t_k+1 = (k + 1) Ts`.
+//!
+//! A velocity-driven robot (`robot.drive = "velocity"`) is stepped with
+//! [`step_velocity`](SimPlant::step_velocity) instead: its wheel-speed loop
+//! ([`crate::wheel_loop`]) turns the body velocity command held over the step into the wheel
+//! torques, from the true state at `t_k`, and the same dynamics integrate them.
 
 use wmr_core::math::deg;
 use wmr_core::{Measurement, Plant, PlantState, Stage, Vec2};
@@ -15,6 +20,7 @@ use wmr_scenario::Scenario;
 
 use crate::disturbance::Disturbance;
 use crate::sensors::{Sensors, WheelGeometry};
+use crate::wheel_loop::WheelLoop;
 
 /// A scenario's plant, sensors, disturbance and clock.
 #[derive(Clone, Debug)]
@@ -32,6 +38,8 @@ pub struct SimPlant {
     measured: Option<Measurement>,
     initial: PlantState,
     sensors0: Sensors,
+    /// The robot's wheel-speed loop (`[robot.wheel_loop]`; used under velocity drive).
+    wheel_loop: WheelLoop,
     k: u64,
     dt: f64,
 }
@@ -50,6 +58,13 @@ impl SimPlant {
             nominal_wheel_radius: n.wheel_radius.unwrap_or(r.wheel_radius),
         };
         let sensors = Sensors::new(&s.sensors, s.simulation.seed, s.simulation.step, geom);
+        let wheel_loop = WheelLoop::new(
+            r.wheel_loop.unwrap_or_default(),
+            r.torque_limit,
+            s.simulation.step,
+            r.half_track,
+            r.wheel_radius,
+        );
         Self {
             plant: plant(&s),
             disturbance: Disturbance::from_cfg(&s.disturbance, s.simulation.seed),
@@ -60,6 +75,7 @@ impl SimPlant {
             state,
             measured: None,
             initial: state,
+            wheel_loop,
             k: 0,
             dt: s.simulation.step,
         }
@@ -72,6 +88,7 @@ impl SimPlant {
         self.d_next = None;
         self.measured = None;
         self.arc = 0.0;
+        self.wheel_loop.reset();
         self.k = 0;
     }
 
@@ -147,6 +164,29 @@ impl SimPlant {
     pub(crate) fn advance_clock(&mut self) {
         self.measured = None;
         self.k += 1;
+    }
+
+    /// The wheel-speed loop's torques `[right, left]` (N m) to hold over `[t_k, t_k+1)` for the
+    /// body velocity command `[v m/s, omega rad/s]`, from the true velocities at `t_k` (one step
+    /// of [`WheelLoop::step`]: call it once per tick).
+    #[inline]
+    pub fn wheel_torques(&mut self, command: Vec2) -> Vec2 {
+        self.wheel_loop.step(command, [self.state.v, self.state.omega])
+    }
+
+    /// The robot's wheel-speed loop.
+    pub fn wheel_loop(&self) -> &WheelLoop {
+        &self.wheel_loop
+    }
+
+    /// Command the body velocity `[v m/s, omega rad/s]` over `[t_k, t_k+1)`: the wheel loop's
+    /// torques ([`wheel_torques`](Self::wheel_torques)) applied as by [`step`](Self::step).
+    /// Returns those torques, N m. No allocation.
+    #[inline]
+    pub fn step_velocity(&mut self, command: Vec2) -> Vec2 {
+        let wheels = self.wheel_torques(command);
+        self.step(wheels);
+        wheels
     }
 
     /// Apply the wheel torques `[right, left]` (N m, turned into generalized forces with the

@@ -14,12 +14,34 @@
 //!
 //! Steps 2, 4 and 5 are [`wmr_core::Controller::step`]. The clock is `k * Ts`, never a running
 //! sum, so no rounding accumulates in `t`.
+//!
+//! # A velocity-driven robot (`robot.drive = "velocity"`)
+//!
+//! The robot takes a body velocity command at the command rate, period `h = M Ts`
+//! (`M = command_every`, [`Scenario::command_every`]), and closes its own wheel-speed loop every
+//! `Ts` ([`crate::wheel_loop`]). At each tick `t_k = k Ts`, in this order:
+//!
+//! 1. measure the true state at `t_k` (S3; the sensors sample every tick, as under torque drive);
+//! 2. if `k` is a multiple of `M` (a command instant `t_j = j h`): the control session runs on
+//!    this measurement (the velocity observer from `t_j-1` to `t_j` with the command sent over
+//!    `[t_j-1, t_j)`, the reference at `t_j`, the kinematic law, the safety layer and the
+//!    planners, the correction) and its velocity command replaces the held one; otherwise the
+//!    command of the last instant is held;
+//! 3. the wheel loop turns the held command and the true wheel speeds at `t_k` into the wheel
+//!    torques, limited by `robot.torque_limit`, held over `[t_k, t_k+1)`;
+//! 4. log the row for `t_k`: the state and the reference at `t_k` (sampled every tick; a goal
+//!    planner's reference extrapolated from its last instant), `v_r`, `omega_r` the command held,
+//!    `tau_r`, `tau_l` the wheel loop's torques, the `eso_*` columns the velocity observer's
+//!    estimates `(nu_hat, d_hat)` of the last instant, and `f_v`, `f_omega` the true lumped term
+//!    of its model, `nu' - (nu_cmd - nu) / T_v`;
+//! 5. integrate the plant to `t_k+1` under those torques (RK4, as in S2's step 7).
 
 use std::time::Instant;
 
 use wmr_core::footprint::Footprint;
 use wmr_core::math::wrap_angle;
-use wmr_core::{Measurement, PlantState, Vec2};
+use wmr_core::reference::RefSample;
+use wmr_core::{Command, Drive, Measurement, PlantState, Vec2};
 use wmr_nav::Session;
 use wmr_scenario::scenario::ReferenceCfg;
 use wmr_scenario::{build, Scenario};
@@ -59,6 +81,10 @@ pub struct Simulation {
     n: u64,
     dt: f64,
     log_every: u64,
+    /// Under velocity drive: the model's time constants `T_v` (s) and the ticks per command.
+    velocity: Option<(Vec2, u64)>,
+    /// Under velocity drive: the last command, held between command instants, and its time, s.
+    held: (Command, f64),
 }
 
 impl Simulation {
@@ -78,6 +104,11 @@ impl Simulation {
             n: scenario.ticks(),
             dt: scenario.simulation.step,
             log_every: scenario.simulation.log_every.max(1),
+            velocity: match build::controller_params(&scenario).drive {
+                Drive::Velocity(v) => Some((v.time_constants(), scenario.command_every())),
+                Drive::Torque => None,
+            },
+            held: (Command::default(), 0.0),
             scenario,
         }
     }
@@ -131,10 +162,26 @@ impl Simulation {
         let sc_m = if m.theta == s.theta { sc } else { libm::sincos(m.theta) };
         // 2-5: the session detects the obstacles within the sensors' range (from the true
         // position), samples the reference and runs the controller
-        let cmd = self.session.step_sincos(t, &m, sc_m, [s.x, s.y]);
-        let r = self.session.last_reference();
+        let (cmd, r, wheels) = match self.velocity {
+            None => {
+                let cmd = self.session.step_sincos(t, &m, sc_m, [s.x, s.y]);
+                (cmd, self.session.last_reference(), cmd.wheels)
+            }
+            // velocity drive (module docs): a command at the command instants, held between
+            // them, and the robot's wheel loop every tick
+            Some((_, every)) => {
+                let r = if k % every == 0 {
+                    self.held = (self.session.step_sincos(t, &m, sc_m, [s.x, s.y]), t);
+                    self.session.last_reference()
+                } else {
+                    self.reference_between(t)
+                };
+                let nu = self.held.0.velocity.unwrap_or([0.0; 2]);
+                (self.held.0, r, self.plant.wheel_torques(nu))
+            }
+        };
         // the plant turns the wheel torques into generalized forces with its true geometry
-        let tau_bar = self.plant.model().robot.wheels_to_generalized(cmd.wheels);
+        let tau_bar = self.plant.model().robot.wheels_to_generalized(wheels);
         let k1 = self.plant.derivative(sc, tau_bar);
         // true surface distances (collisions are judged against the true world), from P0 or
         // from the footprint polygon at the true pose
@@ -147,7 +194,7 @@ impl Simulation {
         facts.collided = contact.collided;
         facts.violated = contact.violated;
         facts.in_detection = contact.in_detection;
-        let row = Row {
+        let mut row = Row {
             t,
             x: s.x,
             y: s.y,
@@ -160,10 +207,10 @@ impl Simulation {
             e_x: s.x - r.pos[0],
             e_y: s.y - r.pos[1],
             e_theta: wrap_angle(s.theta - r.heading),
-            v_r: cmd.kin.v_r,
-            omega_r: cmd.kin.omega_r,
-            tau_r: cmd.wheels[0],
-            tau_l: cmd.wheels[1],
+            v_r: cmd.velocity.map_or(cmd.kin.v_r, |nu| nu[0]),
+            omega_r: cmd.velocity.map_or(cmd.kin.omega_r, |nu| nu[1]),
+            tau_r: wheels[0],
+            tau_l: wheels[1],
             eso_v: cmd.eso.x1[0],
             eso_omega: cmd.eso.x1[1],
             eso_f_v: cmd.eso.x2[0],
@@ -175,12 +222,30 @@ impl Simulation {
             e_heading: cmd.kin.e_th,
             potential: cmd.potential.value,
         };
+        if let (Some((tv, _)), Some(nu)) = (self.velocity, cmd.velocity) {
+            // the velocity observer's lumped term, nu' - (nu_cmd - nu) / T_v
+            row.f_v = k1.v - (nu[0] - s.v) / tv[0];
+            row.f_omega = k1.omega - (nu[1] - s.omega) / tv[1];
+        }
         // 7. integrate to t_k+1 under the held input
         if facts.integrates {
             self.plant.integrate(sc, &k1, tau_bar);
         }
         self.plant.advance_clock();
         (row, facts)
+    }
+
+    /// The reference logged at `t` between two command instants of a velocity-driven robot: the
+    /// scenario's, sampled at `t`; a goal planner's (which moves only when the controller runs),
+    /// extrapolated from the last instant with its velocity and acceleration.
+    fn reference_between(&self, t: f64) -> RefSample {
+        if self.session.goal().is_none() {
+            return self.session.reference().sample(t);
+        }
+        let r = self.session.last_reference();
+        let dt = t - self.held.1;
+        let at = |i: usize| r.pos[i] + dt * (r.vel[i] + 0.5 * dt * r.acc[i]);
+        RefSample { pos: [at(0), at(1)], vel: [r.vel[0] + dt * r.acc[0], r.vel[1] + dt * r.acc[1]], ..r }
     }
 
     /// Why the current state is unphysical, if it is ([`fault`]).
@@ -197,7 +262,7 @@ impl Simulation {
     /// of line in all of them (about 13 % more CPU time per tick in `wmr`, docs/firmware.md).
     pub fn run(&mut self, sink: &mut dyn Sink) -> Result<Summary, SinkError> {
         let start = Instant::now();
-        let mut metrics = Metrics::new(self.dt, self.n, FINAL_WINDOW, self.session.params().law.uses_observer());
+        let mut metrics = Metrics::new(self.dt, self.n, FINAL_WINDOW, self.session.params().uses_observer());
         if self.world.obstacles().iter().any(|o| o.velocity != [0.0; 2]) {
             metrics = metrics.with_contacts();
         }

@@ -10,7 +10,7 @@
 use wmr_core::params::{Bound, Field, Params, Valid};
 
 use crate::diagnostic::Diagnostic;
-use crate::scenario::{ObstacleCfg, Scenario};
+use crate::scenario::{Drive, ObstacleCfg, Scenario, DEFAULT_COMMAND_RATE};
 
 mod laws;
 mod world;
@@ -65,6 +65,7 @@ pub fn validate(s: &Scenario) -> Vec<Diagnostic> {
     non_finite(s, &mut v.d);
     clock(s, &mut v);
     robot(s, &mut v);
+    drive(s, &mut v);
     control(s, &mut v);
     avoidance_and_start(s, &mut v);
     world::validate_world(s, &mut v.d);
@@ -183,6 +184,18 @@ fn round_sig(x: f64) -> f64 {
     (x * p).round() / p
 }
 
+/// `x` to 4 significant digits, for a suggestion (29.41 Hz, not 29.4117647059 Hz).
+fn sig4(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let p = 10f64.powi(3 - x.abs().log10().floor() as i32);
+    if !p.is_finite() || p == 0.0 {
+        return x;
+    }
+    (x * p).round() / p
+}
+
 fn robot(s: &Scenario, v: &mut Checks) {
     let r = &s.robot;
     v.positive("robot.mass", r.mass, "the mass (kg)");
@@ -246,6 +259,98 @@ fn robot(s: &Scenario, v: &mut Checks) {
         ("sensors.noise_std_omega", sn.noise_std_omega),
     ] {
         v.non_negative(key, x, "a standard deviation");
+    }
+}
+
+/// The drive (`robot.drive`): under `"velocity"` the command rate against the step, the wheel
+/// loop's gains against the step, the velocity output's table; under `"torque"` a warning for
+/// each of their keys that is set (they do nothing there).
+fn drive(s: &Scenario, v: &mut Checks) {
+    let r = &s.robot;
+    if r.drive == Drive::Torque {
+        let unused = [
+            ("robot.command_rate", r.command_rate.is_some()),
+            ("robot.wheel_loop", r.wheel_loop.is_some()),
+            ("controller.velocity", s.controller.velocity.is_some()),
+        ];
+        for (key, set) in unused {
+            if set {
+                v.warning(
+                    key,
+                    "is used only by a velocity-driven robot, and this one takes wheel torques: set \
+                     robot.drive = \"velocity\", or remove the key",
+                );
+            }
+        }
+        return;
+    }
+    if let Some(w) = &r.wheel_loop {
+        check_table("robot.wheel_loop", w, &mut v.d);
+    }
+    if let Some(c) = &s.controller.velocity {
+        check_table("controller.velocity", c, &mut v.d);
+    }
+    let step = s.simulation.step;
+    let rate = r.command_rate.unwrap_or(DEFAULT_COMMAND_RATE);
+    v.positive("robot.command_rate", rate, "the command rate (Hz)");
+    if rate > 0.0 && rate.is_finite() && step > 0.0 && step.is_finite() {
+        let n = 1.0 / (rate * step);
+        let k = n.round();
+        if n < 1.0 - DIVIDES_TOL {
+            v.error(
+                "robot.command_rate",
+                format!(
+                    "the command rate {rate} Hz is faster than the simulation ({} Hz, simulation.step = {step} s): \
+                     a command is held over at least one step; use at most {}",
+                    round_sig(1.0 / step),
+                    round_sig(1.0 / step)
+                ),
+            );
+        } else if (n - k).abs() > DIVIDES_TOL * n {
+            v.error(
+                "robot.command_rate",
+                format!(
+                    "the command period 1 / {rate} Hz = {} s is not a whole number of simulation steps ({step} s; \
+                     period / step = {n:.3})\n\
+                     the nearest rates that are: {} Hz ({} steps) and {} Hz ({} steps)",
+                    sig4(1.0 / rate),
+                    sig4(1.0 / (n.ceil() * step)),
+                    n.ceil(),
+                    sig4(1.0 / (n.floor().max(1.0) * step)),
+                    n.floor().max(1.0)
+                ),
+            );
+        }
+    }
+    // the wheel loop's proportional part alone: w' = a kp e per wheel with a = 2 / (m r^2)
+    // (forward) or 2 b^2 / (J r^2) (turning), exact under the held torque: the pole
+    // 1 - a kp Ts oscillates beyond 1 and is unstable beyond 2
+    let kp = r.wheel_loop.unwrap_or_default().kp;
+    let rr = r.wheel_radius * r.wheel_radius;
+    let a = (2.0 / (r.mass * rr)).max(2.0 * r.half_track * r.half_track / (r.inertia * rr));
+    let x = a * kp * step;
+    if x.is_finite() && x >= 2.0 {
+        v.error(
+            "robot.wheel_loop.kp",
+            format!(
+                "the wheel loop is unstable at this step: kp a Ts = {} >= 2 (a = {} 1/(kg m^2), the wheel's \
+                 acceleration per N m); use kp below {} N m s/rad or a smaller simulation.step",
+                round_sig(x),
+                round_sig(a),
+                round_sig(1.0 / (a * step))
+            ),
+        );
+    } else if x.is_finite() && x >= 1.0 {
+        v.warning(
+            "robot.wheel_loop.kp",
+            format!(
+                "the wheel loop oscillates from step to step: kp a Ts = {} >= 1 (a = {} 1/(kg m^2)); \
+                 use kp below {} N m s/rad or a smaller simulation.step",
+                round_sig(x),
+                round_sig(a),
+                round_sig(1.0 / (a * step))
+            ),
+        );
     }
 }
 
