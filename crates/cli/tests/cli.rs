@@ -216,3 +216,48 @@ fn avoidance_violation_is_reported_and_fails_the_run_when_asked() {
     assert_eq!(s["avoidance_violated"], true);
     assert!(d.join("fail/trajectory.csv").is_file(), "the outputs are written before the run fails");
 }
+
+#[test]
+fn velocity_driven_run_writes_every_output_and_its_scenario_reruns_identically() {
+    // issue 24: a Jackal-sized robot taking (v, omega) at 20 Hz under the enhanced law
+    let d = tmp("velocity");
+    let sets = [
+        "robot.mass=17.0",
+        "robot.inertia=0.4",
+        "robot.com_offset=0.0",
+        "robot.half_track=0.1875",
+        "robot.wheel_radius=0.098",
+        "robot.torque_limit=8.0",
+        "robot.drive=velocity",
+        "robot.command_rate=20.0",
+    ];
+    let mut args = vec!["run", "paper", "-q", "--law", "enhanced", "--out", "a"];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let o = wmr(&args, &d);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in ["trajectory.csv", "summary.json", "scenario.toml", "report.html", "fig5_path.png", "torques.png"] {
+        assert!(d.join("a").join(f).is_file(), "missing {f}");
+    }
+    let toml = std::fs::read_to_string(d.join("a/scenario.toml")).unwrap();
+    assert!(toml.contains("drive = \"velocity\"") && toml.contains("command_rate = 20.0"), "{toml}");
+    // the written scenario runs to the same trajectory
+    let o = wmr(&["run", "a/scenario.toml", "-q", "--out", "b"], &d);
+    assert!(o.status.success(), "{}", text(&o));
+    let (a, b) =
+        (std::fs::read(d.join("a/trajectory.csv")).unwrap(), std::fs::read(d.join("b/trajectory.csv")).unwrap());
+    assert!(a == b, "the written scenario ran differently");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("a/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["collided"], false);
+    assert!(s["final_e_x"].as_f64().unwrap().hypot(s["final_e_y"].as_f64().unwrap()) < 0.01, "{s}");
+    // a law that ends in a torque law is refused with a usage error
+    let mut args = vec!["run", "paper", "-q", "--law", "pd", "--out", "c"];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let o = wmr(&args, &d);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("the law `pd` ends in a torque law"), "{}", text(&o));
+}

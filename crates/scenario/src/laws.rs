@@ -27,7 +27,7 @@ use wmr_core::safety::SafetyParams;
 use wmr_core::{EsoParams, HeadingMode, KinematicParams};
 use wmr_nav::DetourParams;
 
-use crate::scenario::{ControllerCfg, KinematicLawKind, LawKind, Scenario};
+use crate::scenario::{ControllerCfg, Drive, KinematicLawKind, LawKind, Scenario};
 
 /// A named law: its name (as given to `--law`) and what it is, in one line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,7 +134,9 @@ pub fn preset(name: &str) -> Option<(ControllerCfg, EsoParams)> {
 }
 
 /// Replace the scenario's controller (and observer) with the preset `name`, keeping the rest
-/// of the world. An unknown name gives a message that lists the names.
+/// of the world and `[controller.velocity]` (how a velocity-driven robot is sent the law's
+/// output). An unknown name gives a message that lists the names; so does a law that ends in a
+/// torque law (`pd`, `fierro-lewis`, `ladrc`) for a velocity-driven robot.
 pub fn apply_law(s: &mut Scenario, name: &str) -> Result<(), String> {
     let (c, o) = preset(name).ok_or_else(|| {
         let mut msg = format!("no control law named `{name}`; laws: {}", names().join(", "));
@@ -145,7 +147,17 @@ pub fn apply_law(s: &mut Scenario, name: &str) -> Result<(), String> {
         }
         msg
     })?;
-    s.controller = c;
+    if s.robot.drive == Drive::Velocity && c.law != LawKind::Eso {
+        return Err(format!(
+            "the law `{name}` ends in a torque law, and the scenario's robot takes velocity commands \
+             (robot.drive = \"velocity\"): no dynamic law runs there; use a law whose inner loop is the \
+             ESO (paper, enhanced, kanayama, dwa), whose kinematic law's (v_r, omega_r) is then sent, or \
+             --set robot.drive=\"torque\""
+        ));
+    }
+    // the velocity output is the robot's interface, not the law's: it survives the preset
+    let velocity = s.controller.velocity;
+    s.controller = ControllerCfg { velocity, ..c };
     s.observer = o;
     Ok(())
 }
@@ -190,5 +202,25 @@ mod tests {
         apply_law(&mut s, "fierro-lewis").unwrap();
         assert_eq!((s.robot.mass, s.nominal.mass, s.robot.torque_limit), (15.0, Some(10.0), Some(2.0)));
         assert_eq!(s.controller.law, LawKind::ComputedTorque);
+    }
+
+    #[test]
+    fn velocity_drive_keeps_its_output_and_refuses_torque_laws() {
+        let mut s = Scenario::default();
+        s.robot.drive = Drive::Velocity;
+        let plain = wmr_core::velocity::VelocityParams {
+            correction: wmr_core::velocity::Correction::Plain,
+            ..Default::default()
+        };
+        s.controller.velocity = Some(plain);
+        for law in ["paper", "enhanced", "kanayama", "dwa"] {
+            apply_law(&mut s, law).unwrap();
+            assert_eq!(s.controller.velocity, Some(plain), "{law}");
+        }
+        for law in ["pd", "fierro-lewis", "ladrc"] {
+            let e = apply_law(&mut s, law).unwrap_err();
+            assert!(e.contains(&format!("the law `{law}` ends in a torque law")), "{e}");
+            assert_eq!(s.controller.kinematic_law, KinematicLawKind::Dwa, "{law}: left as it was");
+        }
     }
 }

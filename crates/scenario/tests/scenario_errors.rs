@@ -206,6 +206,9 @@ cases! {
         ["`robot.wheel_loop.ki`", "must not be negative, got -1"];
     velocity_time_constant_zero: "gain sign", "[robot]\ndrive = \"velocity\"\n\n[controller.velocity]\ntime_constant = 0.0\n", [],
         ["`controller.velocity.time_constant`", "must be positive, got 0"];
+    torque_law_under_velocity_drive: "drive", "[robot]\ndrive = \"velocity\"\n\n[controller]\nlaw = \"pd\"\n", [],
+        ["`controller.law`", "controller.law = \"pd\" is a torque law, and this robot takes velocity commands",
+         "set robot.drive = \"torque\""];
     command_rate_under_torque_drive: "warning", "[robot]\ncommand_rate = 50.0\n", [],
         ["warning: bad.toml:", "`robot.command_rate`", "is used only by a velocity-driven robot"];
     footprint_larger_than_ds: "warning", "[robot]\nfootprint_radius = 0.35\n", [],

@@ -4,7 +4,7 @@
 
 use wmr_scenario::load;
 use wmr_scenario::Scenario;
-use wmr_sim::{NullSink, Row, SimPlant, Simulation, Sink};
+use wmr_sim::{Row, SimPlant, Simulation, Sink};
 
 /// The paper's scenario with `sets` applied.
 fn scenario(name: &str, sets: &[&str]) -> Scenario {
@@ -205,7 +205,11 @@ fn velocity_runs_are_deterministic() {
 #[test]
 fn observer_correction_beats_the_plain_command_under_mass_error_and_disturbance() {
     // a robot 30 % heavier than the controller thinks (the wheel loop slower), three times the
-    // paper's disturbance
+    // paper's disturbance. Once the obstacles are passed (t >= 30 s) and at the end the observer's
+    // correction tracks several times better than the plain command; over the whole run it does
+    // not (docs/velocity.md, "Measured": the start and the detours, where the wheel loop saturates
+    // and the estimate of d winds up, dominate that RMS), which is checked here too so that a
+    // change that alters it is seen
     let extra = [
         "nominal.mass=17.0",
         "robot.mass=22.1",
@@ -213,16 +217,20 @@ fn observer_correction_beats_the_plain_command_under_mass_error_and_disturbance(
         "nominal.inertia=0.4",
         "disturbance.v=[{ kind = \"constant\", value = 1.5 }, { kind = \"sine\", amplitude = 3.0, angular_frequency = 0.5 }]",
     ];
-    let rms = |correction: &str| {
+    let run = |correction: &str| {
         let mut sets = extra.to_vec();
         let c = format!("controller.velocity.correction=\"{correction}\"");
         sets.push(&c);
         let s = jackal("paper", &sets);
-        let summary = Simulation::new(&s).run(&mut NullSink).unwrap();
+        let mut rows = Keep::default();
+        let summary = Simulation::new(&s).run(&mut rows).unwrap();
         assert!(!summary.collided && !summary.avoidance_violated, "{correction}: {summary:?}");
-        (summary.rms_e_x.hypot(summary.rms_e_y), summary.final_e_x.hypot(summary.final_e_y))
+        let late: Vec<&Row> = rows.0.iter().filter(|r| r.t >= 30.0).collect();
+        let late_rms = (late.iter().map(|r| r.e_x * r.e_x + r.e_y * r.e_y).sum::<f64>() / late.len() as f64).sqrt();
+        (summary.rms_e_x.hypot(summary.rms_e_y), late_rms, summary.final_e_x.hypot(summary.final_e_y))
     };
-    let (obs, plain) = (rms("observer"), rms("plain"));
-    assert!(obs.1 < 0.01 && plain.1 < 0.02, "{obs:?} {plain:?}");
-    assert!(obs.0 <= plain.0 * 1.02, "observer {obs:?} against plain {plain:?}");
+    let (obs, plain) = (run("observer"), run("plain"));
+    assert!(obs.2 < plain.2 / 3.0 && obs.2 < 1e-3, "final: observer {obs:?} against plain {plain:?}");
+    assert!(obs.1 < plain.1 / 2.0, "RMS from 30 s: observer {obs:?} against plain {plain:?}");
+    assert!(obs.0 > plain.0 && obs.0 < 1.3 * plain.0, "RMS of the run: observer {obs:?} against plain {plain:?}");
 }

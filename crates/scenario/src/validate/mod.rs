@@ -10,7 +10,7 @@
 use wmr_core::params::{Bound, Field, Params, Valid};
 
 use crate::diagnostic::Diagnostic;
-use crate::scenario::{Drive, ObstacleCfg, Scenario, DEFAULT_COMMAND_RATE};
+use crate::scenario::{Drive, LawKind, ObstacleCfg, Scenario, DEFAULT_COMMAND_RATE};
 
 mod laws;
 mod world;
@@ -283,6 +283,26 @@ fn drive(s: &Scenario, v: &mut Checks) {
             }
         }
         return;
+    }
+    // the dynamic laws turn reference velocities into torques: a velocity-driven robot runs none
+    // (its kinematic law's output is what is sent); "eso", the default, stands for "not set"
+    let law = match s.controller.law {
+        LawKind::Eso => None,
+        LawKind::Pd => Some("pd"),
+        LawKind::Ladrc => Some("ladrc"),
+        LawKind::ComputedTorque => Some("computed_torque"),
+    };
+    if let Some(law) = law {
+        v.error(
+            "controller.law",
+            format!(
+                "controller.law = \"{law}\" is a torque law, and this robot takes velocity commands \
+                 (robot.drive = \"velocity\"): no dynamic law runs, the kinematic law's (v_r, omega_r) is \
+                 sent, plain or corrected (controller.velocity.correction = \"plain\" or \"observer\"); \
+                 remove controller.law (the presets that work are those with the ESO inner loop: paper, \
+                 enhanced, kanayama, dwa), or set robot.drive = \"torque\""
+            ),
+        );
     }
     if let Some(w) = &r.wheel_loop {
         check_table("robot.wheel_loop", w, &mut v.d);
