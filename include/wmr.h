@@ -15,6 +15,15 @@
 // Number of wheel torques: `tau_r, tau_l` (N m).
 #define WMR_TORQUES_LEN 2
 
+// Number of values of a velocity command: `v` (m/s), `omega` (rad/s).
+#define WMR_VELOCITY_LEN 2
+
+// [`wmr_controller_drive`]: the robot takes wheel torques (`robot.drive = "torque"`).
+#define WMR_DRIVE_TORQUE 0
+
+// [`wmr_controller_drive`]: the robot takes a body velocity (`robot.drive = "velocity"`).
+#define WMR_DRIVE_VELOCITY 1
+
 // What a call did. `WMR_OK` is 0; the `WMR_ERR_*` codes are failures of the call (nothing was
 // written); the `WMR_REJECTED_*` codes are returned by [`wmr_controller_step`] for an input
 // the controller refuses: nothing is written, and the caller applies the safe output, zero
@@ -43,6 +52,13 @@ enum wmr_status
   WMR_ERR_PANIC = 7,
   // Only in [`wmr_diagnostics::status`]: no step since the controller was made or reset.
   WMR_NOT_STARTED = 8,
+  // The call is for the other drive (`robot.drive`, [`wmr_controller_drive`]): a
+  // torque-driven scenario is stepped with [`wmr_controller_step`] and [`wmr_plant_step`], a
+  // velocity-driven one with [`wmr_controller_step_velocity`] and
+  // [`wmr_plant_step_velocity`]. Nothing changes.
+  WMR_ERR_DRIVE = 9,
+  // A velocity given to [`wmr_plant_step_velocity`] is NaN or infinite; the plant is unchanged.
+  WMR_ERR_NON_FINITE_VELOCITY = 10,
   // The time is NaN or infinite. Nothing changes.
   WMR_REJECTED_NON_FINITE_TIME = 100,
   // A measurement is NaN or infinite. The observer assumes zero torque is applied.
@@ -178,7 +194,8 @@ void wmr_controller_free(wmr_controller *c);
 // to apply until the next step. No allocation.
 //
 // Errors (nothing written): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`measurement_len` must
-// be 5, `torques_len` 2). Rejections (nothing written, apply zero torque; see
+// be 5, `torques_len` 2), `WMR_ERR_DRIVE` (a velocity-driven scenario: use
+// [`wmr_controller_step_velocity`]). Rejections (nothing written, apply zero torque; see
 // [`wmr_status`]): `WMR_REJECTED_NON_FINITE_TIME`, `WMR_REJECTED_NON_FINITE_MEASUREMENT`,
 // `WMR_REJECTED_TIME_NOT_INCREASING`, `WMR_REJECTED_TIME_SKIPPED`,
 // `WMR_REJECTED_NON_FINITE_COMMAND`.
@@ -193,6 +210,37 @@ wmr_status wmr_controller_step(wmr_controller *c,
                                double *torques,
                                size_t torques_len);
 
+// One control step of a velocity-driven scenario (`robot.drive = "velocity"`, docs/velocity.md)
+// at time `t` (s) with `measurement[0..5]` as for [`wmr_controller_step`]. On `WMR_OK`,
+// `velocity[0..2]` = the body velocity command `v` (m/s) and `omega` (rad/s) to send to the
+// robot and hold until the next step, one control period ([`wmr_controller_period`], the
+// command period `1 / robot.command_rate`) later. No allocation.
+//
+// Errors (nothing written): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`measurement_len` must
+// be 5, `velocity_len` 2), `WMR_ERR_DRIVE` (a torque-driven scenario: use
+// [`wmr_controller_step`]). Rejections (nothing written, command zero velocity): the
+// `WMR_REJECTED_*` codes of [`wmr_controller_step`].
+//
+// # Safety
+// `c` is a live handle used by no other thread during the call; `measurement` points to
+// `measurement_len` readable doubles; `velocity` to `velocity_len` writable doubles.
+wmr_status wmr_controller_step_velocity(wmr_controller *c,
+                                        double t,
+                                        const double *measurement,
+                                        size_t measurement_len,
+                                        double *velocity,
+                                        size_t velocity_len);
+
+// What the scenario's robot takes as its command: `*out` = [`WMR_DRIVE_TORQUE`] (wheel
+// torques, [`wmr_controller_step`]) or [`WMR_DRIVE_VELOCITY`] (a body velocity,
+// [`wmr_controller_step_velocity`]).
+//
+// Errors: `WMR_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `c` is NULL or a live handle; `out` is NULL or writable.
+wmr_status wmr_controller_drive(const wmr_controller *c, uint32_t *out);
+
 // Back to the state just after `_new`: the next step restarts the observer from its
 // measurement and accepts any time; detected obstacles are forgotten.
 //
@@ -203,7 +251,8 @@ wmr_status wmr_controller_step(wmr_controller *c,
 wmr_status wmr_controller_reset(wmr_controller *c);
 
 // The control period `Ts` (s) the controller is designed for (the scenario's
-// `simulation.step`): step it every `Ts`.
+// `simulation.step`; under `robot.drive = "velocity"` the command period
+// `1 / robot.command_rate`): step it every `Ts`.
 //
 // Errors: `WMR_ERR_NULL_ARGUMENT`.
 //
@@ -268,11 +317,25 @@ wmr_status wmr_plant_measure(wmr_plant *p, double *out, size_t out_len);
 // the next time.
 //
 // Errors (plant unchanged): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`torques_len` must be
-// 2), `WMR_ERR_NON_FINITE_TORQUE`.
+// 2), `WMR_ERR_NON_FINITE_TORQUE`, `WMR_ERR_DRIVE` (a velocity-driven scenario: use
+// [`wmr_plant_step_velocity`]).
 //
 // # Safety
 // `p` is NULL or a live handle; `torques` is NULL or points to `torques_len` readable doubles.
 wmr_status wmr_plant_step(wmr_plant *p, const double *torques, size_t torques_len);
+
+// Command the body velocity `velocity[0..2]` (`v` m/s, `omega` rad/s) over one period
+// (`simulation.step`) to a velocity-driven robot (`robot.drive = "velocity"`): its wheel-speed
+// loop (`[robot.wheel_loop]`, docs/velocity.md) turns it into wheel torques, which are applied
+// as by [`wmr_plant_step`]. Call it every period with the command held since the last
+// controller step.
+//
+// Errors (plant unchanged): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`velocity_len` must be
+// 2), `WMR_ERR_NON_FINITE_VELOCITY`, `WMR_ERR_DRIVE` (a torque-driven scenario).
+//
+// # Safety
+// `p` is NULL or a live handle; `velocity` is NULL or points to `velocity_len` readable doubles.
+wmr_status wmr_plant_step_velocity(wmr_plant *p, const double *velocity, size_t velocity_len);
 
 // Back to `t = 0` and the initial state (the sensors' noise restarts too).
 //

@@ -22,10 +22,11 @@ use std::cell::RefCell;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use wmr_core::Measurement;
+use wmr_core::{Drive, Measurement};
 use wmr_nav::session::StepStatus;
 use wmr_nav::Session;
 use wmr_scenario::build;
+use wmr_scenario::scenario::Drive as ScenarioDrive;
 use wmr_scenario::Scenario;
 use wmr_sim::SimPlant;
 
@@ -55,6 +56,13 @@ pub enum wmr_status {
     WMR_ERR_PANIC = 7,
     /// Only in [`wmr_diagnostics::status`]: no step since the controller was made or reset.
     WMR_NOT_STARTED = 8,
+    /// The call is for the other drive (`robot.drive`, [`wmr_controller_drive`]): a
+    /// torque-driven scenario is stepped with [`wmr_controller_step`] and [`wmr_plant_step`], a
+    /// velocity-driven one with [`wmr_controller_step_velocity`] and
+    /// [`wmr_plant_step_velocity`]. Nothing changes.
+    WMR_ERR_DRIVE = 9,
+    /// A velocity given to [`wmr_plant_step_velocity`] is NaN or infinite; the plant is unchanged.
+    WMR_ERR_NON_FINITE_VELOCITY = 10,
     /// The time is NaN or infinite. Nothing changes.
     WMR_REJECTED_NON_FINITE_TIME = 100,
     /// A measurement is NaN or infinite. The observer assumes zero torque is applied.
@@ -93,6 +101,8 @@ impl wmr_status {
             wmr_status::WMR_ERR_NON_FINITE_TORQUE => c"WMR_ERR_NON_FINITE_TORQUE",
             wmr_status::WMR_ERR_PANIC => c"WMR_ERR_PANIC",
             wmr_status::WMR_NOT_STARTED => c"WMR_NOT_STARTED",
+            wmr_status::WMR_ERR_DRIVE => c"WMR_ERR_DRIVE",
+            wmr_status::WMR_ERR_NON_FINITE_VELOCITY => c"WMR_ERR_NON_FINITE_VELOCITY",
             wmr_status::WMR_REJECTED_NON_FINITE_TIME => c"WMR_REJECTED_NON_FINITE_TIME",
             wmr_status::WMR_REJECTED_NON_FINITE_MEASUREMENT => c"WMR_REJECTED_NON_FINITE_MEASUREMENT",
             wmr_status::WMR_REJECTED_TIME_NOT_INCREASING => c"WMR_REJECTED_TIME_NOT_INCREASING",
@@ -106,6 +116,12 @@ impl wmr_status {
 pub const WMR_MEASUREMENT_LEN: usize = 5;
 /// Number of wheel torques: `tau_r, tau_l` (N m).
 pub const WMR_TORQUES_LEN: usize = 2;
+/// Number of values of a velocity command: `v` (m/s), `omega` (rad/s).
+pub const WMR_VELOCITY_LEN: usize = 2;
+/// [`wmr_controller_drive`]: the robot takes wheel torques (`robot.drive = "torque"`).
+pub const WMR_DRIVE_TORQUE: u32 = 0;
+/// [`wmr_controller_drive`]: the robot takes a body velocity (`robot.drive = "velocity"`).
+pub const WMR_DRIVE_VELOCITY: u32 = 1;
 
 /// A controller: the scenario's control session (its law, observer, reference and obstacle
 /// world). Opaque; made by `wmr_controller_new_*`, released by [`wmr_controller_free`].
@@ -118,6 +134,8 @@ pub struct wmr_controller {
 pub struct wmr_plant {
     plant: SimPlant,
     steps: u64,
+    /// True for `robot.drive = "velocity"` ([`wmr_plant_step_velocity`]).
+    velocity_driven: bool,
 }
 
 /// What the controller computed at its last accepted step ([`wmr_controller_diagnostics`]).
@@ -317,6 +335,8 @@ pub extern "C" fn wmr_status_name(status: u32) -> *const c_char {
         WMR_ERR_NON_FINITE_TORQUE,
         WMR_ERR_PANIC,
         WMR_NOT_STARTED,
+        WMR_ERR_DRIVE,
+        WMR_ERR_NON_FINITE_VELOCITY,
         WMR_REJECTED_NON_FINITE_TIME,
         WMR_REJECTED_NON_FINITE_MEASUREMENT,
         WMR_REJECTED_TIME_NOT_INCREASING,
@@ -410,7 +430,8 @@ pub unsafe extern "C" fn wmr_controller_free(c: *mut wmr_controller) {
 /// to apply until the next step. No allocation.
 ///
 /// Errors (nothing written): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`measurement_len` must
-/// be 5, `torques_len` 2). Rejections (nothing written, apply zero torque; see
+/// be 5, `torques_len` 2), `WMR_ERR_DRIVE` (a velocity-driven scenario: use
+/// [`wmr_controller_step_velocity`]). Rejections (nothing written, apply zero torque; see
 /// [`wmr_status`]): `WMR_REJECTED_NON_FINITE_TIME`, `WMR_REJECTED_NON_FINITE_MEASUREMENT`,
 /// `WMR_REJECTED_TIME_NOT_INCREASING`, `WMR_REJECTED_TIME_SKIPPED`,
 /// `WMR_REJECTED_NON_FINITE_COMMAND`.
@@ -438,6 +459,14 @@ pub unsafe extern "C" fn wmr_controller_step(
     guard(|| {
         // SAFETY: checked non-NULL; a live handle used by this thread only (caller's promise).
         let c = unsafe { &mut *c };
+        if c.session.params().drive != Drive::Torque {
+            return Err((
+                wmr_status::WMR_ERR_DRIVE,
+                Message::Static(
+                    c"wmr_controller_step: the scenario's robot takes velocity commands (robot.drive = \"velocity\"): use wmr_controller_step_velocity",
+                ),
+            ));
+        }
         // SAFETY: checked non-NULL and of length 5.
         let m = unsafe { std::slice::from_raw_parts(measurement, WMR_MEASUREMENT_LEN) };
         let m = Measurement { x: m[0], y: m[1], theta: m[2], v: m[3], omega: m[4] };
@@ -449,6 +478,85 @@ pub unsafe extern "C" fn wmr_controller_step(
             return Ok(());
         }
         Err((wmr_status::of_step(step.status), Message::Static(rejection(step.status))))
+    })
+}
+
+/// One control step of a velocity-driven scenario (`robot.drive = "velocity"`, docs/velocity.md)
+/// at time `t` (s) with `measurement[0..5]` as for [`wmr_controller_step`]. On `WMR_OK`,
+/// `velocity[0..2]` = the body velocity command `v` (m/s) and `omega` (rad/s) to send to the
+/// robot and hold until the next step, one control period ([`wmr_controller_period`], the
+/// command period `1 / robot.command_rate`) later. No allocation.
+///
+/// Errors (nothing written): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`measurement_len` must
+/// be 5, `velocity_len` 2), `WMR_ERR_DRIVE` (a torque-driven scenario: use
+/// [`wmr_controller_step`]). Rejections (nothing written, command zero velocity): the
+/// `WMR_REJECTED_*` codes of [`wmr_controller_step`].
+///
+/// # Safety
+/// `c` is a live handle used by no other thread during the call; `measurement` points to
+/// `measurement_len` readable doubles; `velocity` to `velocity_len` writable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_step_velocity(
+    c: *mut wmr_controller,
+    t: f64,
+    measurement: *const f64,
+    measurement_len: usize,
+    velocity: *mut f64,
+    velocity_len: usize,
+) -> wmr_status {
+    if c.is_null() || measurement.is_null() || velocity.is_null() {
+        set_error(Message::Static(c"wmr_controller_step_velocity: a pointer argument is NULL"));
+        return wmr_status::WMR_ERR_NULL_ARGUMENT;
+    }
+    if measurement_len != WMR_MEASUREMENT_LEN || velocity_len != WMR_VELOCITY_LEN {
+        set_error(Message::Static(c"wmr_controller_step_velocity: measurement_len must be 5 and velocity_len 2"));
+        return wmr_status::WMR_ERR_LENGTH;
+    }
+    guard(|| {
+        // SAFETY: checked non-NULL; a live handle used by this thread only (caller's promise).
+        let c = unsafe { &mut *c };
+        if c.session.params().drive == Drive::Torque {
+            return Err((
+                wmr_status::WMR_ERR_DRIVE,
+                Message::Static(
+                    c"wmr_controller_step_velocity: the scenario's robot takes wheel torques (robot.drive = \"torque\"): use wmr_controller_step",
+                ),
+            ));
+        }
+        // SAFETY: checked non-NULL and of length 5.
+        let m = unsafe { std::slice::from_raw_parts(measurement, WMR_MEASUREMENT_LEN) };
+        let m = Measurement { x: m[0], y: m[1], theta: m[2], v: m[3], omega: m[4] };
+        let step = c.session.step(t, &m);
+        if let (StepStatus::Ok, Some(nu)) = (step.status, step.velocity) {
+            // SAFETY: checked non-NULL and of length 2, writable by the caller's promise.
+            let out = unsafe { std::slice::from_raw_parts_mut(velocity, WMR_VELOCITY_LEN) };
+            out.copy_from_slice(&nu);
+            return Ok(());
+        }
+        Err((wmr_status::of_step(step.status), Message::Static(rejection(step.status))))
+    })
+}
+
+/// What the scenario's robot takes as its command: `*out` = [`WMR_DRIVE_TORQUE`] (wheel
+/// torques, [`wmr_controller_step`]) or [`WMR_DRIVE_VELOCITY`] (a body velocity,
+/// [`wmr_controller_step_velocity`]).
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT`.
+///
+/// # Safety
+/// `c` is NULL or a live handle; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_drive(c: *const wmr_controller, out: *mut u32) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let c = unsafe { c.as_ref() }.ok_or_else(|| null(c"wmr_controller_drive: `c` is NULL"))?;
+        if out.is_null() {
+            return Err(null(c"wmr_controller_drive: `out` is NULL"));
+        }
+        let drive = if c.session.params().drive == Drive::Torque { WMR_DRIVE_TORQUE } else { WMR_DRIVE_VELOCITY };
+        // SAFETY: non-NULL and writable (caller's promise).
+        unsafe { *out = drive };
+        Ok(())
     })
 }
 
@@ -485,7 +593,8 @@ pub unsafe extern "C" fn wmr_controller_reset(c: *mut wmr_controller) -> wmr_sta
 }
 
 /// The control period `Ts` (s) the controller is designed for (the scenario's
-/// `simulation.step`): step it every `Ts`.
+/// `simulation.step`; under `robot.drive = "velocity"` the command period
+/// `1 / robot.command_rate`): step it every `Ts`.
 ///
 /// Errors: `WMR_ERR_NULL_ARGUMENT`.
 ///
@@ -587,7 +696,7 @@ pub unsafe extern "C" fn wmr_controller_diagnostics(c: *const wmr_controller, ou
 // ---- plant -----------------------------------------------------------------------------------
 
 fn plant_of(s: &Scenario) -> wmr_plant {
-    wmr_plant { plant: SimPlant::new(s), steps: s.ticks() }
+    wmr_plant { plant: SimPlant::new(s), steps: s.ticks(), velocity_driven: s.robot.drive == ScenarioDrive::Velocity }
 }
 
 /// Make the simulated plant of a scenario's TOML text (as [`wmr_controller_new_from_toml`],
@@ -682,7 +791,8 @@ pub unsafe extern "C" fn wmr_plant_measure(p: *mut wmr_plant, out: *mut f64, out
 /// the next time.
 ///
 /// Errors (plant unchanged): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`torques_len` must be
-/// 2), `WMR_ERR_NON_FINITE_TORQUE`.
+/// 2), `WMR_ERR_NON_FINITE_TORQUE`, `WMR_ERR_DRIVE` (a velocity-driven scenario: use
+/// [`wmr_plant_step_velocity`]).
 ///
 /// # Safety
 /// `p` is NULL or a live handle; `torques` is NULL or points to `torques_len` readable doubles.
@@ -697,6 +807,14 @@ pub unsafe extern "C" fn wmr_plant_step(p: *mut wmr_plant, torques: *const f64, 
         if torques_len != WMR_TORQUES_LEN {
             return Err((wmr_status::WMR_ERR_LENGTH, Message::Static(c"wmr_plant_step: torques_len must be 2")));
         }
+        if p.velocity_driven {
+            return Err((
+                wmr_status::WMR_ERR_DRIVE,
+                Message::Static(
+                    c"wmr_plant_step: the scenario's robot takes velocity commands (robot.drive = \"velocity\"): use wmr_plant_step_velocity",
+                ),
+            ));
+        }
         // SAFETY: non-NULL, 2 readable doubles (caller's promise).
         let tau = unsafe { std::slice::from_raw_parts(torques, 2) };
         if !(tau[0].is_finite() && tau[1].is_finite()) {
@@ -706,6 +824,56 @@ pub unsafe extern "C" fn wmr_plant_step(p: *mut wmr_plant, torques: *const f64, 
             ));
         }
         p.plant.step([tau[0], tau[1]]);
+        Ok(())
+    })
+}
+
+/// Command the body velocity `velocity[0..2]` (`v` m/s, `omega` rad/s) over one period
+/// (`simulation.step`) to a velocity-driven robot (`robot.drive = "velocity"`): its wheel-speed
+/// loop (`[robot.wheel_loop]`, docs/velocity.md) turns it into wheel torques, which are applied
+/// as by [`wmr_plant_step`]. Call it every period with the command held since the last
+/// controller step.
+///
+/// Errors (plant unchanged): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_LENGTH` (`velocity_len` must be
+/// 2), `WMR_ERR_NON_FINITE_VELOCITY`, `WMR_ERR_DRIVE` (a torque-driven scenario).
+///
+/// # Safety
+/// `p` is NULL or a live handle; `velocity` is NULL or points to `velocity_len` readable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_plant_step_velocity(
+    p: *mut wmr_plant,
+    velocity: *const f64,
+    velocity_len: usize,
+) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let p = unsafe { p.as_mut() }.ok_or_else(|| null(c"wmr_plant_step_velocity: `p` is NULL"))?;
+        if velocity.is_null() {
+            return Err(null(c"wmr_plant_step_velocity: `velocity` is NULL"));
+        }
+        if velocity_len != WMR_VELOCITY_LEN {
+            return Err((
+                wmr_status::WMR_ERR_LENGTH,
+                Message::Static(c"wmr_plant_step_velocity: velocity_len must be 2"),
+            ));
+        }
+        if !p.velocity_driven {
+            return Err((
+                wmr_status::WMR_ERR_DRIVE,
+                Message::Static(
+                    c"wmr_plant_step_velocity: the scenario's robot takes wheel torques (robot.drive = \"torque\"): use wmr_plant_step",
+                ),
+            ));
+        }
+        // SAFETY: non-NULL, 2 readable doubles (caller's promise).
+        let nu = unsafe { std::slice::from_raw_parts(velocity, 2) };
+        if !(nu[0].is_finite() && nu[1].is_finite()) {
+            return Err((
+                wmr_status::WMR_ERR_NON_FINITE_VELOCITY,
+                Message::Static(c"wmr_plant_step_velocity: a velocity is not finite; the plant is unchanged"),
+            ));
+        }
+        p.plant.step_velocity([nu[0], nu[1]]);
         Ok(())
     })
 }
@@ -797,12 +965,99 @@ mod tests {
         assert!(msg.contains("boom"), "{msg}");
     }
 
+    /// The paper's world with a Jackal-sized robot taking (v, omega) at 20 Hz, enhanced law.
+    fn velocity_scenario() -> Scenario {
+        let text = wmr_scenario::shipped::find("paper").unwrap().text;
+        let sets: Vec<String> = [
+            "robot.mass=17.0",
+            "robot.inertia=0.4",
+            "robot.com_offset=0.0",
+            "robot.half_track=0.1875",
+            "robot.wheel_radius=0.098",
+            "robot.torque_limit=8.0",
+            "robot.drive=\"velocity\"",
+            "robot.command_rate=20.0",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let mut s = wmr_scenario::load::from_str(text, "paper", &sets).unwrap().scenario;
+        wmr_scenario::laws::apply_law(&mut s, "enhanced").unwrap();
+        s
+    }
+
+    struct Last(Option<wmr_sim::Row>);
+    impl wmr_sim::Sink for Last {
+        fn row(&mut self, row: &wmr_sim::Row) -> std::io::Result<()> {
+            self.0 = Some(*row);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn velocity_lockstep_through_the_c_abi_ends_at_the_simulators_state_bit_for_bit() {
+        let s = velocity_scenario();
+        let toml = s.to_toml();
+        let (mut c, mut p) = (std::ptr::null_mut(), std::ptr::null_mut());
+        // SAFETY: valid buffers and out-pointers; the handles are freed below.
+        unsafe {
+            assert_eq!(
+                wmr_controller_new_from_toml(toml.as_ptr().cast(), toml.len(), std::ptr::null(), &mut c),
+                wmr_status::WMR_OK
+            );
+            assert_eq!(wmr_plant_new_from_toml(toml.as_ptr().cast(), toml.len(), &mut p), wmr_status::WMR_OK);
+        }
+        let (mut drive, mut h, mut ts, mut n) = (9, 0.0, 0.0, 0u64);
+        let mut m = [0.0; 5];
+        let mut held = [0.0; 2];
+        // SAFETY: live handles, valid buffers of the lengths given.
+        unsafe {
+            assert_eq!(wmr_controller_drive(c, &mut drive), wmr_status::WMR_OK);
+            assert_eq!(drive, WMR_DRIVE_VELOCITY);
+            assert_eq!(wmr_controller_period(c, &mut h), wmr_status::WMR_OK);
+            assert_eq!(wmr_plant_clock(p, std::ptr::null_mut(), &mut ts, &mut n), wmr_status::WMR_OK);
+            assert_eq!((h, ts, n), (0.05, 0.001, 60_000));
+            // the torque calls are refused, and change nothing
+            let mut tau = [0.0; 2];
+            assert_eq!(wmr_controller_step(c, 0.0, m.as_ptr(), 5, tau.as_mut_ptr(), 2), wmr_status::WMR_ERR_DRIVE);
+            assert_eq!(wmr_plant_step(p, tau.as_ptr(), 2), wmr_status::WMR_ERR_DRIVE);
+            let bad = [f64::NAN, 0.0];
+            assert_eq!(wmr_plant_step_velocity(p, bad.as_ptr(), 2), wmr_status::WMR_ERR_NON_FINITE_VELOCITY);
+            let every = (h / ts).round() as u64;
+            for k in 0..=n {
+                let mut t = 0.0;
+                assert_eq!(wmr_plant_clock(p, &mut t, std::ptr::null_mut(), std::ptr::null_mut()), wmr_status::WMR_OK);
+                assert_eq!(wmr_plant_measure(p, m.as_mut_ptr(), 5), wmr_status::WMR_OK);
+                if k % every == 0 {
+                    let st = wmr_controller_step_velocity(c, t, m.as_ptr(), 5, held.as_mut_ptr(), 2);
+                    assert_eq!(st, wmr_status::WMR_OK, "k = {k}");
+                }
+                if k < n {
+                    assert_eq!(wmr_plant_step_velocity(p, held.as_ptr(), 2), wmr_status::WMR_OK);
+                }
+            }
+            assert_eq!(wmr_plant_state(p, m.as_mut_ptr(), 5), wmr_status::WMR_OK);
+            wmr_controller_free(c);
+            wmr_plant_free(p);
+        }
+        let mut last = Last(None);
+        wmr_sim::Simulation::new(&s).run(&mut last).unwrap();
+        let r = last.0.unwrap();
+        assert_eq!(r.t, 60.0);
+        let want = [r.x, r.y, r.theta, r.v, r.omega];
+        assert_eq!(m.map(f64::to_bits), want.map(f64::to_bits), "C ABI {m:?}, wmr run {want:?}");
+        // and it tracked: the run is not trivially equal
+        assert!((r.x - r.x_ref).hypot(r.y - r.y_ref) < 0.01, "{r:?}");
+    }
+
     #[test]
     fn status_names() {
         // SAFETY: static NUL-terminated strings.
         let name = |s: u32| unsafe { CStr::from_ptr(wmr_status_name(s)) }.to_str().unwrap().to_string();
         assert_eq!(name(0), "WMR_OK");
         assert_eq!(name(103), "WMR_REJECTED_TIME_SKIPPED");
+        assert_eq!(name(9), "WMR_ERR_DRIVE");
+        assert_eq!(name(10), "WMR_ERR_NON_FINITE_VELOCITY");
         assert_eq!(name(9999), "WMR_UNKNOWN_STATUS");
     }
 }
