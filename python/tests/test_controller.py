@@ -90,3 +90,49 @@ def test_law_and_scenario_errors():
     d = c.diagnostics
     assert d["known_obstacles"] == len(wmr.load("complex").to_dict()["obstacles"])
     assert 0.0 < d["clearance"] < math.inf
+
+
+JACKAL_VELOCITY = {
+    "robot.mass": 17.0,
+    "robot.inertia": 0.4,
+    "robot.com_offset": 0.0,
+    "robot.half_track": 0.1875,
+    "robot.wheel_radius": 0.098,
+    "robot.torque_limit": 8.0,
+    "robot.drive": "velocity",
+    "robot.command_rate": 20.0,
+}
+
+
+def test_velocity_driven_loop_returns_v_omega_and_ends_at_the_run_bit_for_bit():
+    # issue 24: the controller steps at the command rate and returns (v, omega); the plant's
+    # wheel loop runs every simulation step with the command held
+    s = wmr.load("paper", JACKAL_VELOCITY)
+    c, p = wmr.Controller(s, "enhanced"), wmr.Plant(s)
+    assert (c.drive, c.period, p.period) == ("velocity", 0.05, 0.001)
+    every = round(c.period / p.period)
+    with pytest.raises(ValueError, match="takes velocity commands"):
+        c.step(0.0, *p.measure())
+    with pytest.raises(ValueError, match="call step_velocity"):
+        p.step(0.0, 0.0)
+    n = 60_000
+    nu = None
+    for k in range(n + 1):
+        m = p.measure()
+        if k % every == 0:
+            nu = c.step_velocity(p.t, *m)
+            assert c.status == "ok", (k, c.diagnostics["message"])
+        if k < n:
+            tau = p.step_velocity(*nu)
+            assert all(abs(x) <= 8.0 for x in tau)
+    row = {k: v[-1] for k, v in wmr.run(s, law="enhanced").trajectory.items()}
+    assert p.state == (row["x"], row["y"], row["theta"], row["v"], row["omega"])
+    assert nu == (row["v_r"], row["omega_r"])
+    assert math.hypot(row["x"] - row["x_ref"], row["y"] - row["y_ref"]) < 0.01
+    # a torque-driven scenario refuses the velocity calls
+    c, p = wmr.Controller("paper"), wmr.Plant("paper")
+    assert c.drive == "torque"
+    with pytest.raises(ValueError, match="takes wheel torques"):
+        c.step_velocity(0.0, *p.measure())
+    with pytest.raises(ValueError, match="call step"):
+        p.step_velocity(0.0, 0.0)

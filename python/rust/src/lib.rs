@@ -1041,10 +1041,35 @@ impl PyController {
     }
 
     /// One control step at time `t` (s) with the measurement of P0 (`x`, `y` m, `theta` rad,
-    /// `v` m/s, `omega` rad/s): the wheel torques `(tau_r, tau_l)`, N m.
-    fn step(&mut self, t: f64, x: f64, y: f64, theta: f64, v: f64, omega: f64) -> (f64, f64) {
+    /// `v` m/s, `omega` rad/s): the wheel torques `(tau_r, tau_l)`, N m. Raises `ValueError`
+    /// for a velocity-driven scenario (`drive == "velocity"`: use `step_velocity`).
+    fn step(&mut self, t: f64, x: f64, y: f64, theta: f64, v: f64, omega: f64) -> PyResult<(f64, f64)> {
+        self.require_drive(false, "step", "step_velocity")?;
         let r = self.session.step(t, &to_measurement([x, y, theta, v, omega]));
-        (r.wheels[0], r.wheels[1])
+        Ok((r.wheels[0], r.wheels[1]))
+    }
+
+    /// One control step of a velocity-driven scenario (`robot.drive = "velocity"`,
+    /// docs/velocity.md) at time `t` (s) with the measurement as for `step`: the body velocity
+    /// command `(v, omega)` (m/s, rad/s) to send to the robot and hold until the next step, one
+    /// `period` (the command period) later; `(0.0, 0.0)` for a rejected step, as `step`'s safe
+    /// output. Raises `ValueError` for a torque-driven scenario.
+    fn step_velocity(&mut self, t: f64, x: f64, y: f64, theta: f64, v: f64, omega: f64) -> PyResult<(f64, f64)> {
+        self.require_drive(true, "step_velocity", "step")?;
+        let r = self.session.step(t, &to_measurement([x, y, theta, v, omega]));
+        let nu = r.velocity.unwrap_or([0.0; 2]);
+        Ok((nu[0], nu[1]))
+    }
+
+    /// What the scenario's robot takes as its command: `"torque"` (wheel torques, `step`) or
+    /// `"velocity"` (a body velocity, `step_velocity`).
+    #[getter]
+    fn drive(&self) -> &'static str {
+        if self.session.params().drive == wmr_core::Drive::Torque {
+            "torque"
+        } else {
+            "velocity"
+        }
     }
 
     /// `step` with the measurement as a sequence of 5 floats `[x, y, theta, v, omega]` (a NumPy
@@ -1061,6 +1086,7 @@ impl PyController {
                 measurement.len()
             ))
         })?;
+        self.require_drive(false, "step_array", "step_velocity")?;
         let r = self.session.step(t, &to_measurement(m));
         Ok(r.wheels.to_vec().into_pyarray(py))
     }
@@ -1140,7 +1166,23 @@ impl PyController {
     }
 
     fn __repr__(&self) -> String {
-        format!("Controller(status={:?}, steps={})", self.session.status().name(), self.session.diagnostics().steps)
+        format!("Controller(drive={:?}, status={:?}, steps={})", self.drive(), self.session.status().name(), self.session.diagnostics().steps)
+    }
+}
+
+impl PyController {
+    /// `Ok` if the scenario's drive is velocity (`velocity`) or torque (`!velocity`), else a
+    /// `ValueError` naming the method to call instead.
+    fn require_drive(&self, velocity: bool, called: &str, instead: &str) -> PyResult<()> {
+        let is_velocity = self.session.params().drive != wmr_core::Drive::Torque;
+        if is_velocity == velocity {
+            return Ok(());
+        }
+        let (drive, takes) =
+            if is_velocity { ("velocity", "velocity commands") } else { ("torque", "wheel torques") };
+        Err(PyValueError::new_err(format!(
+            "Controller.{called}: the scenario's robot takes {takes} (robot.drive = \"{drive}\"): call {instead}"
+        )))
     }
 }
 
@@ -1150,6 +1192,8 @@ impl PyController {
 #[pyclass(module = "wmr", name = "Plant")]
 struct PyPlant {
     plant: wmr_sim::SimPlant,
+    /// `robot.drive = "velocity"`: stepped with `step_velocity`.
+    velocity_driven: bool,
 }
 
 #[pymethods]
@@ -1157,7 +1201,8 @@ impl PyPlant {
     #[new]
     fn new(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = session_scenario(py, scenario, None)?;
-        Ok(Self { plant: wmr_sim::SimPlant::new(&s) })
+        let velocity_driven = s.robot.drive == wmr_scenario::scenario::Drive::Velocity;
+        Ok(Self { plant: wmr_sim::SimPlant::new(&s), velocity_driven })
     }
 
     /// What the sensors report at the current time: `(x, y, theta, v, omega)` (m, rad, m/s,
@@ -1168,13 +1213,37 @@ impl PyPlant {
     }
 
     /// Apply the wheel torques (N m) over one period and integrate to the next time. Raises
-    /// `ValueError` for a NaN or infinite torque (the plant is left unchanged).
+    /// `ValueError` for a NaN or infinite torque (the plant is left unchanged), and for a
+    /// velocity-driven robot (use `step_velocity`).
     fn step(&mut self, tau_r: f64, tau_l: f64) -> PyResult<()> {
+        if self.velocity_driven {
+            return Err(PyValueError::new_err(
+                "Plant.step: the scenario's robot takes velocity commands (robot.drive = \"velocity\"): call step_velocity",
+            ));
+        }
         if !(tau_r.is_finite() && tau_l.is_finite()) {
             return Err(PyValueError::new_err(format!("the torques must be finite, not ({tau_r}, {tau_l})")));
         }
         self.plant.step([tau_r, tau_l]);
         Ok(())
+    }
+
+    /// Command the body velocity `v` (m/s), `omega` (rad/s) over one period to a velocity-driven
+    /// robot (`robot.drive = "velocity"`): its wheel-speed loop turns it into wheel torques,
+    /// applied as by `step`; returns those torques `(tau_r, tau_l)`, N m. Call it every period
+    /// with the command held since the last controller step. Raises `ValueError` for a NaN or
+    /// infinite velocity (the plant is left unchanged) and for a torque-driven robot.
+    fn step_velocity(&mut self, v: f64, omega: f64) -> PyResult<(f64, f64)> {
+        if !self.velocity_driven {
+            return Err(PyValueError::new_err(
+                "Plant.step_velocity: the scenario's robot takes wheel torques (robot.drive = \"torque\"): call step",
+            ));
+        }
+        if !(v.is_finite() && omega.is_finite()) {
+            return Err(PyValueError::new_err(format!("the velocity must be finite, not ({v}, {omega})")));
+        }
+        let tau = self.plant.step_velocity([v, omega]);
+        Ok((tau[0], tau[1]))
     }
 
     /// Back to `t = 0` and the initial state.

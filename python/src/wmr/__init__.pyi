@@ -122,7 +122,14 @@ class Controller:
         ScenarioError for an invalid scenario, ValueError for an unknown law."""
     def step(self, t: float, x: float, y: float, theta: float, v: float, omega: float) -> Tuple[float, float]:
         """One step at time ``t`` (s) with the measurement of P0 (m, m, rad, m/s, rad/s):
-        the wheel torques ``(tau_r, tau_l)``, N m."""
+        the wheel torques ``(tau_r, tau_l)``, N m. ValueError for a velocity-driven scenario."""
+    def step_velocity(self, t: float, x: float, y: float, theta: float, v: float, omega: float) -> Tuple[float, float]:
+        """One step of a velocity-driven scenario (``drive == "velocity"``, docs/velocity.md):
+        the body velocity command ``(v, omega)`` (m/s, rad/s) to hold one ``period`` (the
+        command period); ``(0.0, 0.0)`` for a rejected step. ValueError for a torque-driven one."""
+    @property
+    def drive(self) -> str:
+        """``"torque"`` (``step``) or ``"velocity"`` (``step_velocity``): what the robot takes."""
     def step_array(self, t: float, measurement: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]:
         """``step`` with ``[x, y, theta, v, omega]``; returns ``array([tau_r, tau_l])``.
         Raises ValueError unless there are exactly 5 values."""
@@ -149,7 +156,12 @@ class Plant:
     def measure(self) -> Tuple[float, float, float, float, float]:
         """The sensors' ``(x, y, theta, v, omega)`` at the current time (once per period)."""
     def step(self, tau_r: float, tau_l: float) -> None:
-        """Apply the wheel torques (N m) for one period. ValueError if not finite."""
+        """Apply the wheel torques (N m) for one period. ValueError if not finite, or for a
+        velocity-driven robot."""
+    def step_velocity(self, v: float, omega: float) -> Tuple[float, float]:
+        """A velocity-driven robot: command ``(v, omega)`` (m/s, rad/s) for one period; its
+        wheel-speed loop makes the torques, returned ``(tau_r, tau_l)`` (N m). ValueError if not
+        finite, or for a torque-driven robot."""
     def reset(self) -> None:
         """Back to ``t = 0`` and the initial state."""
     @property
