@@ -478,11 +478,16 @@ mod tests {
         }
         let zp = [z[0] + h * w[0], z[1] + h * w[1]];
         let zm = [z[0] - h * w[0], z[1] - h * w[1]];
+        // near d_s the profile's third derivative grows like (L - d_s)^-5 and the difference's
+        // truncation error with it: compared with the size of the whole product, as in
+        // geometry's fd_shape, not of each component
+        let hv: [f64; 2] = core::array::from_fn(|i| (v(zp).grad[i] - v(zm).grad[i]) / (2.0 * h));
+        let size = libm::hypot(hv[0], hv[1]);
         for i in 0..2 {
-            let hv = (v(zp).grad[i] - v(zm).grad[i]) / (2.0 * h);
             assert!(
-                (hv - e.hess_w[i]).abs() <= 1e-5 * (1.0 + hv.abs()),
-                "hess_w[{i}] at {z:?}: fd {hv} vs {}",
+                (hv[i] - e.hess_w[i]).abs() <= 1e-5 * (1.0 + size),
+                "hess_w[{i}] at {z:?}: fd {} vs {}",
+                hv[i],
                 e.hess_w[i]
             );
         }
