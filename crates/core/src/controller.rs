@@ -104,6 +104,9 @@ pub struct ControllerParams {
     pub footprint: Footprint,
     /// What the robot takes as its command: wheel torques (paper) or a body velocity.
     pub drive: Drive,
+    /// The largest backward speed the safety layer allows, m/s (`None`: its `speed_limit`, as
+    /// forwards; paper). A robot whose sensor does not see behind it sets one.
+    pub reverse_speed_limit: Option<f64>,
 }
 
 impl Default for ControllerParams {
@@ -118,6 +121,7 @@ impl Default for ControllerParams {
             safety: None,
             footprint: Footprint::Point,
             drive: Drive::Torque,
+            reverse_speed_limit: None,
         }
     }
 }
@@ -402,7 +406,8 @@ impl Controller {
                 safety_active = true;
             }
             let turned = barriers.at_turn_rate(kin.omega_r);
-            let si = speed_interval(turned.as_slice(), [sincos.1, sincos.0], sp.speed_limit);
+            let mut si = speed_interval(turned.as_slice(), [sincos.1, sincos.0], sp.speed_limit);
+            reverse_bound(&mut si, p.reverse_speed_limit);
             if kin.v_r < si.lo || kin.v_r > si.hi {
                 kin.v_r = clamp_to(kin.v_r, si.lo, si.hi);
                 kin.v_r_dot = 0.0;
@@ -411,7 +416,8 @@ impl Controller {
             }
             interval = Some(si);
         } else if let Some(sp) = &p.safety {
-            let si = speed_interval(b, [sincos.1, sincos.0], sp.speed_limit);
+            let mut si = speed_interval(b, [sincos.1, sincos.0], sp.speed_limit);
+            reverse_bound(&mut si, p.reverse_speed_limit);
             if kin.v_r < si.lo || kin.v_r > si.hi {
                 kin.v_r = clamp_to(kin.v_r, si.lo, si.hi);
                 kin.v_r_dot = 0.0;
@@ -534,8 +540,37 @@ impl Controller {
     }
 }
 
+/// The speed interval's lower end raised to `-limit` (m/s) when a reverse limit is set; where
+/// the barriers ask for backing off faster than that (the interval's upper end below `-limit`),
+/// the interval shrinks to its upper end: the slowest backward speed the barriers allow.
+#[inline]
+fn reverse_bound(si: &mut crate::safety::SpeedInterval, limit: Option<f64>) {
+    if let Some(r) = limit {
+        if si.lo < -r {
+            si.lo = (-r).min(si.hi);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn reverse_bound_raises_only_the_lower_end() {
+        use crate::safety::SpeedInterval;
+        let si = |lo, hi| SpeedInterval { lo, hi, lo_obstacle: false, hi_obstacle: false };
+        let mut a = si(-1.0, 1.0);
+        reverse_bound(&mut a, Some(0.2));
+        assert_eq!((a.lo, a.hi), (-0.2, 1.0));
+        // a mover coming at the robot asks for backing off faster than the limit: the slowest the barriers allow
+        let mut b = si(-1.0, -0.5);
+        reverse_bound(&mut b, Some(0.2));
+        assert_eq!((b.lo, b.hi), (-0.5, -0.5));
+        let mut c = si(-1.0, 1.0);
+        reverse_bound(&mut c, None);
+        assert_eq!((c.lo, c.hi), (-1.0, 1.0));
+    }
+
     use super::*;
     use crate::potential::NoObstacles;
 

@@ -483,13 +483,8 @@ mod tests {
         // geometry's fd_shape, not of each component
         let hv: [f64; 2] = core::array::from_fn(|i| (v(zp).grad[i] - v(zm).grad[i]) / (2.0 * h));
         let size = libm::hypot(hv[0], hv[1]);
-        for i in 0..2 {
-            assert!(
-                (hv[i] - e.hess_w[i]).abs() <= 1e-5 * (1.0 + size),
-                "hess_w[{i}] at {z:?}: fd {} vs {}",
-                hv[i],
-                e.hess_w[i]
-            );
+        for (i, (fd, exact)) in hv.iter().zip(e.hess_w).enumerate() {
+            assert!((fd - exact).abs() <= 1e-5 * (1.0 + size), "hess_w[{i}] at {z:?}: fd {fd} vs {exact}");
         }
     }
 

@@ -65,6 +65,10 @@ wmr_core::params! {
         mover_persistence: f64 = 0.3; "s", Valid::POSITIVE;
         /// Below this speed a tracked cluster counts as static.
         min_speed: f64 = 0.25; "m/s", Valid::NON_NEGATIVE;
+        /// The largest backward reference speed when the lidar does not see all round
+        /// (`fov_deg < 360`): behind the robot the map holds only what it saw before, so the
+        /// safety layer's barriers there are no better than the memory.
+        reverse_speed: f64 = 0.2; "m/s", Valid::NON_NEGATIVE;
     }
 }
 

@@ -58,6 +58,11 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
             DriveKind::Torque => Drive::Torque,
             DriveKind::Velocity => Drive::Velocity(c.velocity.unwrap_or_default()),
         },
+        // seeing through a lidar that does not see all round, backwards only slowly
+        reverse_speed_limit: match (s.sensors.perception, &s.sensors.lidar) {
+            (Perception::Lidar, Some(l)) if l.fov_deg < 360.0 => Some(c.local_map.unwrap_or_default().reverse_speed),
+            _ => None,
+        },
     }
 }
 
