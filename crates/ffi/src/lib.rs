@@ -23,7 +23,9 @@ use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use wmr_core::Measurement;
-use wmr_nav::session::StepStatus;
+use wmr_nav::goal::Goal;
+use wmr_nav::scan::{Scan, ScanError};
+use wmr_nav::session::{GoalError, StepStatus};
 use wmr_nav::Session;
 use wmr_scenario::build;
 use wmr_scenario::Scenario;
@@ -55,6 +57,14 @@ pub enum wmr_status {
     WMR_ERR_PANIC = 7,
     /// Only in [`wmr_diagnostics::status`]: no step since the controller was made or reset.
     WMR_NOT_STARTED = 8,
+    /// [`wmr_plant_scan`]: the scenario has no lidar (`[sensors.lidar]`).
+    WMR_ERR_NO_LIDAR = 9,
+    /// [`wmr_controller_set_goal`]: the controller follows a clock's reference; goals need a
+    /// scenario with `[reference] kind = "goal"`. Nothing changes.
+    WMR_ERR_NOT_A_GOAL_CONTROLLER = 10,
+    /// [`wmr_controller_set_goal`]: the goal's position or heading is infinite or NaN (a NaN
+    /// heading means "any heading"; NaN coordinates are refused). Nothing changes.
+    WMR_ERR_NON_FINITE_GOAL = 11,
     /// The time is NaN or infinite. Nothing changes.
     WMR_REJECTED_NON_FINITE_TIME = 100,
     /// A measurement is NaN or infinite. The observer assumes zero torque is applied.
@@ -67,6 +77,27 @@ pub enum wmr_status {
     WMR_REJECTED_TIME_SKIPPED = 103,
     /// The command came out NaN or infinite (the controller's state diverged): reset it.
     WMR_REJECTED_NON_FINITE_COMMAND = 104,
+    /// A scan given to [`wmr_controller_step_scan`] has no beams (`ranges_len` 0). Like every
+    /// `WMR_ERR_SCAN_*` code: the scan is refused, the step is not made, nothing is written
+    /// and the controller's state is unchanged (apply zero torque, or step again without it).
+    WMR_ERR_SCAN_EMPTY = 200,
+    /// The scan has more beams than the controller was built for
+    /// (`[controller.local_map] max_beams`).
+    WMR_ERR_SCAN_TOO_MANY_BEAMS = 201,
+    /// The scan's time, angles, range limits or mount are NaN or infinite.
+    WMR_ERR_SCAN_NON_FINITE_GEOMETRY = 202,
+    /// `angle_increment` is zero, or the beams span more than one turn.
+    WMR_ERR_SCAN_BAD_ANGLES = 203,
+    /// `range_min` is negative or not below `range_max`.
+    WMR_ERR_SCAN_BAD_RANGE_LIMITS = 204,
+    /// A range is negative and finite (REP 117 allows `+inf`, `-inf` and NaN, never a negative
+    /// distance); the message names the beam.
+    WMR_ERR_SCAN_NEGATIVE_RANGE = 205,
+    /// The scan's time is later than the step's `t`.
+    WMR_ERR_SCAN_FROM_THE_FUTURE = 206,
+    /// `ranges_len` is not the number of beams the angles describe,
+    /// `round((angle_max - angle_min) / angle_increment) + 1`.
+    WMR_ERR_SCAN_LENGTH_MISMATCH = 207,
 }
 
 impl wmr_status {
@@ -82,6 +113,19 @@ impl wmr_status {
         }
     }
 
+    fn of_scan(e: &ScanError) -> Self {
+        match e {
+            ScanError::Empty => wmr_status::WMR_ERR_SCAN_EMPTY,
+            ScanError::TooManyBeams(..) => wmr_status::WMR_ERR_SCAN_TOO_MANY_BEAMS,
+            ScanError::NonFiniteGeometry => wmr_status::WMR_ERR_SCAN_NON_FINITE_GEOMETRY,
+            ScanError::BadAngles => wmr_status::WMR_ERR_SCAN_BAD_ANGLES,
+            ScanError::BadRangeLimits => wmr_status::WMR_ERR_SCAN_BAD_RANGE_LIMITS,
+            ScanError::NegativeRange(_) => wmr_status::WMR_ERR_SCAN_NEGATIVE_RANGE,
+            ScanError::FromTheFuture(..) => wmr_status::WMR_ERR_SCAN_FROM_THE_FUTURE,
+            ScanError::LengthMismatch(..) => wmr_status::WMR_ERR_SCAN_LENGTH_MISMATCH,
+        }
+    }
+
     fn name(self) -> &'static CStr {
         match self {
             wmr_status::WMR_OK => c"WMR_OK",
@@ -93,6 +137,17 @@ impl wmr_status {
             wmr_status::WMR_ERR_NON_FINITE_TORQUE => c"WMR_ERR_NON_FINITE_TORQUE",
             wmr_status::WMR_ERR_PANIC => c"WMR_ERR_PANIC",
             wmr_status::WMR_NOT_STARTED => c"WMR_NOT_STARTED",
+            wmr_status::WMR_ERR_NO_LIDAR => c"WMR_ERR_NO_LIDAR",
+            wmr_status::WMR_ERR_NOT_A_GOAL_CONTROLLER => c"WMR_ERR_NOT_A_GOAL_CONTROLLER",
+            wmr_status::WMR_ERR_NON_FINITE_GOAL => c"WMR_ERR_NON_FINITE_GOAL",
+            wmr_status::WMR_ERR_SCAN_EMPTY => c"WMR_ERR_SCAN_EMPTY",
+            wmr_status::WMR_ERR_SCAN_TOO_MANY_BEAMS => c"WMR_ERR_SCAN_TOO_MANY_BEAMS",
+            wmr_status::WMR_ERR_SCAN_NON_FINITE_GEOMETRY => c"WMR_ERR_SCAN_NON_FINITE_GEOMETRY",
+            wmr_status::WMR_ERR_SCAN_BAD_ANGLES => c"WMR_ERR_SCAN_BAD_ANGLES",
+            wmr_status::WMR_ERR_SCAN_BAD_RANGE_LIMITS => c"WMR_ERR_SCAN_BAD_RANGE_LIMITS",
+            wmr_status::WMR_ERR_SCAN_NEGATIVE_RANGE => c"WMR_ERR_SCAN_NEGATIVE_RANGE",
+            wmr_status::WMR_ERR_SCAN_FROM_THE_FUTURE => c"WMR_ERR_SCAN_FROM_THE_FUTURE",
+            wmr_status::WMR_ERR_SCAN_LENGTH_MISMATCH => c"WMR_ERR_SCAN_LENGTH_MISMATCH",
             wmr_status::WMR_REJECTED_NON_FINITE_TIME => c"WMR_REJECTED_NON_FINITE_TIME",
             wmr_status::WMR_REJECTED_NON_FINITE_MEASUREMENT => c"WMR_REJECTED_NON_FINITE_MEASUREMENT",
             wmr_status::WMR_REJECTED_TIME_NOT_INCREASING => c"WMR_REJECTED_TIME_NOT_INCREASING",
@@ -118,6 +173,38 @@ pub struct wmr_controller {
 pub struct wmr_plant {
     plant: SimPlant,
     steps: u64,
+}
+
+/// A range scan, with `sensor_msgs/LaserScan`'s fields and REP 117's conventions: beam `i`
+/// points at `angle_min + i * angle_increment` (rad, counter-clockwise, in the sensor's frame,
+/// which sits at `mount` on the robot); `ranges[i]` is a distance in `[range_min, range_max]`
+/// (m), `+INFINITY` for no return within `range_max`, `-INFINITY` for something nearer than
+/// `range_min`, NaN for no reading (a finite range outside the limits is read as the infinity
+/// on its side; a negative one is an error). Given to [`wmr_controller_step_scan`]; written by
+/// [`wmr_plant_scan`].
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct wmr_scan {
+    /// When the scan was taken, s, on the controller's clock (the `t` of the steps); not later
+    /// than the step it is given with.
+    pub time: f64,
+    /// The first beam's angle, rad.
+    pub angle_min: f64,
+    /// The last beam's angle, rad: `ranges_len` must be
+    /// `round((angle_max - angle_min) / angle_increment) + 1`.
+    pub angle_max: f64,
+    /// The angle between two beams, rad (non-zero; negative for a clockwise scan).
+    pub angle_increment: f64,
+    /// The nearest distance the sensor measures, m (>= 0).
+    pub range_min: f64,
+    /// The farthest distance the sensor measures, m (> `range_min`).
+    pub range_max: f64,
+    /// The sensor's pose on the robot about P0: x (m, forward), y (m, left), yaw (rad).
+    pub mount: [f64; 3],
+    /// The ranges, m, one per beam (`float`, as in `LaserScan`). Read during the call only.
+    pub ranges: *const f32,
+    /// The number of ranges.
+    pub ranges_len: usize,
 }
 
 /// What the controller computed at its last accepted step ([`wmr_controller_diagnostics`]).
@@ -317,11 +404,22 @@ pub extern "C" fn wmr_status_name(status: u32) -> *const c_char {
         WMR_ERR_NON_FINITE_TORQUE,
         WMR_ERR_PANIC,
         WMR_NOT_STARTED,
+        WMR_ERR_NO_LIDAR,
+        WMR_ERR_NOT_A_GOAL_CONTROLLER,
+        WMR_ERR_NON_FINITE_GOAL,
         WMR_REJECTED_NON_FINITE_TIME,
         WMR_REJECTED_NON_FINITE_MEASUREMENT,
         WMR_REJECTED_TIME_NOT_INCREASING,
         WMR_REJECTED_TIME_SKIPPED,
         WMR_REJECTED_NON_FINITE_COMMAND,
+        WMR_ERR_SCAN_EMPTY,
+        WMR_ERR_SCAN_TOO_MANY_BEAMS,
+        WMR_ERR_SCAN_NON_FINITE_GEOMETRY,
+        WMR_ERR_SCAN_BAD_ANGLES,
+        WMR_ERR_SCAN_BAD_RANGE_LIMITS,
+        WMR_ERR_SCAN_NEGATIVE_RANGE,
+        WMR_ERR_SCAN_FROM_THE_FUTURE,
+        WMR_ERR_SCAN_LENGTH_MISMATCH,
     ];
     all.iter().find(|s| **s as u32 == status).map_or(c"WMR_UNKNOWN_STATUS".as_ptr(), |s| s.name().as_ptr())
 }
@@ -450,6 +548,117 @@ pub unsafe extern "C" fn wmr_controller_step(
         }
         Err((wmr_status::of_step(step.status), Message::Static(rejection(step.status))))
     })
+}
+
+/// [`wmr_controller_step`] with the scan taken for this step (`docs/embedding.md`, "Scans"):
+/// the scan is checked first; a refused scan returns its `WMR_ERR_SCAN_*` code, the step is
+/// not made, nothing is written and the controller is unchanged. An accepted scan goes into
+/// the controller's local map (`sensors.perception = "lidar"`) with this step's measured pose,
+/// and the step runs as [`wmr_controller_step`] (same `WMR_REJECTED_*` answers; a rejected step
+/// drops the scan). A controller that knows its obstacles checks the scan and ignores it.
+/// Closing a loop with the scenario's plant, give each scan of [`wmr_plant_scan`] to the step
+/// of the same tick: the run is then `wmr run`'s, bit for bit. No allocation but the message of
+/// a refused scan.
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT` (`c`, `measurement`, `scan`, `scan->ranges` or `torques`
+/// NULL), `WMR_ERR_LENGTH` (as [`wmr_controller_step`]), `WMR_ERR_SCAN_*`, `WMR_REJECTED_*`.
+///
+/// # Safety
+/// As [`wmr_controller_step`]; `scan` is NULL or readable, and `scan->ranges` is NULL or
+/// points to `scan->ranges_len` readable floats.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_step_scan(
+    c: *mut wmr_controller,
+    t: f64,
+    measurement: *const f64,
+    measurement_len: usize,
+    scan: *const wmr_scan,
+    torques: *mut f64,
+    torques_len: usize,
+) -> wmr_status {
+    if c.is_null() || measurement.is_null() || torques.is_null() || scan.is_null() {
+        set_error(Message::Static(c"wmr_controller_step_scan: a pointer argument is NULL"));
+        return wmr_status::WMR_ERR_NULL_ARGUMENT;
+    }
+    // SAFETY: checked non-NULL, readable by the caller's promise.
+    let sc = unsafe { *scan };
+    if sc.ranges.is_null() {
+        set_error(Message::Static(c"wmr_controller_step_scan: `scan->ranges` is NULL"));
+        return wmr_status::WMR_ERR_NULL_ARGUMENT;
+    }
+    if measurement_len != WMR_MEASUREMENT_LEN || torques_len != WMR_TORQUES_LEN {
+        set_error(Message::Static(c"wmr_controller_step_scan: measurement_len must be 5 and torques_len 2"));
+        return wmr_status::WMR_ERR_LENGTH;
+    }
+    guard(|| {
+        // SAFETY: checked non-NULL; a live handle used by this thread only (caller's promise).
+        let c = unsafe { &mut *c };
+        // SAFETY: checked non-NULL and of length 5.
+        let m = unsafe { std::slice::from_raw_parts(measurement, WMR_MEASUREMENT_LEN) };
+        let m = Measurement { x: m[0], y: m[1], theta: m[2], v: m[3], omega: m[4] };
+        // SAFETY: checked non-NULL; `ranges_len` readable floats by the caller's promise.
+        let ranges = unsafe { std::slice::from_raw_parts(sc.ranges, sc.ranges_len) };
+        let view = Scan {
+            time: sc.time,
+            angle_min: sc.angle_min,
+            angle_increment: sc.angle_increment,
+            range_min: sc.range_min,
+            range_max: sc.range_max,
+            mount: sc.mount,
+            ranges,
+        };
+        let refused = |e: ScanError| {
+            (wmr_status::of_scan(&e), owned(format!("wmr_controller_step_scan: the scan is refused: {e}")))
+        };
+        view.check_angle_max(sc.angle_max).map_err(refused)?;
+        let step = c.session.step_with_scan(t, &m, &view).map_err(refused)?;
+        if step.status == StepStatus::Ok {
+            // SAFETY: checked non-NULL and of length 2, writable by the caller's promise.
+            let out = unsafe { std::slice::from_raw_parts_mut(torques, WMR_TORQUES_LEN) };
+            out.copy_from_slice(&step.wheels);
+            return Ok(());
+        }
+        Err((wmr_status::of_step(step.status), Message::Static(rejection(step.status))))
+    })
+}
+
+/// Go to the goal `(x, y)` (m) from the next step on, arriving with `heading` (rad; NaN: any
+/// heading), with the scenario's tolerance and speed limit: the controller's goal planner
+/// forgets its path and plans a new one at the next step (what RViz's "2D Goal Pose" asks of
+/// a navigation stack). `wmr_controller_reset` goes back to the scenario's goal.
+///
+/// Errors (nothing changes): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_NOT_A_GOAL_CONTROLLER` (the
+/// scenario's reference is not `kind = "goal"`), `WMR_ERR_NON_FINITE_GOAL` (`x` or `y` NaN or
+/// infinite, `heading` infinite).
+///
+/// # Safety
+/// `c` is NULL or a live handle used by no other thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_set_goal(c: *mut wmr_controller, x: f64, y: f64, heading: f64) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let c = unsafe { c.as_mut() }.ok_or_else(|| null(c"wmr_controller_set_goal: `c` is NULL"))?;
+        let Some(old) = c.session.goal().map(|g| *g.goal()) else {
+            return Err(goal_error(GoalError::NotAGoalSession));
+        };
+        let heading = if heading.is_nan() { None } else { Some(heading) };
+        c.session.set_goal(Goal { position: [x, y], heading, ..old }).map_err(goal_error)
+    })
+}
+
+fn goal_error(e: GoalError) -> Fail {
+    match e {
+        GoalError::NotAGoalSession => (
+            wmr_status::WMR_ERR_NOT_A_GOAL_CONTROLLER,
+            Message::Static(
+                c"wmr_controller_set_goal: this controller follows a clock's reference: goals need a scenario with [reference] kind = \"goal\"",
+            ),
+        ),
+        GoalError::NonFinite => (
+            wmr_status::WMR_ERR_NON_FINITE_GOAL,
+            Message::Static(c"wmr_controller_set_goal: the goal's x, y or heading is not finite (NaN heading: any)"),
+        ),
+    }
 }
 
 fn rejection(s: StepStatus) -> &'static CStr {

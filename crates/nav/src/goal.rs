@@ -91,6 +91,17 @@ impl GoalPlanner {
         &self.goal
     }
 
+    /// Go to `goal` instead, from the next [`update`](Self::update) on: the path to the old goal
+    /// is forgotten and a new one planned at once, the reference starting again at the robot's
+    /// projection with the robot's speed (as at the first step). No allocation.
+    pub fn set_goal(&mut self, goal: Goal) {
+        self.goal = goal;
+        self.grid.clear();
+        self.s_ref = 0.0;
+        self.v_ref = 0.0;
+        self.next_plan = f64::NEG_INFINITY;
+    }
+
     /// The range (m of surface distance) the planner's clearance queries need from the world.
     pub fn range(&self) -> f64 {
         self.settings.plan.range
@@ -251,6 +262,27 @@ mod tests {
         assert_eq!(last.pos, [6.0, 0.0]);
         assert_eq!(last.vel, [0.0, 0.0]);
         assert!(gp.reached([5.95, 0.0]));
+    }
+
+    #[test]
+    fn a_new_goal_replans_at_once() {
+        let world = ObstacleMap::new(Vec::new(), None, 0.25);
+        let mut gp = GoalPlanner::new(goal(1.0), settings());
+        let m = Measurement { x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0 };
+        for k in 0..100 {
+            gp.update(0.001 * k as f64, &m, &world);
+        }
+        let plans = gp.plans();
+        gp.set_goal(Goal { position: [0.0, -4.0], heading: Some(1.0), ..goal(0.5) });
+        assert!(gp.path().is_empty());
+        let r = gp.update(0.1, &m, &world);
+        assert_eq!(gp.plans(), plans + 1);
+        assert_eq!(gp.path(), &[[0.0, 0.0], [0.0, -4.0]]);
+        // the reference starts again at the robot (it has run 1e-6 m since, accelerating from
+        // rest over the 1 ms since the last update) and heads for the new goal
+        assert!(r.pos[0] == 0.0 && (-1.01e-6..=0.0).contains(&r.pos[1]), "{r:?}");
+        assert!((r.heading + core::f64::consts::FRAC_PI_2).abs() < 1e-12, "{r:?}");
+        assert!(!gp.reached([6.0, 0.0]) && gp.reached([0.0, -3.95]));
     }
 
     #[test]

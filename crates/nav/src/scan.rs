@@ -51,6 +51,10 @@ pub enum ScanError {
     NegativeRange(usize),
     /// The scan's time is later than the controller's step it is handed with (`(scan, now)`, s).
     FromTheFuture(f64, f64),
+    /// The number of ranges is not the one the angles describe (`(ranges, beams)`: a
+    /// `LaserScan`'s `angle_min`, `angle_max` and `angle_increment` give
+    /// `round((angle_max - angle_min) / angle_increment) + 1` beams; [`Scan::check_angle_max`]).
+    LengthMismatch(usize, i64),
 }
 
 impl ScanError {
@@ -64,6 +68,7 @@ impl ScanError {
             ScanError::BadRangeLimits => "bad_range_limits",
             ScanError::NegativeRange(_) => "negative_range",
             ScanError::FromTheFuture(..) => "from_the_future",
+            ScanError::LengthMismatch(..) => "length_mismatch",
         }
     }
 }
@@ -83,6 +88,10 @@ impl fmt::Display for ScanError {
             ScanError::BadRangeLimits => write!(f, "range_min must be >= 0 and below range_max"),
             ScanError::NegativeRange(i) => write!(f, "beam {i} has a negative range"),
             ScanError::FromTheFuture(t, now) => write!(f, "the scan's time {t} s is later than the step's {now} s"),
+            ScanError::LengthMismatch(n, beams) => write!(
+                f,
+                "the scan has {n} ranges but its angles describe {beams} beams (angle_min, angle_max, angle_increment)"
+            ),
         }
     }
 }
@@ -127,6 +136,25 @@ impl Scan<'_> {
         }
         if self.time > now {
             return Err(ScanError::FromTheFuture(self.time, now));
+        }
+        Ok(())
+    }
+
+    /// Check that the ranges are as many as the beams from `angle_min` to a `LaserScan`'s
+    /// `angle_max` every `angle_increment` describe: `round((angle_max - angle_min) /
+    /// angle_increment) + 1` (the rounding absorbs the `f32` angles of ROS messages). Use it
+    /// beside [`check`](Self::check) when the scan comes with an `angle_max`.
+    pub fn check_angle_max(&self, angle_max: f64) -> Result<(), ScanError> {
+        if !(angle_max.is_finite() && self.angle_min.is_finite() && self.angle_increment.is_finite()) {
+            return Err(ScanError::NonFiniteGeometry);
+        }
+        if self.angle_increment == 0.0 {
+            return Err(ScanError::BadAngles);
+        }
+        let steps = libm::round((angle_max - self.angle_min) / self.angle_increment);
+        let beams = if steps.abs() < 1e15 { steps as i64 + 1 } else { i64::MAX };
+        if beams != self.ranges.len() as i64 {
+            return Err(ScanError::LengthMismatch(self.ranges.len(), beams));
         }
         Ok(())
     }
@@ -194,5 +222,12 @@ mod tests {
         assert_eq!(scan(&[1.0, -0.5]).check(8, 1.0), Err(ScanError::NegativeRange(1)));
         assert_eq!(scan(&r).check(8, 0.5), Err(ScanError::FromTheFuture(1.0, 0.5)));
         assert_eq!(ScanError::NegativeRange(1).name(), "negative_range");
+        // angle_max: -1 + 3 * 0.5 = 0.5 for 4 beams; an f32-rounded angle_max still counts 4
+        assert_eq!(scan(&r).check_angle_max(0.5), Ok(()));
+        assert_eq!(scan(&r).check_angle_max(0.5f32 as f64 + 1e-7), Ok(()));
+        assert_eq!(scan(&r).check_angle_max(1.0), Err(ScanError::LengthMismatch(4, 5)));
+        assert_eq!(scan(&r).check_angle_max(-2.0), Err(ScanError::LengthMismatch(4, -1)));
+        assert_eq!(scan(&r).check_angle_max(f64::INFINITY), Err(ScanError::NonFiniteGeometry));
+        assert_eq!(Scan { angle_increment: 0.0, ..scan(&r) }.check_angle_max(0.5), Err(ScanError::BadAngles));
     }
 }

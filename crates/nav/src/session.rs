@@ -36,7 +36,7 @@ use wmr_core::reference::RefSample;
 use wmr_core::{Command, Controller, ControllerParams, Measurement, Obstacle, Vec2};
 
 use crate::detour::Navigator;
-use crate::goal::GoalPlanner;
+use crate::goal::{Goal, GoalPlanner};
 use crate::local_map::LocalMap;
 use crate::obstacles::ObstacleMap;
 use crate::planner::Clearance;
@@ -93,6 +93,38 @@ impl StepStatus {
             StepStatus::TimeNotIncreasing => "the time is not later than the previous step's",
             StepStatus::TimeSkipped => "the time skips more than 1.5 control periods after the previous step's",
             StepStatus::NonFiniteCommand => "the controller's command is not finite (its state diverged); reset it",
+        }
+    }
+}
+
+/// Why [`Session::set_goal`] refused a goal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GoalError {
+    /// The session follows a clock's reference (not `[reference] kind = "goal"`).
+    NotAGoalSession,
+    /// The position or heading is NaN or infinite, or the tolerance or speed limit is not a
+    /// positive number.
+    NonFinite,
+}
+
+impl GoalError {
+    /// The error's name, as the bindings print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            GoalError::NotAGoalSession => "not_a_goal_session",
+            GoalError::NonFinite => "non_finite_goal",
+        }
+    }
+
+    /// A sentence saying why.
+    pub fn message(self) -> &'static str {
+        match self {
+            GoalError::NotAGoalSession => {
+                "this controller follows a clock's reference: goals need a scenario with [reference] kind = \"goal\""
+            }
+            GoalError::NonFinite => {
+                "the goal's position or heading is not finite, or its tolerance or speed limit is not positive"
+            }
         }
     }
 }
@@ -227,6 +259,22 @@ impl Session {
         self.goal.as_ref()
     }
 
+    /// Go to `goal` from the next step on ([`GoalPlanner::set_goal`]: replanned at once), with
+    /// the scenario's tolerance and speed limit unless `goal` says otherwise. Refused, changing
+    /// nothing, when the session does not go to goals (its reference is a clock's) or when the
+    /// goal's numbers are not finite (a heading may be `None`: any). [`reset`](Self::reset) goes
+    /// back to the scenario's goal. No allocation.
+    pub fn set_goal(&mut self, goal: Goal) -> Result<(), GoalError> {
+        let Some(planner) = self.goal.as_mut() else { return Err(GoalError::NotAGoalSession) };
+        let finite = goal.position.iter().chain(goal.heading.as_ref()).all(|v| v.is_finite());
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        if !(finite && positive(goal.tolerance) && positive(goal.speed_limit)) {
+            return Err(GoalError::NonFinite);
+        }
+        planner.set_goal(goal);
+        Ok(())
+    }
+
     /// The local map from scans, if the controller sees through a lidar.
     pub fn local_map(&self) -> Option<&LocalMap> {
         self.local.as_ref()
@@ -240,13 +288,41 @@ impl Session {
         let Some(map) = &self.local else { return Ok(()) };
         let now = if self.started { self.t_prev + MAX_GAP_PERIODS * self.dt } else { f64::INFINITY };
         scan.check(map.params().max_beams, now)?;
+        self.keep(scan);
+        Ok(())
+    }
+
+    /// One [`step`](Self::step) with the scan taken for it, as a binding hands both at once
+    /// (`wmr_controller_step_scan`, `Controller.step(..., scan=...)`): the scan is checked
+    /// against this step's time `t` (a scan later than `t` is from the future) and the beams the
+    /// controller takes; a refused scan is an error and changes nothing, not even the step,
+    /// which is not made. An accepted scan is folded into the local map by this step, with its
+    /// measured pose; if the step itself is rejected ([`StepStatus`]), the scan is dropped with
+    /// it (it has no pose to be placed with). A session that knows the obstacles checks the scan
+    /// the same way (any number of beams) and ignores it. This is exactly [`scan`](Self::scan)
+    /// then [`step`](Self::step) for a valid scan, which is what the simulator does. No
+    /// allocation.
+    pub fn step_with_scan(&mut self, t: f64, m: &Measurement, scan: &Scan<'_>) -> Result<Step, ScanError> {
+        let capacity = self.local.as_ref().map_or(usize::MAX, |map| map.params().max_beams);
+        scan.check(capacity, t)?;
+        if self.local.is_some() {
+            self.keep(scan);
+        }
+        let step = self.step(t, m);
+        if step.status != StepStatus::Ok {
+            self.pending.fresh = false;
+        }
+        Ok(step)
+    }
+
+    /// Copy a checked scan into the pending buffer, to be folded in at the next step.
+    fn keep(&mut self, scan: &Scan<'_>) {
         let p = &mut self.pending;
         p.ranges.clear();
         p.ranges.extend_from_slice(scan.ranges);
         (p.time, p.angle_min, p.angle_increment) = (scan.time, scan.angle_min, scan.angle_increment);
         (p.range_min, p.range_max, p.mount) = (scan.range_min, scan.range_max, scan.mount);
         p.fresh = true;
-        Ok(())
     }
 
     /// The detour planner, if the session has one.
