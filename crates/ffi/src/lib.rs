@@ -651,12 +651,12 @@ fn goal_error(e: GoalError) -> Fail {
         GoalError::NotAGoalSession => (
             wmr_status::WMR_ERR_NOT_A_GOAL_CONTROLLER,
             Message::Static(
-                c"wmr_controller_set_goal: this controller follows a clock's reference: goals need a scenario with [reference] kind = \"goal\"",
+                c"this controller follows a clock's reference: goals need a scenario with [reference] kind = \"goal\"",
             ),
         ),
         GoalError::NonFinite => (
             wmr_status::WMR_ERR_NON_FINITE_GOAL,
-            Message::Static(c"wmr_controller_set_goal: the goal's x, y or heading is not finite (NaN heading: any)"),
+            Message::Static(c"the goal's x, y or heading is not finite (NaN heading: any)"),
         ),
     }
 }
@@ -962,6 +962,43 @@ pub unsafe extern "C" fn wmr_plant_clock(
             }
             if let Some(o) = steps.as_mut() {
                 *o = p.steps;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The controller's goal: `x`, `y` (m), `heading` (rad, NaN for any), `tolerance` (m). Any
+/// output may be NULL. `wmr run` ends a goal run at the first tick the robot's true position
+/// is within `tolerance` of the goal; a loop that mirrors it stops there too.
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT` (`c` NULL), `WMR_ERR_NOT_A_GOAL_CONTROLLER`.
+///
+/// # Safety
+/// `c` is NULL or a live handle; each output is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_goal(
+    c: *const wmr_controller,
+    x: *mut f64,
+    y: *mut f64,
+    heading: *mut f64,
+    tolerance: *mut f64,
+) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let c = unsafe { c.as_ref() }.ok_or_else(|| null(c"wmr_controller_goal: `c` is NULL"))?;
+        let g = *c.session.goal().ok_or_else(|| goal_error(GoalError::NotAGoalSession))?.goal();
+        // SAFETY: each is NULL or writable (caller's promise).
+        unsafe {
+            for (o, v) in [
+                (x, g.position[0]),
+                (y, g.position[1]),
+                (heading, g.heading.unwrap_or(f64::NAN)),
+                (tolerance, g.tolerance),
+            ] {
+                if let Some(o) = o.as_mut() {
+                    *o = v;
+                }
             }
         }
         Ok(())

@@ -356,6 +356,27 @@ wmr_core::params! {
     }
 }
 
+impl LidarParams {
+    /// The beams as a scan describes them (REP 117, `wmr_nav::scan::Scan`): `(angle_min,
+    /// angle_increment)`, rad, in the sensor's frame: `-fov / 2` and `fov / (beams - 1)`, so
+    /// that the last beam is at `+fov / 2` (one beam straight ahead, `(0, 1)`, if `beams < 2`,
+    /// which the validation refuses). The simulated lidar and the bindings use this.
+    pub fn angles(&self) -> (f64, f64) {
+        let fov = wmr_core::math::deg(self.fov_deg);
+        if self.beams >= 2 {
+            (-0.5 * fov, fov / (self.beams - 1) as f64)
+        } else {
+            (0.0, 1.0)
+        }
+    }
+
+    /// The sensor's pose on the robot, `[x m, y m, yaw rad]` about P0.
+    pub fn mount_rad(&self) -> [f64; 3] {
+        let [x, y, yaw_deg] = self.mount;
+        [x, y, wmr_core::math::deg(yaw_deg)]
+    }
+}
+
 /// The reference trajectory (SPEC S4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]

@@ -242,7 +242,7 @@ impl Simulation {
 /// How far from P0 the true world's index must look: the footprint radius of a point robot; for
 /// a polygon, the farthest detection radius plus the polygon's reach from P0 (so that every
 /// obstacle within `d_d` of its edge is seen).
-fn world_reach(s: &Scenario) -> f64 {
+pub fn world_reach(s: &Scenario) -> f64 {
     let reach = build::footprint(s).outer_radius();
     if reach > 0.0 {
         build::obstacles(s).iter().map(|o| o.avoidance.d_d).fold(s.avoidance.detection_distance, f64::max) + reach

@@ -8,12 +8,14 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use wmr_core::footprint::Footprint;
 use wmr_core::math::wrap_angle;
+use wmr_scenario::build::{controller_params, obstacles};
+use wmr_scenario::scenario::ReferenceCfg;
 use wmr_sim::disturbance::Disturbance;
 use wmr_sim::metrics::{Metrics, TickFacts};
-use wmr_scenario::build::{controller_params, obstacles};
 use wmr_sim::sim::FINAL_WINDOW;
-use wmr_nav::ObstacleMap;
+use wmr_sim::world::World;
 use wmr_sim::{Row, Sink, Status};
 
 use super::{make_result, scenario_arg, with_law, Columns, Outcome, PyRunResult};
@@ -111,11 +113,25 @@ fn _external_result(
         return Err(PyValueError::new_err(format!("{rows} ticks, but the scenario has {}", n + 1)));
     }
     let dt = s.simulation.step;
-    let footprint = s.robot.footprint_radius;
+    // the true world and footprint as `Simulation` judges them: distances from P0 for a round
+    // robot, from the footprint polygon at the pose otherwise
+    let footprint = if s.robot.footprint.is_some() { 0.0 } else { s.robot.footprint_radius };
+    let body = wmr_scenario::build::footprint(&s);
     let reference = wmr_scenario::build::reference(&s.reference);
-    let world = ObstacleMap::new(obstacles(&s), s.sensors.detection_range, footprint);
+    let world = World::new(obstacles(&s), wmr_sim::sim::world_reach(&s));
+    let goal = match s.reference {
+        ReferenceCfg::Goal { goal, tolerance, .. } => Some((goal, tolerance)),
+        _ => None,
+    };
     let has_observer = controller_params(&s).law.uses_observer();
     let mut metrics = Metrics::new(dt, n, FINAL_WINDOW, has_observer);
+    if world.obstacles().iter().any(|o| o.velocity != [0.0; 2]) {
+        metrics = metrics.with_contacts();
+    }
+    if goal.is_some() {
+        metrics = metrics.with_early_end();
+    }
+    let mut reached = false;
     let log_every = s.simulation.log_every.max(1);
     let mut cols = Columns::with_capacity(rows / log_every as usize + 2);
     let last = rows.saturating_sub(1);
@@ -123,7 +139,10 @@ fn _external_result(
         let c = |i: usize| vals[i][k];
         let (t, x, y, theta) = (c(0), c(1), c(2), c(3));
         let r = reference.sample(t);
-        let contact = world.contact([x, y], t, footprint);
+        let contact = match &body {
+            Footprint::Point => world.contact([x, y], t, footprint),
+            fp => world.contact_body(&fp.place([x, y], libm::sincos(theta)), t),
+        };
         let row = Row {
             t,
             x,
@@ -159,16 +178,26 @@ fn _external_result(
             integrates: (k as u64) < n,
         };
         metrics.add(k as u64, &row, facts);
-        if k as u64 % log_every == 0 || k == last {
+        // a goal run ends at the tick the true position is within the tolerance, as
+        // `Simulation::run` ends it (the plant's loop stops there too)
+        reached = goal.is_some_and(|(g, tol)| (x - g[0]).hypot(y - g[1]) <= tol);
+        if k as u64 % log_every == 0 || k == last || reached {
             cols.row(&row).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        }
+        if reached {
+            metrics.reached_goal(t);
+            break;
         }
     }
     let steps = (rows as u64).saturating_sub(1).min(n);
     let mut summary = metrics.summary(steps, s.simulation.duration, wall_seconds);
-    if let Some((t, reason)) = stopped {
+    if let Some((t, reason)) = stopped.filter(|_| !reached) {
         summary.status = Status::Diverged;
         summary.stopped_at = Some(t);
         summary.reason = Some(reason);
+    } else if reached {
+        summary.status = Status::ReachedGoal;
+        summary.stopped_at = summary.time_to_goal;
     }
     make_result(py, Outcome { scenario: s, summary, columns: Some(cols) }, law.map(String::from))
 }
@@ -227,8 +256,11 @@ fn _sweep_failures(
         .map(|(i, text)| {
             let bad = |e: serde_json::Error| PyValueError::new_err(format!("summaries[{i}]: not a run summary: {e}"));
             let v: serde_json::Value = serde_json::from_str(text).map_err(bad)?;
-            // a run that stopped early has no final errors (null): it failed as diverged
-            if v.get("status").and_then(|s| s.as_str()) != Some("completed") {
+            // a run that stopped early has no final errors (null): it failed as diverged;
+            // a goal run that reached its goal stopped early too, and is judged as `wmr sweep`
+            // judges it
+            let status = v.get("status").and_then(|s| s.as_str());
+            if status != Some("completed") && status != Some("reached_goal") {
                 return Ok(Some("diverged"));
             }
             let s: wmr_sim::Summary = serde_json::from_value(v).map_err(bad)?;
@@ -242,7 +274,12 @@ fn _sweep_failures(
 /// e_heading, potential, u_v, u_omega]`, where `ok` is 1.0 when the step was accepted (else
 /// `Controller.status` says why the torques are zero) and `u` is the applied
 /// `C0^-1 tau_bar` (m/s^2, rad/s^2) the observer assumes.
+///
+/// `scan`: the ranges of a scan taken at `t` (as `Controller.step(..., scan=...)`, its
+/// geometry `Controller.lidar`); a refused scan raises ValueError and changes nothing.
 #[pyfunction]
+#[pyo3(signature = (c, t, x, y, theta, v, omega, scan=None))]
+#[allow(clippy::too_many_arguments)]
 fn _step_logged(
     mut c: PyRefMut<'_, super::PyController>,
     t: f64,
@@ -251,11 +288,16 @@ fn _step_logged(
     theta: f64,
     v: f64,
     omega: f64,
-) -> [f64; 13] {
-    let r = c.session.step(t, &wmr_core::Measurement { x, y, theta, v, omega });
+    scan: Option<&Bound<'_, PyAny>>,
+) -> PyResult<[f64; 13]> {
+    let m = wmr_core::Measurement { x, y, theta, v, omega };
+    let r = match scan {
+        None => c.session.step(t, &m),
+        Some(scan) => c.step_scan(t, &m, scan, t)?,
+    };
     let ok = r.status == wmr_nav::session::StepStatus::Ok;
     let d = c.session.diagnostics().command;
-    [
+    Ok([
         r.wheels[0],
         r.wheels[1],
         if ok { 1.0 } else { 0.0 },
@@ -269,7 +311,7 @@ fn _step_logged(
         d.potential.value,
         d.u[0],
         d.u[1],
-    ]
+    ])
 }
 
 /// Add this module's functions to `wmr._wmr`.

@@ -18,8 +18,8 @@ use pyo3::exceptions::{
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyMapping, PyString, PyTuple};
 use rayon::prelude::*;
-use wmr_sim::metrics::Metrics;
 use wmr_scenario::Scenario;
+use wmr_sim::metrics::Metrics;
 use wmr_sim::{Row, Simulation, Sink, Status, Summary, COLUMNS};
 
 mod external;
@@ -1029,6 +1029,96 @@ fn to_measurement(t: [f64; 5]) -> wmr_core::Measurement {
 #[pyclass(module = "wmr", name = "Controller")]
 struct PyController {
     session: wmr_nav::Session,
+    /// The scans' geometry (`set_lidar`; the scenario's `[sensors.lidar]` at first).
+    lidar: Option<LidarGeometry>,
+    /// A float64 scan's ranges rounded to float32 (as `LaserScan` carries them), made when the
+    /// controller was built: no allocation per call.
+    ranges: Vec<f32>,
+}
+
+/// How a scan's ranges are laid out: REP 117 / `LaserScan` (`wmr_nav::scan::Scan`).
+#[derive(Clone, Copy, Debug)]
+struct LidarGeometry {
+    angle_min: f64,
+    angle_increment: f64,
+    angle_max: Option<f64>,
+    range_min: f64,
+    range_max: f64,
+    mount: [f64; 3],
+}
+
+impl LidarGeometry {
+    fn of_scenario(s: &Scenario) -> Option<Self> {
+        s.sensors.lidar.map(|p| {
+            let (angle_min, angle_increment) = p.angles();
+            Self {
+                angle_min,
+                angle_increment,
+                angle_max: Some(angle_min + (p.beams.max(1) - 1) as f64 * angle_increment),
+                range_min: p.range_min,
+                range_max: p.range_max,
+                mount: p.mount_rad(),
+            }
+        })
+    }
+}
+
+fn scan_error(e: wmr_nav::scan::ScanError) -> PyErr {
+    PyValueError::new_err(format!("the scan is refused ({}): {e}; the controller is unchanged", e.name()))
+}
+
+impl PyController {
+    /// `step` with a scan (`Session::step_with_scan`): the ranges read in place from a float32
+    /// array, or rounded from a float64 one into the controller's buffer.
+    fn step_scan(
+        &mut self,
+        t: f64,
+        m: &wmr_core::Measurement,
+        scan: &Bound<'_, PyAny>,
+        time: f64,
+    ) -> PyResult<wmr_nav::session::Step> {
+        let g = self.lidar.ok_or_else(|| {
+            PyValueError::new_err(
+                "the scan's geometry is unknown: the scenario has no [sensors.lidar]; call set_lidar(...) first",
+            )
+        })?;
+        let contiguous =
+            |e: numpy::AsSliceError| PyValueError::new_err(format!("the scan must be a contiguous 1-D array ({e})"));
+        use numpy::PyArrayMethods;
+        let borrowed =
+            |e: numpy::BorrowError| PyValueError::new_err(format!("the scan's array is being written elsewhere ({e})"));
+        let f64s = scan.cast::<numpy::PyArray1<f64>>();
+        let f32s = scan.cast::<numpy::PyArray1<f32>>();
+        let (g64, g32);
+        let ranges: &[f32] = if let Ok(a) = f64s {
+            g64 = a.try_readonly().map_err(borrowed)?;
+            let src = g64.as_slice().map_err(contiguous)?;
+            self.ranges.clear();
+            self.ranges.extend(src.iter().map(|&r| r as f32));
+            &self.ranges
+        } else if let Ok(a) = f32s {
+            g32 = a.try_readonly().map_err(borrowed)?;
+            g32.as_slice().map_err(contiguous)?
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "the scan must be a 1-D NumPy array of float64 or float32, not {}",
+                scan.get_type().name()?
+            )));
+        };
+        let view = wmr_nav::scan::Scan {
+            time,
+            angle_min: g.angle_min,
+            angle_increment: g.angle_increment,
+            range_min: g.range_min,
+            range_max: g.range_max,
+            mount: g.mount,
+            ranges,
+        };
+        if let Some(angle_max) = g.angle_max {
+            view.check_angle_max(angle_max).map_err(scan_error)?;
+        }
+        self.session.step_with_scan(t, m, &view).map_err(scan_error)
+    }
 }
 
 #[pymethods]
@@ -1037,14 +1127,108 @@ impl PyController {
     #[pyo3(signature = (scenario_or_name, law=None))]
     fn new(py: Python<'_>, scenario_or_name: &Bound<'_, PyAny>, law: Option<&str>) -> PyResult<Self> {
         let s = session_scenario(py, scenario_or_name, law)?;
-        Ok(Self { session: wmr_scenario::build::session(&s) })
+        let session = wmr_scenario::build::session(&s);
+        let beams = session.local_map().map_or(0, |m| m.params().max_beams);
+        Ok(Self { session, lidar: LidarGeometry::of_scenario(&s), ranges: Vec::with_capacity(beams) })
     }
 
     /// One control step at time `t` (s) with the measurement of P0 (`x`, `y` m, `theta` rad,
     /// `v` m/s, `omega` rad/s): the wheel torques `(tau_r, tau_l)`, N m.
-    fn step(&mut self, t: f64, x: f64, y: f64, theta: f64, v: f64, omega: f64) -> (f64, f64) {
-        let r = self.session.step(t, &to_measurement([x, y, theta, v, omega]));
-        (r.wheels[0], r.wheels[1])
+    ///
+    /// `scan`: the ranges of a scan taken for this step (m, one per beam, REP 117: `inf` no
+    /// return, `-inf` too near, NaN no reading), a 1-D contiguous NumPy array of float64 or
+    /// float32, read in place (float64 is rounded to float32, as `LaserScan` carries ranges,
+    /// into a buffer made with the controller); its geometry is `lidar` (`set_lidar`), its time
+    /// `scan_time` (s, default `t`). A scan it refuses (too many or too few ranges for the
+    /// angles, a negative range, a time later than `t`, bad geometry) raises `ValueError` and
+    /// changes nothing: the step is not made. With the scenario's `Plant`, give each
+    /// `Plant.scan()` to the step of the same tick: the run is `wmr run`'s, bit for bit.
+    #[pyo3(signature = (t, x, y, theta, v, omega, scan=None, scan_time=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        t: f64,
+        x: f64,
+        y: f64,
+        theta: f64,
+        v: f64,
+        omega: f64,
+        scan: Option<&Bound<'_, PyAny>>,
+        scan_time: Option<f64>,
+    ) -> PyResult<(f64, f64)> {
+        let m = to_measurement([x, y, theta, v, omega]);
+        let r = match scan {
+            None => self.session.step(t, &m),
+            Some(scan) => self.step_scan(t, &m, scan, scan_time.unwrap_or(t))?,
+        };
+        Ok((r.wheels[0], r.wheels[1]))
+    }
+
+    /// The geometry the scans given to `step` have, as a dict (`angle_min`, `angle_increment`,
+    /// `angle_max` or None, rad; `range_min`, `range_max`, m; `mount` `(x m, y m, yaw rad)` on
+    /// the robot about P0), or None before `set_lidar` when the scenario has no
+    /// `[sensors.lidar]`.
+    #[getter]
+    fn lidar<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(g) = &self.lidar else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("angle_min", g.angle_min)?;
+        d.set_item("angle_increment", g.angle_increment)?;
+        d.set_item("angle_max", g.angle_max)?;
+        d.set_item("range_min", g.range_min)?;
+        d.set_item("range_max", g.range_max)?;
+        d.set_item("mount", (g.mount[0], g.mount[1], g.mount[2]))?;
+        Ok(Some(d))
+    }
+
+    /// Describe the scans `step` will be given (a real sensor's `LaserScan` fields; angles in
+    /// rad, ranges in m, `mount` = `(x, y, yaw)` of the sensor on the robot, m and rad). With
+    /// `angle_max`, every scan must have `round((angle_max - angle_min) / angle_increment) + 1`
+    /// ranges. Checked at each scan, not here.
+    #[pyo3(signature = (angle_min, angle_increment, range_min, range_max, mount=(0.0, 0.0, 0.0), angle_max=None))]
+    fn set_lidar(
+        &mut self,
+        angle_min: f64,
+        angle_increment: f64,
+        range_min: f64,
+        range_max: f64,
+        mount: (f64, f64, f64),
+        angle_max: Option<f64>,
+    ) {
+        self.lidar = Some(LidarGeometry {
+            angle_min,
+            angle_increment,
+            angle_max,
+            range_min,
+            range_max,
+            mount: [mount.0, mount.1, mount.2],
+        });
+    }
+
+    /// Go to `(x, y)` (m), arriving with `heading` (rad; None: any), from the next step on, with
+    /// the scenario's tolerance and speed limit: the goal planner plans anew at once. Raises
+    /// `ValueError` (changing nothing) for a controller whose scenario follows a clock's
+    /// reference (goals need `[reference] kind = "goal"`) or a non-finite goal. `reset()`
+    /// goes back to the scenario's goal.
+    #[pyo3(signature = (x, y, heading=None))]
+    fn set_goal(&mut self, x: f64, y: f64, heading: Option<f64>) -> PyResult<()> {
+        let err = |e: wmr_nav::session::GoalError| PyValueError::new_err(e.message());
+        let old = *self.session.goal().ok_or(wmr_nav::session::GoalError::NotAGoalSession).map_err(err)?.goal();
+        self.session.set_goal(wmr_nav::goal::Goal { position: [x, y], heading, ..old }).map_err(err)
+    }
+
+    /// The goal, as a dict (`x`, `y` m, `heading` rad or None, `tolerance` m, `speed_limit`
+    /// m/s), or None for a controller that follows a clock's reference.
+    #[getter]
+    fn goal<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(g) = self.session.goal().map(|g| *g.goal()) else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("x", g.position[0])?;
+        d.set_item("y", g.position[1])?;
+        d.set_item("heading", g.heading)?;
+        d.set_item("tolerance", g.tolerance)?;
+        d.set_item("speed_limit", g.speed_limit)?;
+        Ok(Some(d))
     }
 
     /// `step` with the measurement as a sequence of 5 floats `[x, y, theta, v, omega]` (a NumPy
@@ -1177,7 +1361,7 @@ impl PyPlant {
         Ok(())
     }
 
-    /// Back to `t = 0` and the initial state.
+    /// Back to `t = 0` and the initial state (the lidar's noise and schedule restart too).
     fn reset(&mut self) {
         self.plant.reset();
     }

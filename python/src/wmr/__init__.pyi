@@ -120,9 +120,49 @@ class Controller:
         """A controller of a Scenario, a shipped scenario's name or a scenario file, with the
         law preset ``law`` (``wmr.laws()``; None keeps the scenario's own). Raises
         ScenarioError for an invalid scenario, ValueError for an unknown law."""
-    def step(self, t: float, x: float, y: float, theta: float, v: float, omega: float) -> Tuple[float, float]:
+    def step(
+        self,
+        t: float,
+        x: float,
+        y: float,
+        theta: float,
+        v: float,
+        omega: float,
+        scan: Optional[Union[npt.NDArray[np.float64], npt.NDArray[np.float32]]] = None,
+        scan_time: Optional[float] = None,
+    ) -> Tuple[float, float]:
         """One step at time ``t`` (s) with the measurement of P0 (m, m, rad, m/s, rad/s):
-        the wheel torques ``(tau_r, tau_l)``, N m."""
+        the wheel torques ``(tau_r, tau_l)``, N m.
+
+        ``scan``: the ranges of a scan taken for this step (m, REP 117: ``inf`` no return,
+        ``-inf`` too near, NaN no reading), a contiguous 1-D float64 or float32 array read in
+        place; its geometry is ``lidar`` (``set_lidar``), its time ``scan_time`` (default
+        ``t``). A refused scan (length not the angles', a negative range, a time after ``t``,
+        bad geometry, more beams than the controller takes) raises ValueError and changes
+        nothing: the step is not made."""
+    @property
+    def lidar(self) -> Optional[Dict[str, Any]]:
+        """The scans' geometry: ``angle_min``, ``angle_increment``, ``angle_max`` (or None),
+        rad; ``range_min``, ``range_max``, m; ``mount`` ``(x, y, yaw)`` on the robot. The
+        scenario's ``[sensors.lidar]`` until ``set_lidar``; None without either."""
+    def set_lidar(
+        self,
+        angle_min: float,
+        angle_increment: float,
+        range_min: float,
+        range_max: float,
+        mount: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+        angle_max: Optional[float] = None,
+    ) -> None:
+        """Describe a real sensor's scans (its ``LaserScan`` fields; the mount in m, m, rad)."""
+    def set_goal(self, x: float, y: float, heading: Optional[float] = None) -> None:
+        """Go to ``(x, y)`` (m), arriving with ``heading`` (rad, None: any), from the next
+        step: replanned at once, with the scenario's tolerance and speed limit. ValueError for
+        a controller that follows a clock's reference or a non-finite goal."""
+    @property
+    def goal(self) -> Optional[Dict[str, Any]]:
+        """``x``, ``y``, ``heading`` (or None), ``tolerance``, ``speed_limit``; None for a
+        controller that follows a clock's reference."""
     def step_array(self, t: float, measurement: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]:
         """``step`` with ``[x, y, theta, v, omega]``; returns ``array([tau_r, tau_l])``.
         Raises ValueError unless there are exactly 5 values."""
@@ -150,6 +190,10 @@ class Plant:
         """The sensors' ``(x, y, theta, v, omega)`` at the current time (once per period)."""
     def step(self, tau_r: float, tau_l: float) -> None:
         """Apply the wheel torques (N m) for one period. ValueError if not finite."""
+    def scan(self) -> Optional[npt.NDArray[np.float32]]:
+        """The simulated lidar's ranges when this tick takes a scan (as ``wmr run``), else
+        None; give them to this tick's ``Controller.step(..., scan=...)``. ValueError without
+        ``[sensors.lidar]``."""
     def reset(self) -> None:
         """Back to ``t = 0`` and the initial state."""
     @property

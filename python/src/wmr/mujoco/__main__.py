@@ -4,6 +4,7 @@
     python -m wmr.mujoco model SCENARIO [--out FILE]
     python -m wmr.mujoco run SCENARIO [--law NAME]
     python -m wmr.mujoco sweep FILE [--law NAME] [--processes N] [--out FILE.json]
+    python -m wmr.mujoco lidar-bench [SWEEP ...] [--episodes N] [--law NAME] [--processes N] [--out FILE.json]
 """
 
 from __future__ import annotations
@@ -50,6 +51,17 @@ def main(argv: Optional[List[str]] = None) -> int:
     w.add_argument(
         "--param", action="append", default=[], type=_param, metavar="NAME=VALUE", help="MuJoCo model parameter"
     )
+    b = sub.add_parser(
+        "lidar-bench", help="worlds seen through a lidar: MuJoCo's rays on MuJoCo beside wmr's lidar on wmr's plant"
+    )
+    b.add_argument("sweeps", nargs="*", help="sweep files (default: sweeps/mujoco-narrow.toml sweeps/mujoco-lidar-clutter.toml)")
+    b.add_argument("--episodes", type=int, help="the first N episodes of each (default: all)")
+    b.add_argument("--law", default="enhanced")
+    b.add_argument("--processes", type=int, help="MuJoCo worker processes (default: one per core)")
+    b.add_argument("--out", help="write the rows and every episode's outcome to this JSON file")
+    b.add_argument(
+        "--param", action="append", default=[], type=_param, metavar="NAME=VALUE", help="MuJoCo model parameter"
+    )
     for q in (c, m, r):
         q.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scenario override (as wmr run --set)")
         q.add_argument(
@@ -62,6 +74,17 @@ def main(argv: Optional[List[str]] = None) -> int:
     from . import compare, model_xml, run  # noqa: PLC0415
 
     try:
+        if a.cmd == "lidar-bench":
+            from ._bench import SWEEPS, bench, table  # noqa: PLC0415
+
+            res = bench(a.sweeps or SWEEPS, a.episodes, a.law, processes=a.processes, **dict(a.param))
+            print(table(res), end="")
+            if a.out:
+                from ._compare import _atomic  # noqa: PLC0415
+
+                _atomic(Path(a.out), json.dumps(res, indent=1, default=str) + "\n")
+                print(f"wrote {a.out}")
+            return 0
         if a.cmd == "sweep":
             from collections import Counter  # noqa: PLC0415
 

@@ -19,6 +19,11 @@ FOOTPRINT_Z = (0.12, 0.22)
 MIN_SIZE = 1e-3
 #: Collision groups (MuJoCo: two geoms collide if ``contype1 & conaffinity2`` or the reverse).
 _GROUND, _WHEEL, _FOOT = 1, 2, 4
+#: The geom group (MuJoCo's ``group``, 0-5) of the obstacles: the lidar's rays
+#: (``mj_multiRay``'s ``geomgroup``) see this group only, never the ground or the robot.
+OBSTACLE_GROUP = 3
+#: Height of the lidar's rays above the ground, m: mid-height of the obstacle prisms.
+LIDAR_Z = OBSTACLE_HEIGHT / 2
 
 
 @dataclass(frozen=True)
@@ -47,6 +52,15 @@ class Params:
     caster_offset: float = 0.5
     #: Radius of the frictionless caster sphere, m.
     caster_radius: float = 0.02
+    #: A second frictionless caster behind the axle, ``rear_caster`` m behind P0, held
+    #: ``rear_caster_gap`` above the ground so that it only touches when the chassis pitches
+    #: back (a wheelie bar). ``"auto"``: at the footprint's rear edge when the chassis' weight
+    #: cannot hold the motors' reaction, ``m g d < 2 torque_limit`` (the robot would flip over
+    #: backwards under full torque: the Jackal of ``sweeps/jackal.toml``, 17 kg with its centre
+    #: of mass 0.02 m ahead of the axle and 8 N m per wheel), else none; None: never.
+    rear_caster: Any = "auto"
+    #: The rear caster's clearance above the ground at rest, m.
+    rear_caster_gap: float = 0.005
     #: Height of the chassis' centre of mass above the axle, m.
     com_height: float = 0.0
     #: MuJoCo steps per control period: the MuJoCo timestep is ``simulation.step / substeps``.
@@ -117,6 +131,11 @@ class World:
     #: Obstacle geom names per obstacle index, and the moving ones' velocity (m/s).
     obstacle_geoms: List[List[str]] = field(default_factory=list)
     moving: List[Tuple[int, Tuple[float, float]]] = field(default_factory=list)
+    #: The footprint polygon (robot frame about P0, m), or None for the cylinder of
+    #: ``footprint``'s radius.
+    polygon: Optional[List[Tuple[float, float]]] = None
+    #: True if the model has the lidar's site (the scenario has ``[sensors.lidar]``).
+    lidar: bool = False
 
 
 def _robot_inertia(robot: Dict[str, Any], p: Params) -> Inertia:
@@ -167,7 +186,7 @@ def _v(*xs: float) -> str:
 def _obstacle_geoms(i: int, o: Dict[str, Any]) -> Tuple[List[str], List[str]]:
     """The MJCF geoms (and assets) of obstacle ``i``, at its position at ``t = 0``."""
     h = OBSTACLE_HEIGHT / 2
-    attrs = f'contype="0" conaffinity="{_FOOT}" rgba="0.75 0.3 0.25 1"'
+    attrs = f'contype="0" conaffinity="{_FOOT}" group="{OBSTACLE_GROUP}" rgba="0.75 0.3 0.25 1"'
     kind = o["kind"]
     geoms: List[str] = []
     assets: List[str] = []
@@ -212,6 +231,25 @@ def _obstacle_geoms(i: int, o: Dict[str, Any]) -> Tuple[List[str], List[str]]:
     return geoms, assets
 
 
+def _rear_caster(robot: Dict[str, Any], p: Params, ine: Inertia, foot: float) -> Optional[float]:
+    """How far behind P0 the rear caster sits (m), or None for none (``Params.rear_caster``)."""
+    rc = p.rear_caster
+    if rc is None:
+        return None
+    if rc != "auto":
+        x = float(rc)
+        if not (math.isfinite(x) and x > 0):
+            raise ValueError(f"rear_caster: a positive distance behind P0 (m), 'auto' or None, got {rc!r}")
+        return x
+    limit = robot.get("torque_limit")
+    if limit is None or not math.isfinite(float(limit)):
+        return None
+    if ine.mass * p.gravity * ine.com_offset >= 2.0 * float(limit):
+        return None
+    polygon = robot.get("footprint")
+    return -min(float(x) for x, _ in polygon) if polygon else foot
+
+
 def _geom_names(geoms: List[str]) -> List[str]:
     return [g.split('name="', 1)[1].split('"', 1)[0] for g in geoms]
 
@@ -244,10 +282,43 @@ def build(scenario: Dict[str, Any], p: Params) -> Tuple[str, World]:
     cz = p.com_height
     caster_z = p.caster_radius - r
     fz0, fz1 = FOOTPRINT_Z
+    rear_x = _rear_caster(robot, p, ine, foot)
+    rear = ""
+    if rear_x is not None:
+        rear = (
+            f'<geom name="rear_caster" type="sphere" size="{_f(p.caster_radius)}" '
+            f'pos="{_v(-rear_x, 0, caster_z + p.rear_caster_gap)}" contype="{_WHEEL}" conaffinity="0" condim="1" '
+            f'priority="1" solref="{_v(tc, dr)}" mass="0" rgba="0.5 0.5 0.5 1"/>'
+        )
     obstacles = scenario.get("obstacles", [])
     geoms: List[str] = []
     assets: List[str] = []
     world = World(params=p, inertia=ine, friction=mu, half_track=b, wheel_radius=r, footprint=foot, step=step)
+    foot_attrs = f'contype="{_FOOT}" conaffinity="0" mass="0" rgba="0.2 0.4 0.8 0.4"'
+    fz = (fz0 + fz1) / 2 - r
+    polygon = robot.get("footprint")
+    if polygon:
+        # the footprint polygon as a convex prism (a collision with it is a collision in the
+        # sense of the footprint's edge), its vertices relative to their mean as the obstacles'
+        vs = [(float(x), float(y)) for x, y in polygon]
+        mx = sum(x for x, _ in vs) / len(vs)
+        my = sum(y for _, y in vs) / len(vs)
+        hz = (fz1 - fz0) / 2
+        pts = [(x - mx, y - my, z) for z in (-hz, hz) for x, y in vs]
+        assets.append(f'<mesh name="footprint" vertex="{" ".join(_v(*q) for q in pts)}"/>')
+        footprint_geom = f'<geom name="footprint" type="mesh" mesh="footprint" pos="{_v(mx, my, fz)}" {foot_attrs}/>'
+        world.polygon = vs
+    else:
+        footprint_geom = (
+            f'<geom name="footprint" type="cylinder" size="{_v(foot, (fz1 - fz0) / 2)}" pos="{_v(0, 0, fz)}" {foot_attrs}/>'
+        )
+    lidar = (scenario.get("sensors") or {}).get("lidar")
+    lidar_site = ""
+    if lidar:
+        # the lidar's site at its mount, at the rays' height: rays start here (mj_multiRay)
+        lx, ly, lyaw = (float(v) for v in lidar.get("mount", (0.0, 0.0, 0.0)))
+        lidar_site = f'<site name="lidar" pos="{_v(lx, ly, LIDAR_Z - r)}" euler="0 0 {_f(math.radians(lyaw))}"/>'
+        world.lidar = True
     bodies: List[str] = []
     for i, o in enumerate(obstacles):
         g, a = _obstacle_geoms(i, o)
@@ -277,9 +348,11 @@ def build(scenario: Dict[str, Any], p: Params) -> Tuple[str, World]:
     <body name="chassis" pos="{_v(init["x"], init["y"], r)}" euler="0 0 {_f(yaw0)}">
       <freejoint name="chassis"/>
       <inertial pos="{_v(xc, 0, cz)}" mass="{_f(mc)}" diaginertia="{_v(jxx, jyy, jc)}"/>
-      <geom name="footprint" type="cylinder" size="{_v(foot, (fz1 - fz0) / 2)}" pos="{_v(0, 0, (fz0 + fz1) / 2 - r)}" contype="{_FOOT}" conaffinity="0" mass="0" rgba="0.2 0.4 0.8 0.4"/>
+      {footprint_geom}
       <geom name="caster" type="sphere" size="{_f(p.caster_radius)}" pos="{_v(caster_x, 0, caster_z)}" contype="{_WHEEL}" conaffinity="0" condim="1" priority="1" solref="{_v(tc, dr)}" mass="0" rgba="0.5 0.5 0.5 1"/>
+      {rear}
       <site name="p0" pos="0 0 0"/>
+      {lidar_site}
       <body name="wheel_r" pos="{_v(0, -b, 0)}">
         <joint name="wheel_r" type="hinge" axis="0 1 0"/>
         <inertial pos="0 0 0" mass="{_f(mw)}" diaginertia="{_v(i_diam, i_spin, i_diam)}"/>

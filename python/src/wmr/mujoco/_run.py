@@ -133,6 +133,81 @@ class Plant:
         }
 
 
+class Lidar:
+    """The scenario's 2-D lidar (``[sensors.lidar]``) cast by MuJoCo's own ray caster.
+
+    One ``mj_multiRay`` per scan from the model's ``lidar`` site (the mount, at mid-height of the
+    obstacles), along the beams of ``geometry`` (``wmr.Controller.lidar``: REP 117's
+    ``angle_min + i * angle_increment`` in the sensor's frame, turned with the chassis' full
+    orientation), against the obstacle geoms only: ``geomgroup`` keeps the obstacles' group
+    (``_model.OBSTACLE_GROUP``), which neither the ground nor any of the robot's geoms is in,
+    and the chassis body is excluded as well. A ray that hits nothing within ``range_max``
+    reads ``+inf``; a hit nearer than ``range_min`` ``-inf``; beyond ``range_max`` ``+inf``;
+    with ``noise`` the scenario's ``noise_std`` (Gaussian, added to a hit before it is
+    classified) and ``dropout`` (a NaN) apply, drawn from NumPy's generator seeded with
+    ``simulation.seed`` (not wmr's stream: the scans are MuJoCo's, not copies of wmr's).
+
+    Scan ``k`` is due at ``k / rate``, taken at the first tick at or after it, at most one per
+    tick, stamped with that tick's time, as wmr's lidar.
+    """
+
+    def __init__(self, plant: "Plant", geometry: Dict[str, Any], params: Dict[str, Any], seed: int, noise: bool = True):
+        mujoco = _mujoco()
+        m = plant.model
+        self.site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "lidar")
+        if self.site < 0:
+            raise ValueError("the model has no lidar site: the scenario has no [sensors.lidar]")
+        self.chassis = plant.chassis
+        a = geometry["angle_min"] + geometry["angle_increment"] * np.arange(int(params["beams"]), dtype=np.float64)
+        self.local = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
+        n = len(a)
+        self.n = n
+        self.vec = np.zeros(3 * n)
+        self.dist = np.zeros(n)
+        self.geomid = np.zeros(n, dtype=np.int32)
+        #: The last scan's ranges, m (REP 117), float64: handed to the controller in place.
+        self.ranges = np.full(n, np.inf)
+        self.group = np.zeros(6, dtype=np.uint8)
+        self.group[_model.OBSTACLE_GROUP] = 1
+        self.range_min, self.range_max = float(geometry["range_min"]), float(geometry["range_max"])
+        self.rate = float(params["rate"])
+        self.noise_std = float(params.get("noise_std", 0.0)) if noise else 0.0
+        self.dropout = float(params.get("dropout", 0.0)) if noise else 0.0
+        self.rng = np.random.default_rng([int(seed), 50])
+        self.next = 0
+        self.scans = 0
+        self._kin = mujoco.mj_kinematics
+        self._ray = mujoco.mj_multiRay
+
+    def due(self, t: float) -> bool:
+        at = self.next / self.rate
+        return t >= at - 1e-9 * max(abs(at), 1.0)
+
+    def scan(self, m, d, t: float) -> np.ndarray:
+        """Cast a scan from the current state (positions brought up to date first)."""
+        while self.due(t):
+            self.next += 1
+        self._kin(m, d)
+        rot = d.site_xmat[self.site].reshape(3, 3)
+        self.vec[:] = (self.local @ rot.T).reshape(-1)
+        self._ray(
+            m, d, d.site_xpos[self.site], self.vec, self.group, 1, self.chassis, self.geomid, self.dist, None,
+            self.n, self.range_max,
+        )
+        r = self.ranges
+        r[:] = self.dist
+        hit = self.geomid >= 0
+        if self.noise_std > 0:
+            r[hit] += self.rng.normal(0.0, self.noise_std, int(hit.sum()))
+        r[~hit] = np.inf
+        r[hit & (r < self.range_min)] = -np.inf
+        r[hit & (r > self.range_max)] = np.inf
+        if self.dropout > 0:
+            r[self.rng.random(self.n) < self.dropout] = np.nan
+        self.scans += 1
+        return r
+
+
 def _full_m(mujoco, m, d, out) -> None:
     """The dense joint-space inertia matrix (MuJoCo 4: ``mj_fullM(m, d, dst)``)."""
     try:
@@ -193,7 +268,9 @@ class MujocoResult:
         )
 
 
-def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) -> MujocoResult:
+def run(
+    scenario, law: Optional[str] = None, *, controller=None, lidar_noise: bool = True, **params: Any
+) -> MujocoResult:
     """Close the loop of ``scenario`` with wmr's controller on the MuJoCo plant.
 
     ``scenario``: a Scenario, shipped name or path; ``law``: a law preset (``wmr.laws()``; None
@@ -208,6 +285,13 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
     MuJoCo by ``substeps`` steps in C. The run stops early (status ``diverged``, ``reason`` says
     why) when MuJoCo resets itself, the controller refuses a step, its torques are not finite,
     or the state leaves physical bounds.
+
+    With ``[sensors.lidar]`` and ``sensors.perception = "lidar"`` the controller sees the world
+    through :class:`Lidar`, MuJoCo's own rays (``mj_multiRay``) against the obstacle geoms: at
+    each tick a scan is due, it is cast from MuJoCo's state at ``t_k`` and handed to the step
+    of that tick (``lidar_noise=False``: exact ranges, no dropouts). With a goal reference
+    (``kind = "goal"``) the run ends at the tick the robot is within the goal's tolerance, as
+    ``wmr run`` ends it.
 
     Returns a :class:`MujocoResult`: ``summary`` (S9, the keys of ``wmr.run``'s; ``collided``
     from MuJoCo's contacts between the footprint and the obstacle geoms), ``trajectory`` (S11,
@@ -251,6 +335,15 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
     mocap = d.mocap_pos
     step = ctrl.step
     mj_step = mujoco.mj_step
+    # seeing through a lidar: MuJoCo's rays, the geometry the controller expects
+    sensors = sd.get("sensors") or {}
+    lidar = None
+    if sensors.get("perception") == "lidar" and w.lidar:
+        if not fast:
+            raise ValueError("a lidar scenario needs wmr.Controller (its scans go through Controller.step)")
+        lidar = Lidar(plant, ctrl.lidar, sensors["lidar"], int(sd["simulation"].get("seed", 0)), lidar_noise)
+    ref = sd["reference"]
+    goal = (float(ref["goal"][0]), float(ref["goal"][1]), float(ref["tolerance"])) if ref.get("kind") == "goal" else None
     atan2, sin, cos, tanh = math.atan2, math.sin, math.cos, math.tanh
     two_pi = 2.0 * math.pi
     pos_bound, v_bound, w_bound = _STATE_BOUNDS
@@ -290,7 +383,13 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
             stopped = (t, f"the MuJoCo state left physical bounds (x={q[0]:.4g}, y={q[1]:.4g}, v={v:.4g}, omega={om:.4g})")
             break
         if fast:
-            row = step_logged(ctrl, t, q[0], q[1], theta, v, om)
+            if lidar is not None and lidar.due(t):
+                for mid, (vx, vy) in movers:  # the movers where they are at t_k
+                    mocap[mid, 0] = vx * t
+                    mocap[mid, 1] = vy * t
+                row = step_logged(ctrl, t, q[0], q[1], theta, v, om, lidar.scan(m, d, t))
+            else:
+                row = step_logged(ctrl, t, q[0], q[1], theta, v, om)
             if row[2] != 1.0:
                 stopped = (t, f"the controller refused the step ({ctrl.status}) and gave zero torque")
                 break
@@ -305,7 +404,7 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
         rec_theta.append(theta)
         rec_tau.append(tau_r)
         rec_tau.append(tau_l)
-        if k == n:
+        if k == n or (goal is not None and math.hypot(q[0] - goal[0], q[1] - goal[1]) <= goal[2]):
             break
         if not (abs(tau_r) < _MAX_TORQUE and abs(tau_l) < _MAX_TORQUE):
             # MuJoCo would zero them with only a warning (mjWARN_BADCTRL) and go on
@@ -338,10 +437,10 @@ def run(scenario, law: Optional[str] = None, *, controller=None, **params: Any) 
         "tau": np.array(rec_tau, dtype=np.float64).reshape(rows, 2),
         "diag": np.array(rec_diag, dtype=np.float64).reshape(rows, len(_DIAG)),
     }
-    return _finish(plant, s, law, dt, rec, odd, stopped, wall, cpu)
+    return _finish(plant, s, law, dt, rec, odd, stopped, wall, cpu, lidar)
 
 
-def _finish(plant, s, law, dt, rec, odd, stopped, wall, cpu):
+def _finish(plant, s, law, dt, rec, odd, stopped, wall, cpu, lidar=None):
     from .. import _wmr  # noqa: PLC0415
 
     q, qv, th, tau, diag = rec["q"], rec["v"], rec["theta"], rec["tau"], rec["diag"]
@@ -425,6 +524,7 @@ def _finish(plant, s, law, dt, rec, odd, stopped, wall, cpu):
         "geometric_collision_ticks": int(np.sum(result.trajectory["clearance"] < 0.0)) if rows else 0,
         "resets": resets,
         "warnings": warn,
+        "scans": lidar.scans if lidar is not None else 0,
         "timestep": float(plant.model.opt.timestep),
         "substeps": plant.params.substeps,
         "wall_seconds": wall,
