@@ -43,6 +43,14 @@ enum wmr_status
   WMR_ERR_PANIC = 7,
   // Only in [`wmr_diagnostics::status`]: no step since the controller was made or reset.
   WMR_NOT_STARTED = 8,
+  // [`wmr_plant_scan`]: the scenario has no lidar (`[sensors.lidar]`).
+  WMR_ERR_NO_LIDAR = 9,
+  // [`wmr_controller_set_goal`]: the controller follows a clock's reference; goals need a
+  // scenario with `[reference] kind = "goal"`. Nothing changes.
+  WMR_ERR_NOT_A_GOAL_CONTROLLER = 10,
+  // [`wmr_controller_set_goal`]: the goal's position or heading is infinite or NaN (a NaN
+  // heading means "any heading"; NaN coordinates are refused). Nothing changes.
+  WMR_ERR_NON_FINITE_GOAL = 11,
   // The time is NaN or infinite. Nothing changes.
   WMR_REJECTED_NON_FINITE_TIME = 100,
   // A measurement is NaN or infinite. The observer assumes zero torque is applied.
@@ -55,6 +63,27 @@ enum wmr_status
   WMR_REJECTED_TIME_SKIPPED = 103,
   // The command came out NaN or infinite (the controller's state diverged): reset it.
   WMR_REJECTED_NON_FINITE_COMMAND = 104,
+  // A scan given to [`wmr_controller_step_scan`] has no beams (`ranges_len` 0). Like every
+  // `WMR_ERR_SCAN_*` code: the scan is refused, the step is not made, nothing is written
+  // and the controller's state is unchanged (apply zero torque, or step again without it).
+  WMR_ERR_SCAN_EMPTY = 200,
+  // The scan has more beams than the controller was built for
+  // (`[controller.local_map] max_beams`).
+  WMR_ERR_SCAN_TOO_MANY_BEAMS = 201,
+  // The scan's time, angles, range limits or mount are NaN or infinite.
+  WMR_ERR_SCAN_NON_FINITE_GEOMETRY = 202,
+  // `angle_increment` is zero, or the beams span more than one turn.
+  WMR_ERR_SCAN_BAD_ANGLES = 203,
+  // `range_min` is negative or not below `range_max`.
+  WMR_ERR_SCAN_BAD_RANGE_LIMITS = 204,
+  // A range is negative and finite (REP 117 allows `+inf`, `-inf` and NaN, never a negative
+  // distance); the message names the beam.
+  WMR_ERR_SCAN_NEGATIVE_RANGE = 205,
+  // The scan's time is later than the step's `t`.
+  WMR_ERR_SCAN_FROM_THE_FUTURE = 206,
+  // `ranges_len` is not the number of beams the angles describe,
+  // `round((angle_max - angle_min) / angle_increment) + 1`.
+  WMR_ERR_SCAN_LENGTH_MISMATCH = 207,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -71,6 +100,36 @@ typedef struct wmr_controller wmr_controller;
 // The scenario's simulated robot: true dynamics, disturbances, sensors, clock. Opaque; made
 // by `wmr_plant_new_*`, released by [`wmr_plant_free`].
 typedef struct wmr_plant wmr_plant;
+
+// A range scan, with `sensor_msgs/LaserScan`'s fields and REP 117's conventions: beam `i`
+// points at `angle_min + i * angle_increment` (rad, counter-clockwise, in the sensor's frame,
+// which sits at `mount` on the robot); `ranges[i]` is a distance in `[range_min, range_max]`
+// (m), `+INFINITY` for no return within `range_max`, `-INFINITY` for something nearer than
+// `range_min`, NaN for no reading (a finite range outside the limits is read as the infinity
+// on its side; a negative one is an error). Given to [`wmr_controller_step_scan`]; written by
+// [`wmr_plant_scan`].
+typedef struct {
+  // When the scan was taken, s, on the controller's clock (the `t` of the steps); not later
+  // than the step it is given with.
+  double time;
+  // The first beam's angle, rad.
+  double angle_min;
+  // The last beam's angle, rad: `ranges_len` must be
+  // `round((angle_max - angle_min) / angle_increment) + 1`.
+  double angle_max;
+  // The angle between two beams, rad (non-zero; negative for a clockwise scan).
+  double angle_increment;
+  // The nearest distance the sensor measures, m (>= 0).
+  double range_min;
+  // The farthest distance the sensor measures, m (> `range_min`).
+  double range_max;
+  // The sensor's pose on the robot about P0: x (m, forward), y (m, left), yaw (rad).
+  double mount[3];
+  // The ranges, m, one per beam (`float`, as in `LaserScan`). Read during the call only.
+  const float *ranges;
+  // The number of ranges.
+  size_t ranges_len;
+} wmr_scan;
 
 // What the controller computed at its last accepted step ([`wmr_controller_diagnostics`]).
 typedef struct {
@@ -193,6 +252,43 @@ wmr_status wmr_controller_step(wmr_controller *c,
                                double *torques,
                                size_t torques_len);
 
+// [`wmr_controller_step`] with the scan taken for this step (`docs/embedding.md`, "Scans"):
+// the scan is checked first; a refused scan returns its `WMR_ERR_SCAN_*` code, the step is
+// not made, nothing is written and the controller is unchanged. An accepted scan goes into
+// the controller's local map (`sensors.perception = "lidar"`) with this step's measured pose,
+// and the step runs as [`wmr_controller_step`] (same `WMR_REJECTED_*` answers; a rejected step
+// drops the scan). A controller that knows its obstacles checks the scan and ignores it.
+// Closing a loop with the scenario's plant, give each scan of [`wmr_plant_scan`] to the step
+// of the same tick: the run is then `wmr run`'s, bit for bit. No allocation but the message of
+// a refused scan.
+//
+// Errors: `WMR_ERR_NULL_ARGUMENT` (`c`, `measurement`, `scan`, `scan->ranges` or `torques`
+// NULL), `WMR_ERR_LENGTH` (as [`wmr_controller_step`]), `WMR_ERR_SCAN_*`, `WMR_REJECTED_*`.
+//
+// # Safety
+// As [`wmr_controller_step`]; `scan` is NULL or readable, and `scan->ranges` is NULL or
+// points to `scan->ranges_len` readable floats.
+wmr_status wmr_controller_step_scan(wmr_controller *c,
+                                    double t,
+                                    const double *measurement,
+                                    size_t measurement_len,
+                                    const wmr_scan *scan,
+                                    double *torques,
+                                    size_t torques_len);
+
+// Go to the goal `(x, y)` (m) from the next step on, arriving with `heading` (rad; NaN: any
+// heading), with the scenario's tolerance and speed limit: the controller's goal planner
+// forgets its path and plans a new one at the next step (what RViz's "2D Goal Pose" asks of
+// a navigation stack). `wmr_controller_reset` goes back to the scenario's goal.
+//
+// Errors (nothing changes): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_NOT_A_GOAL_CONTROLLER` (the
+// scenario's reference is not `kind = "goal"`), `WMR_ERR_NON_FINITE_GOAL` (`x` or `y` NaN or
+// infinite, `heading` infinite).
+//
+// # Safety
+// `c` is NULL or a live handle used by no other thread during the call.
+wmr_status wmr_controller_set_goal(wmr_controller *c, double x, double y, double heading);
+
 // Back to the state just after `_new`: the next step restarts the observer from its
 // measurement and accepts any time; detected obstacles are forgotten.
 //
@@ -290,6 +386,35 @@ wmr_status wmr_plant_reset(wmr_plant *p);
 // # Safety
 // `p` is NULL or a live handle; each output is NULL or writable.
 wmr_status wmr_plant_clock(const wmr_plant *p, double *time, double *period, uint64_t *steps);
+
+// The scenario's simulated lidar (`[sensors.lidar]`) at the current time, exactly as `wmr run`
+// casts it: scan `k` is due at `k / rate`, taken at the first tick at or after that time, from
+// the robot's true pose at the tick, against every obstacle of the true world, with the
+// scenario's noise and dropouts (`docs/worlds.md`). If this tick takes a scan, `*taken` is
+// true and `*out` describes it: `out->ranges` points into the plant's own buffer, valid until
+// the next `wmr_plant_step`, `_reset` or `_free`; give it to this tick's
+// [`wmr_controller_step_scan`]. Otherwise `*taken` is false and `*out` is not written. Asking
+// again at the same tick gives the same answer (the scan is cast once). No allocation.
+//
+// Errors: `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_NO_LIDAR` (the scenario has no `[sensors.lidar]`).
+//
+// # Safety
+// `p` is NULL or a live handle; `out` and `taken` are NULL or writable.
+wmr_status wmr_plant_scan(wmr_plant *p, wmr_scan *out, bool *taken);
+
+// The controller's goal: `x`, `y` (m), `heading` (rad, NaN for any), `tolerance` (m). Any
+// output may be NULL. `wmr run` ends a goal run at the first tick the robot's true position
+// is within `tolerance` of the goal; a loop that mirrors it stops there too.
+//
+// Errors: `WMR_ERR_NULL_ARGUMENT` (`c` NULL), `WMR_ERR_NOT_A_GOAL_CONTROLLER`.
+//
+// # Safety
+// `c` is NULL or a live handle; each output is NULL or writable.
+wmr_status wmr_controller_goal(const wmr_controller *c,
+                               double *x,
+                               double *y,
+                               double *heading,
+                               double *tolerance);
 
 // The plant's true state `out[0..5]` = x, y, theta, v, omega (what a noise-free sensor
 // reports).

@@ -10,6 +10,8 @@
 
 static int passed, failed;
 
+#define WMR_PI 3.14159265358979323846
+
 #define EXPECT(cond)                                                            \
     do {                                                                        \
         if (cond) {                                                             \
@@ -133,6 +135,85 @@ int main(void) {
 
     EXPECT(strcmp(wmr_status_name(WMR_REJECTED_TIME_SKIPPED), "WMR_REJECTED_TIME_SKIPPED") == 0);
     EXPECT(strcmp(wmr_status_name(12345), "WMR_UNKNOWN_STATUS") == 0);
+
+    /* ---- scans and goals: a refused scan is its WMR_ERR_SCAN_* code, nothing written, the
+     * controller untouched (its diagnostics byte for byte the same) ---- */
+    EXPECT_STATUS(wmr_plant_scan(p, NULL, NULL), WMR_ERR_NULL_ARGUMENT);
+    wmr_scan sc;
+    bool taken = true;
+    EXPECT_STATUS(wmr_plant_scan(p, &sc, &taken), WMR_ERR_NO_LIDAR); /* paper has no lidar */
+    EXPECT_STATUS(wmr_controller_set_goal(c, 1.0, 2.0, NAN), WMR_ERR_NOT_A_GOAL_CONTROLLER);
+    EXPECT(has(wmr_last_error(), "kind = \"goal\""));
+    wmr_controller_free(c);
+    wmr_plant_free(p);
+    c = NULL;
+    p = NULL;
+    const char *lidar_toml = "name = \"lidar\"\n[simulation]\nduration = 1.0\n"
+                             "[sensors]\nperception = \"lidar\"\n"
+                             "[sensors.lidar]\nfov_deg = 180.0\nbeams = 181\nrate = 20.0\n"
+                             "[reference]\nkind = \"goal\"\ngoal = [3.0, 3.0]\ntolerance = 0.1\nspeed_limit = 0.5\n"
+                             "[[obstacles]]\nkind = \"circle\"\ncenter = [2.0, 2.5]\nradius = 0.3\n";
+    EXPECT_STATUS(wmr_controller_new_from_toml(lidar_toml, strlen(lidar_toml), NULL, &c), WMR_OK);
+    EXPECT_STATUS(wmr_plant_new_from_toml(lidar_toml, strlen(lidar_toml), &p), WMR_OK);
+    if (c && p) {
+        double gx = 0, gy = 0, gh = 0, gt = 0;
+        EXPECT_STATUS(wmr_controller_goal(c, &gx, &gy, &gh, &gt), WMR_OK);
+        EXPECT(gx == 3.0 && gy == 3.0 && isnan(gh) && gt == 0.1);
+        EXPECT_STATUS(wmr_plant_measure(p, m, 5), WMR_OK);
+        EXPECT_STATUS(wmr_plant_scan(p, &sc, &taken), WMR_OK);
+        EXPECT(taken && sc.ranges_len == 181 && sc.time == 0.0);
+        int hits = 0;
+        for (size_t i = 0; i < sc.ranges_len; i++) hits += isfinite(sc.ranges[i]) ? 1 : 0;
+        EXPECT(hits > 0); /* the circle is seen */
+        EXPECT_STATUS(wmr_controller_step_scan(c, 0.0, m, 5, &sc, tau, 2), WMR_OK);
+        EXPECT_STATUS(wmr_plant_step(p, tau, 2), WMR_OK);
+        EXPECT_STATUS(wmr_plant_measure(p, m, 5), WMR_OK);
+        EXPECT_STATUS(wmr_plant_scan(p, &sc, &taken), WMR_OK);
+        EXPECT(!taken); /* the next scan is due at 0.05 s */
+        wmr_diagnostics before, after;
+        EXPECT_STATUS(wmr_controller_diagnostics(c, &before), WMR_OK);
+        float ranges[181];
+        for (int i = 0; i < 181; i++) ranges[i] = INFINITY;
+        ranges[3] = NAN;
+        ranges[4] = -INFINITY; /* REP 117: both allowed */
+        wmr_scan good = {.time = ts, .angle_min = -WMR_PI / 2, .angle_max = WMR_PI / 2, .angle_increment = WMR_PI / 180,
+                         .range_min = 0.1, .range_max = 30.0, .mount = {0.0, 0.0, 0.0}, .ranges = ranges,
+                         .ranges_len = 181};
+        wmr_scan bad;
+        tau[0] = tau[1] = 42.0;
+#define REFUSED(field_assignments, code)                                                   \
+    do {                                                                                   \
+        bad = good;                                                                        \
+        field_assignments;                                                                 \
+        EXPECT_STATUS(wmr_controller_step_scan(c, ts, m, 5, &bad, tau, 2), code);         \
+        EXPECT(tau[0] == 42.0 && tau[1] == 42.0);                                          \
+        EXPECT_STATUS(wmr_controller_diagnostics(c, &after), WMR_OK);                      \
+        EXPECT(memcmp(&before, &after, sizeof before) == 0);                               \
+    } while (0)
+        REFUSED(bad.ranges_len = 180, WMR_ERR_SCAN_LENGTH_MISMATCH);
+        REFUSED(bad.angle_max = WMR_PI, WMR_ERR_SCAN_LENGTH_MISMATCH);
+        REFUSED((bad.ranges_len = 0, bad.angle_max = bad.angle_min - bad.angle_increment), WMR_ERR_SCAN_EMPTY);
+        REFUSED(bad.time = 2 * ts, WMR_ERR_SCAN_FROM_THE_FUTURE);
+        REFUSED(bad.time = NAN, WMR_ERR_SCAN_NON_FINITE_GEOMETRY);
+        REFUSED(bad.angle_increment = 0.0, WMR_ERR_SCAN_BAD_ANGLES);
+        REFUSED(bad.range_min = 40.0, WMR_ERR_SCAN_BAD_RANGE_LIMITS);
+        REFUSED(bad.ranges = NULL, WMR_ERR_NULL_ARGUMENT);
+        ranges[7] = -1.0f;
+        REFUSED((void)0, WMR_ERR_SCAN_NEGATIVE_RANGE);
+        EXPECT(has(wmr_last_error(), "beam 7"));
+        ranges[7] = 2.0f;
+        EXPECT_STATUS(wmr_controller_step_scan(c, ts, m, 5, NULL, tau, 2), WMR_ERR_NULL_ARGUMENT);
+        EXPECT(strcmp(wmr_status_name(WMR_ERR_SCAN_FROM_THE_FUTURE), "WMR_ERR_SCAN_FROM_THE_FUTURE") == 0);
+        EXPECT_STATUS(wmr_controller_step_scan(c, ts, m, 5, &good, tau, 2), WMR_OK);
+        EXPECT(tau[0] != 42.0);
+        /* goals */
+        EXPECT_STATUS(wmr_controller_set_goal(NULL, 1.0, 1.0, 0.0), WMR_ERR_NULL_ARGUMENT);
+        EXPECT_STATUS(wmr_controller_set_goal(c, INFINITY, 1.0, 0.0), WMR_ERR_NON_FINITE_GOAL);
+        EXPECT_STATUS(wmr_controller_set_goal(c, 1.0, 1.0, INFINITY), WMR_ERR_NON_FINITE_GOAL);
+        EXPECT_STATUS(wmr_controller_set_goal(c, -2.0, 4.0, 0.5), WMR_OK);
+        EXPECT_STATUS(wmr_controller_goal(c, &gx, &gy, &gh, NULL), WMR_OK);
+        EXPECT(gx == -2.0 && gy == 4.0 && gh == 0.5);
+    }
 
     wmr_controller_free(c);
     wmr_plant_free(p);

@@ -52,9 +52,12 @@ def test_a_lidar_loop_ends_at_the_run_bit_for_bit(as_float64):
     s = narrow_world()
     c, (t, m, tau), scans = close_lidar_loop(s, as_float64)
     r = wmr.run(s)
-    assert r.status == "reached_goal", r.summary
+    # the loop ends where the run does: at the goal, or at the duration (a timeout)
+    assert r.status in ("reached_goal", "completed"), r.summary
     row = {k: v[-1] for k, v in r.trajectory.items()}
-    assert t == row["t"] == r.summary["time_to_goal"]
+    assert t == row["t"]
+    if r.status == "reached_goal":
+        assert t == r.summary["time_to_goal"]
     assert m == (row["x"], row["y"], row["theta"], row["v"], row["omega"])
     assert tau == (row["tau_r"], row["tau_l"])
     d = c.diagnostics

@@ -28,7 +28,10 @@ use wmr_nav::scan::{Scan, ScanError};
 use wmr_nav::session::{GoalError, StepStatus};
 use wmr_nav::Session;
 use wmr_scenario::build;
+use wmr_scenario::scenario::LidarParams;
 use wmr_scenario::Scenario;
+use wmr_sim::lidar::Lidar;
+use wmr_sim::world::World;
 use wmr_sim::SimPlant;
 
 /// What a call did. `WMR_OK` is 0; the `WMR_ERR_*` codes are failures of the call (nothing was
@@ -173,6 +176,24 @@ pub struct wmr_controller {
 pub struct wmr_plant {
     plant: SimPlant,
     steps: u64,
+    /// The scenario's lidar (`[sensors.lidar]`) and the true world it scans.
+    lidar: Option<PlantLidar>,
+}
+
+/// The simulated lidar of a plant, as `wmr run`'s simulator has it.
+struct PlantLidar {
+    params: LidarParams,
+    seed: u64,
+    world: World,
+    lidar: Lidar,
+    /// The tick whose scan question was answered last, and whether it took a scan.
+    asked: Option<(u64, bool)>,
+}
+
+impl PlantLidar {
+    fn new(params: LidarParams, seed: u64, world: World) -> Self {
+        Self { lidar: Lidar::new(&params, seed, &world), params, seed, world, asked: None }
+    }
 }
 
 /// A range scan, with `sensor_msgs/LaserScan`'s fields and REP 117's conventions: beam `i`
@@ -796,7 +817,12 @@ pub unsafe extern "C" fn wmr_controller_diagnostics(c: *const wmr_controller, ou
 // ---- plant -----------------------------------------------------------------------------------
 
 fn plant_of(s: &Scenario) -> wmr_plant {
-    wmr_plant { plant: SimPlant::new(s), steps: s.ticks() }
+    let s = s.clone().resolve();
+    let lidar = s.sensors.lidar.map(|p| {
+        let world = World::new(build::obstacles(&s), wmr_sim::sim::world_reach(&s)).with_rays();
+        PlantLidar::new(p, s.simulation.seed, world)
+    });
+    wmr_plant { plant: SimPlant::new(&s), steps: s.ticks(), lidar }
 }
 
 /// Make the simulated plant of a scenario's TOML text (as [`wmr_controller_new_from_toml`],
@@ -931,6 +957,9 @@ pub unsafe extern "C" fn wmr_plant_reset(p: *mut wmr_plant) -> wmr_status {
         // SAFETY: NULL or a live handle (caller's promise).
         let p = unsafe { p.as_mut() }.ok_or_else(|| null(c"wmr_plant_reset: `p` is NULL"))?;
         p.plant.reset();
+        if let Some(l) = p.lidar.take() {
+            p.lidar = Some(PlantLidar::new(l.params, l.seed, l.world));
+        }
         Ok(())
     })
 }
@@ -963,6 +992,65 @@ pub unsafe extern "C" fn wmr_plant_clock(
             if let Some(o) = steps.as_mut() {
                 *o = p.steps;
             }
+        }
+        Ok(())
+    })
+}
+
+/// The scenario's simulated lidar (`[sensors.lidar]`) at the current time, exactly as `wmr run`
+/// casts it: scan `k` is due at `k / rate`, taken at the first tick at or after that time, from
+/// the robot's true pose at the tick, against every obstacle of the true world, with the
+/// scenario's noise and dropouts (`docs/worlds.md`). If this tick takes a scan, `*taken` is
+/// true and `*out` describes it: `out->ranges` points into the plant's own buffer, valid until
+/// the next `wmr_plant_step`, `_reset` or `_free`; give it to this tick's
+/// [`wmr_controller_step_scan`]. Otherwise `*taken` is false and `*out` is not written. Asking
+/// again at the same tick gives the same answer (the scan is cast once). No allocation.
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_NO_LIDAR` (the scenario has no `[sensors.lidar]`).
+///
+/// # Safety
+/// `p` is NULL or a live handle; `out` and `taken` are NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_plant_scan(p: *mut wmr_plant, out: *mut wmr_scan, taken: *mut bool) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let p = unsafe { p.as_mut() }.ok_or_else(|| null(c"wmr_plant_scan: `p` is NULL"))?;
+        if out.is_null() || taken.is_null() {
+            return Err(null(c"wmr_plant_scan: `out` or `taken` is NULL"));
+        }
+        let Some(l) = p.lidar.as_mut() else {
+            return Err((
+                wmr_status::WMR_ERR_NO_LIDAR,
+                Message::Static(c"wmr_plant_scan: the scenario has no lidar ([sensors.lidar])"),
+            ));
+        };
+        let k = p.plant.tick_index();
+        let took = match l.asked {
+            Some((tick, took)) if tick == k => took,
+            _ => {
+                let s = p.plant.state();
+                let took = l.lidar.scan_if_due(&l.world, [s.x, s.y, s.theta], p.plant.time());
+                l.asked = Some((k, took));
+                took
+            }
+        };
+        // SAFETY: non-NULL and writable (caller's promise).
+        unsafe { *taken = took };
+        if took {
+            let v = l.lidar.view();
+            let value = wmr_scan {
+                time: v.time,
+                angle_min: v.angle_min,
+                angle_max: v.angle(v.ranges.len().saturating_sub(1)),
+                angle_increment: v.angle_increment,
+                range_min: v.range_min,
+                range_max: v.range_max,
+                mount: v.mount,
+                ranges: v.ranges.as_ptr(),
+                ranges_len: v.ranges.len(),
+            };
+            // SAFETY: non-NULL and writable (caller's promise).
+            unsafe { out.write(value) };
         }
         Ok(())
     })

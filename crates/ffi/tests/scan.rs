@@ -235,3 +235,100 @@ fn goals_at_run_time() {
         }
     }
 }
+
+/// The last row a run logs.
+struct Last(Option<wmr_sim::Row>);
+
+impl wmr_sim::Sink for Last {
+    fn row(&mut self, row: &wmr_sim::Row) -> std::io::Result<()> {
+        self.0 = Some(*row);
+        Ok(())
+    }
+}
+
+/// The Jackal of sweeps/jackal.toml among a few posts between it and its goal.
+fn jackal_among_posts() -> String {
+    let posts = "obstacles = [\n  { kind = \"circle\", center = [0.3, 2.0], radius = 0.15 },\n  \
+                 { kind = \"circle\", center = [-0.5, 3.5], radius = 0.2 },\n  \
+                 { kind = \"rectangle\", center = [0.6, 5.0], size = [0.6, 0.3] },\n]\n";
+    let text = JACKAL.replacen("obstacles = []", posts, 1);
+    assert_ne!(text, JACKAL);
+    text.replacen("duration = 100.0", "duration = 20.0", 1)
+}
+
+#[test]
+fn a_lidar_loop_through_the_abi_ends_at_the_simulation_bit_for_bit() {
+    let text = jackal_among_posts();
+    let mut c = ptr::null_mut();
+    // SAFETY: valid text, law name and out-pointer.
+    let st = unsafe { wmr_controller_new_from_toml(text.as_ptr().cast(), text.len(), c"enhanced".as_ptr(), &mut c) };
+    assert_eq!(st, wmr_status::WMR_OK);
+    let mut p = ptr::null_mut();
+    // SAFETY: valid text and out-pointer.
+    assert_eq!(unsafe { wmr_plant_new_from_toml(text.as_ptr().cast(), text.len(), &mut p) }, wmr_status::WMR_OK);
+    let (mut ts, mut n) = (0.0, 0u64);
+    let (mut gx, mut gy, mut tol) = (0.0, 0.0, 0.0);
+    // SAFETY: live handles, writable outputs (NULL ones are allowed).
+    unsafe {
+        assert_eq!(wmr_plant_clock(p, ptr::null_mut(), &mut ts, &mut n), wmr_status::WMR_OK);
+        assert_eq!(wmr_controller_goal(c, &mut gx, &mut gy, ptr::null_mut(), &mut tol), wmr_status::WMR_OK);
+    }
+    let (mut m, mut state, mut tau) = ([0.0; 5], [0.0; 5], [0.0; 2]);
+    // SAFETY: zeroed is a valid wmr_scan (NULL ranges); only read after a scan is written.
+    let mut scan: wmr_scan = unsafe { std::mem::zeroed() };
+    let (mut scans, mut t) = (0u64, 0.0);
+    for k in 0..=n {
+        t = k as f64 * ts;
+        let mut taken = false;
+        // SAFETY: live handles, buffers of the right lengths; `scan.ranges` points into the
+        // plant, valid until its next step.
+        unsafe {
+            assert_eq!(wmr_plant_measure(p, m.as_mut_ptr(), 5), wmr_status::WMR_OK);
+            assert_eq!(wmr_plant_scan(p, &mut scan, &mut taken), wmr_status::WMR_OK);
+            let st = if taken {
+                scans += 1;
+                wmr_controller_step_scan(c, t, m.as_ptr(), 5, &scan, tau.as_mut_ptr(), 2)
+            } else {
+                wmr_controller_step(c, t, m.as_ptr(), 5, tau.as_mut_ptr(), 2)
+            };
+            assert_eq!(st, wmr_status::WMR_OK, "k = {k}");
+            // asking again at the same tick: the same scan, not a new one
+            let mut again = false;
+            assert_eq!(wmr_plant_scan(p, &mut scan, &mut again), wmr_status::WMR_OK);
+            assert_eq!(again, taken);
+            assert_eq!(wmr_plant_state(p, state.as_mut_ptr(), 5), wmr_status::WMR_OK);
+        }
+        if (state[0] - gx).hypot(state[1] - gy) <= tol {
+            break;
+        }
+        if k < n {
+            // SAFETY: live handle, 2 torques.
+            assert_eq!(unsafe { wmr_plant_step(p, tau.as_ptr(), 2) }, wmr_status::WMR_OK);
+        }
+    }
+    let mut s = wmr_scenario::load::from_str(&text, "jackal among posts", &[]).unwrap().scenario;
+    wmr_scenario::build::apply_law(&mut s, Some("enhanced")).unwrap();
+    let mut last = Last(None);
+    let summary = wmr_sim::Simulation::new(&s).run(&mut last).unwrap();
+    assert_eq!(summary.status, wmr_sim::Status::ReachedGoal, "{summary:?}");
+    assert!(!summary.collided);
+    let row = last.0.unwrap();
+    assert_eq!(t, row.t);
+    let got = [m[0], m[1], m[2], m[3], m[4], tau[0], tau[1]];
+    let want = [row.x, row.y, row.theta, row.v, row.omega, row.tau_r, row.tau_l];
+    assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{got:?} != {want:?}");
+    // 20 Hz from t = 0
+    assert_eq!(scans, (t * 20.0 + 1e-9).floor() as u64 + 1);
+    // a reset restarts the lidar: the first scan again
+    let mut taken = false;
+    // SAFETY: live handles; the scan's ranges are read while the plant is not stepped.
+    unsafe {
+        assert_eq!(wmr_plant_reset(p), wmr_status::WMR_OK);
+        assert_eq!(wmr_plant_scan(p, &mut scan, &mut taken), wmr_status::WMR_OK);
+        assert!(taken && scan.time == 0.0 && scan.ranges_len == 720);
+        let ranges = std::slice::from_raw_parts(scan.ranges, scan.ranges_len);
+        assert!(ranges.iter().any(|r| r.is_finite()), "the posts are not seen");
+        wmr_controller_free(c);
+        wmr_plant_free(p);
+    }
+}

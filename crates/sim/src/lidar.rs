@@ -33,7 +33,6 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use wmr_core::math::deg;
 use wmr_nav::scan::Scan;
 use wmr_scenario::scenario::LidarParams;
 
@@ -71,8 +70,8 @@ impl Lidar {
     /// two beams gives one beam straight ahead; a NaN noise or dropout is taken as 0.
     pub fn new(params: &LidarParams, seed: u64, world: &World) -> Self {
         let n = params.beams.max(1);
-        let fov = deg(params.fov_deg);
-        let (angle_min, increment) = if n >= 2 { (-0.5 * fov, fov / (n - 1) as f64) } else { (0.0, 1.0) };
+        // the beams' geometry as the bindings describe the scenario's lidar (one definition)
+        let (angle_min, increment) = params.angles();
         let fan = Fan::new(angle_min, increment, n);
         let cast = FanCast::new(&fan, world);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -80,13 +79,12 @@ impl Lidar {
         let noise = (params.noise_std > 0.0).then(|| Normal::new(0.0, params.noise_std).ok()).flatten();
         let p = params.dropout;
         let dropout = (p > 0.0).then_some(if p >= 1.0 { u64::MAX } else { (p * 18_446_744_073_709_551_616.0) as u64 });
-        let [x, y, yaw_deg] = params.mount;
         Self {
             params: *params,
             ranges: vec![f32::INFINITY; fan.len()],
             fan,
             cast,
-            mount: [x, y, deg(yaw_deg)],
+            mount: params.mount_rad(),
             rng,
             noise,
             dropout,

@@ -129,7 +129,7 @@ fn _external_result(
         metrics = metrics.with_contacts();
     }
     if goal.is_some() {
-        metrics = metrics.with_early_end();
+        metrics = metrics.with_early_end(Vec::new());
     }
     let mut reached = false;
     let log_every = s.simulation.log_every.max(1);

@@ -1334,6 +1334,35 @@ impl PyController {
 #[pyclass(module = "wmr", name = "Plant")]
 struct PyPlant {
     plant: wmr_sim::SimPlant,
+    /// The scenario's lidar and the true world it scans (`[sensors.lidar]`).
+    lidar: Option<PlantLidar>,
+}
+
+/// A plant's simulated lidar, as `wmr run`'s simulator has it.
+struct PlantLidar {
+    params: wmr_scenario::scenario::LidarParams,
+    seed: u64,
+    world: wmr_sim::world::World,
+    lidar: wmr_sim::lidar::Lidar,
+    /// The tick whose scan question was answered last, and whether it took a scan.
+    asked: Option<(u64, bool)>,
+}
+
+impl PlantLidar {
+    fn of(s: &Scenario) -> Option<Self> {
+        let s = s.clone().resolve();
+        s.sensors.lidar.map(|params| {
+            let obstacles = wmr_scenario::build::obstacles(&s);
+            let world = wmr_sim::world::World::new(obstacles, wmr_sim::sim::world_reach(&s)).with_rays();
+            let seed = s.simulation.seed;
+            Self { lidar: wmr_sim::lidar::Lidar::new(&params, seed, &world), params, seed, world, asked: None }
+        })
+    }
+
+    fn restart(&mut self) {
+        self.lidar = wmr_sim::lidar::Lidar::new(&self.params, self.seed, &self.world);
+        self.asked = None;
+    }
 }
 
 #[pymethods]
@@ -1341,7 +1370,30 @@ impl PyPlant {
     #[new]
     fn new(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = session_scenario(py, scenario, None)?;
-        Ok(Self { plant: wmr_sim::SimPlant::new(&s) })
+        Ok(Self { plant: wmr_sim::SimPlant::new(&s), lidar: PlantLidar::of(&s) })
+    }
+
+    /// The scenario's simulated lidar at the current time, exactly as `wmr run` casts it (scan
+    /// `k` due at `k / rate`, taken at the first tick at or after it, from the true pose,
+    /// against every obstacle of the true world, with the scenario's noise and dropouts): the
+    /// ranges as a new float32 NumPy array (m, REP 117) when this tick takes a scan, else None.
+    /// Asking again at the same tick gives the same answer. Give the ranges to this tick's
+    /// `Controller.step(..., scan=ranges)`: the loop is then `wmr run`'s, bit for bit. Raises
+    /// `ValueError` when the scenario has no `[sensors.lidar]`.
+    fn scan<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, numpy::PyArray1<f32>>>> {
+        let l =
+            self.lidar.as_mut().ok_or_else(|| PyValueError::new_err("the scenario has no lidar ([sensors.lidar])"))?;
+        let k = self.plant.tick_index();
+        let took = match l.asked {
+            Some((tick, took)) if tick == k => took,
+            _ => {
+                let s = self.plant.state();
+                let took = l.lidar.scan_if_due(&l.world, [s.x, s.y, s.theta], self.plant.time());
+                l.asked = Some((k, took));
+                took
+            }
+        };
+        Ok(took.then(|| numpy::PyArray1::from_slice(py, l.lidar.view().ranges)))
     }
 
     /// What the sensors report at the current time: `(x, y, theta, v, omega)` (m, rad, m/s,
@@ -1364,6 +1416,9 @@ impl PyPlant {
     /// Back to `t = 0` and the initial state (the lidar's noise and schedule restart too).
     fn reset(&mut self) {
         self.plant.reset();
+        if let Some(l) = self.lidar.as_mut() {
+            l.restart();
+        }
     }
 
     /// The current time `k Ts`, s.
