@@ -27,6 +27,18 @@ static int passed, failed;
 
 static int has(const char *hay, const char *needle) { return strstr(hay, needle) != NULL; }
 
+/* Field by field (a memcmp would compare the struct's padding too). */
+static int same_diagnostics(const wmr_diagnostics *a, const wmr_diagnostics *b) {
+    int same = a->status == b->status && a->steps == b->steps && a->t == b->t && a->ref_x == b->ref_x &&
+               a->ref_y == b->ref_y && a->ref_heading == b->ref_heading && a->v_r == b->v_r &&
+               a->omega_r == b->omega_r && a->tau_r == b->tau_r && a->tau_l == b->tau_l && a->eso_v == b->eso_v &&
+               a->eso_omega == b->eso_omega && a->eso_f_v == b->eso_f_v && a->eso_f_omega == b->eso_f_omega &&
+               a->potential == b->potential && a->saturated == b->saturated &&
+               a->known_obstacles == b->known_obstacles;
+    for (int i = 0; i < 5; i++) same = same && a->measurement[i] == b->measurement[i];
+    return same;
+}
+
 int main(void) {
     wmr_controller *c = NULL;
     wmr_plant *p = NULL;
@@ -137,7 +149,7 @@ int main(void) {
     EXPECT(strcmp(wmr_status_name(12345), "WMR_UNKNOWN_STATUS") == 0);
 
     /* ---- scans and goals: a refused scan is its WMR_ERR_SCAN_* code, nothing written, the
-     * controller untouched (its diagnostics byte for byte the same) ---- */
+     * controller untouched (its diagnostics the same, field by field) ---- */
     EXPECT_STATUS(wmr_plant_scan(p, NULL, NULL), WMR_ERR_NULL_ARGUMENT);
     wmr_scan sc;
     bool taken = true;
@@ -188,7 +200,7 @@ int main(void) {
         EXPECT_STATUS(wmr_controller_step_scan(c, ts, m, 5, &bad, tau, 2), code);         \
         EXPECT(tau[0] == 42.0 && tau[1] == 42.0);                                          \
         EXPECT_STATUS(wmr_controller_diagnostics(c, &after), WMR_OK);                      \
-        EXPECT(memcmp(&before, &after, sizeof before) == 0);                               \
+        EXPECT(same_diagnostics(&before, &after));                                         \
     } while (0)
         REFUSED(bad.ranges_len = 180, WMR_ERR_SCAN_LENGTH_MISMATCH);
         REFUSED(bad.angle_max = WMR_PI, WMR_ERR_SCAN_LENGTH_MISMATCH);
