@@ -23,11 +23,15 @@ use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use wmr_core::{Drive, Measurement};
-use wmr_nav::session::StepStatus;
+use wmr_nav::goal::Goal;
+use wmr_nav::scan::{Scan, ScanError};
+use wmr_nav::session::{GoalError, StepStatus};
 use wmr_nav::Session;
 use wmr_scenario::build;
-use wmr_scenario::scenario::Drive as ScenarioDrive;
+use wmr_scenario::scenario::{Drive as ScenarioDrive, LidarParams};
 use wmr_scenario::Scenario;
+use wmr_sim::lidar::Lidar;
+use wmr_sim::world::World;
 use wmr_sim::SimPlant;
 
 /// What a call did. `WMR_OK` is 0; the `WMR_ERR_*` codes are failures of the call (nothing was
@@ -63,6 +67,14 @@ pub enum wmr_status {
     WMR_ERR_DRIVE = 9,
     /// A velocity given to [`wmr_plant_step_velocity`] is NaN or infinite; the plant is unchanged.
     WMR_ERR_NON_FINITE_VELOCITY = 10,
+    /// [`wmr_plant_scan`]: the scenario has no lidar (`[sensors.lidar]`).
+    WMR_ERR_NO_LIDAR = 11,
+    /// [`wmr_controller_set_goal`]: the controller follows a clock's reference; goals need a
+    /// scenario with `[reference] kind = "goal"`. Nothing changes.
+    WMR_ERR_NOT_A_GOAL_CONTROLLER = 12,
+    /// [`wmr_controller_set_goal`]: the goal's position or heading is infinite or NaN (a NaN
+    /// heading means "any heading"; NaN coordinates are refused). Nothing changes.
+    WMR_ERR_NON_FINITE_GOAL = 13,
     /// The time is NaN or infinite. Nothing changes.
     WMR_REJECTED_NON_FINITE_TIME = 100,
     /// A measurement is NaN or infinite. The observer assumes zero torque is applied.
@@ -75,6 +87,27 @@ pub enum wmr_status {
     WMR_REJECTED_TIME_SKIPPED = 103,
     /// The command came out NaN or infinite (the controller's state diverged): reset it.
     WMR_REJECTED_NON_FINITE_COMMAND = 104,
+    /// A scan given to [`wmr_controller_step_scan`] has no beams (`ranges_len` 0). Like every
+    /// `WMR_ERR_SCAN_*` code: the scan is refused, the step is not made, nothing is written
+    /// and the controller's state is unchanged (apply zero torque, or step again without it).
+    WMR_ERR_SCAN_EMPTY = 200,
+    /// The scan has more beams than the controller was built for
+    /// (`[controller.local_map] max_beams`).
+    WMR_ERR_SCAN_TOO_MANY_BEAMS = 201,
+    /// The scan's time, angles, range limits or mount are NaN or infinite.
+    WMR_ERR_SCAN_NON_FINITE_GEOMETRY = 202,
+    /// `angle_increment` is zero, or the beams span more than one turn.
+    WMR_ERR_SCAN_BAD_ANGLES = 203,
+    /// `range_min` is negative or not below `range_max`.
+    WMR_ERR_SCAN_BAD_RANGE_LIMITS = 204,
+    /// A range is negative and finite (REP 117 allows `+inf`, `-inf` and NaN, never a negative
+    /// distance); the message names the beam.
+    WMR_ERR_SCAN_NEGATIVE_RANGE = 205,
+    /// The scan's time is later than the step's `t`.
+    WMR_ERR_SCAN_FROM_THE_FUTURE = 206,
+    /// `ranges_len` is not the number of beams the angles describe,
+    /// `round((angle_max - angle_min) / angle_increment) + 1`.
+    WMR_ERR_SCAN_LENGTH_MISMATCH = 207,
 }
 
 impl wmr_status {
@@ -87,6 +120,19 @@ impl wmr_status {
             StepStatus::TimeNotIncreasing => wmr_status::WMR_REJECTED_TIME_NOT_INCREASING,
             StepStatus::TimeSkipped => wmr_status::WMR_REJECTED_TIME_SKIPPED,
             StepStatus::NonFiniteCommand => wmr_status::WMR_REJECTED_NON_FINITE_COMMAND,
+        }
+    }
+
+    fn of_scan(e: &ScanError) -> Self {
+        match e {
+            ScanError::Empty => wmr_status::WMR_ERR_SCAN_EMPTY,
+            ScanError::TooManyBeams(..) => wmr_status::WMR_ERR_SCAN_TOO_MANY_BEAMS,
+            ScanError::NonFiniteGeometry => wmr_status::WMR_ERR_SCAN_NON_FINITE_GEOMETRY,
+            ScanError::BadAngles => wmr_status::WMR_ERR_SCAN_BAD_ANGLES,
+            ScanError::BadRangeLimits => wmr_status::WMR_ERR_SCAN_BAD_RANGE_LIMITS,
+            ScanError::NegativeRange(_) => wmr_status::WMR_ERR_SCAN_NEGATIVE_RANGE,
+            ScanError::FromTheFuture(..) => wmr_status::WMR_ERR_SCAN_FROM_THE_FUTURE,
+            ScanError::LengthMismatch(..) => wmr_status::WMR_ERR_SCAN_LENGTH_MISMATCH,
         }
     }
 
@@ -103,6 +149,17 @@ impl wmr_status {
             wmr_status::WMR_NOT_STARTED => c"WMR_NOT_STARTED",
             wmr_status::WMR_ERR_DRIVE => c"WMR_ERR_DRIVE",
             wmr_status::WMR_ERR_NON_FINITE_VELOCITY => c"WMR_ERR_NON_FINITE_VELOCITY",
+            wmr_status::WMR_ERR_NO_LIDAR => c"WMR_ERR_NO_LIDAR",
+            wmr_status::WMR_ERR_NOT_A_GOAL_CONTROLLER => c"WMR_ERR_NOT_A_GOAL_CONTROLLER",
+            wmr_status::WMR_ERR_NON_FINITE_GOAL => c"WMR_ERR_NON_FINITE_GOAL",
+            wmr_status::WMR_ERR_SCAN_EMPTY => c"WMR_ERR_SCAN_EMPTY",
+            wmr_status::WMR_ERR_SCAN_TOO_MANY_BEAMS => c"WMR_ERR_SCAN_TOO_MANY_BEAMS",
+            wmr_status::WMR_ERR_SCAN_NON_FINITE_GEOMETRY => c"WMR_ERR_SCAN_NON_FINITE_GEOMETRY",
+            wmr_status::WMR_ERR_SCAN_BAD_ANGLES => c"WMR_ERR_SCAN_BAD_ANGLES",
+            wmr_status::WMR_ERR_SCAN_BAD_RANGE_LIMITS => c"WMR_ERR_SCAN_BAD_RANGE_LIMITS",
+            wmr_status::WMR_ERR_SCAN_NEGATIVE_RANGE => c"WMR_ERR_SCAN_NEGATIVE_RANGE",
+            wmr_status::WMR_ERR_SCAN_FROM_THE_FUTURE => c"WMR_ERR_SCAN_FROM_THE_FUTURE",
+            wmr_status::WMR_ERR_SCAN_LENGTH_MISMATCH => c"WMR_ERR_SCAN_LENGTH_MISMATCH",
             wmr_status::WMR_REJECTED_NON_FINITE_TIME => c"WMR_REJECTED_NON_FINITE_TIME",
             wmr_status::WMR_REJECTED_NON_FINITE_MEASUREMENT => c"WMR_REJECTED_NON_FINITE_MEASUREMENT",
             wmr_status::WMR_REJECTED_TIME_NOT_INCREASING => c"WMR_REJECTED_TIME_NOT_INCREASING",
@@ -136,6 +193,56 @@ pub struct wmr_plant {
     steps: u64,
     /// True for `robot.drive = "velocity"` ([`wmr_plant_step_velocity`]).
     velocity_driven: bool,
+    /// The scenario's lidar (`[sensors.lidar]`) and the true world it scans.
+    lidar: Option<PlantLidar>,
+}
+
+/// The simulated lidar of a plant, as `wmr run`'s simulator has it.
+struct PlantLidar {
+    params: LidarParams,
+    seed: u64,
+    world: World,
+    lidar: Lidar,
+    /// The tick whose scan question was answered last, and whether it took a scan.
+    asked: Option<(u64, bool)>,
+}
+
+impl PlantLidar {
+    fn new(params: LidarParams, seed: u64, world: World) -> Self {
+        Self { lidar: Lidar::new(&params, seed, &world), params, seed, world, asked: None }
+    }
+}
+
+/// A range scan, with `sensor_msgs/LaserScan`'s fields and REP 117's conventions: beam `i`
+/// points at `angle_min + i * angle_increment` (rad, counter-clockwise, in the sensor's frame,
+/// which sits at `mount` on the robot); `ranges[i]` is a distance in `[range_min, range_max]`
+/// (m), `+INFINITY` for no return within `range_max`, `-INFINITY` for something nearer than
+/// `range_min`, NaN for no reading (a finite range outside the limits is read as the infinity
+/// on its side; a negative one is an error). Given to [`wmr_controller_step_scan`]; written by
+/// [`wmr_plant_scan`].
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct wmr_scan {
+    /// When the scan was taken, s, on the controller's clock (the `t` of the steps); not later
+    /// than the step it is given with.
+    pub time: f64,
+    /// The first beam's angle, rad.
+    pub angle_min: f64,
+    /// The last beam's angle, rad: `ranges_len` must be
+    /// `round((angle_max - angle_min) / angle_increment) + 1`.
+    pub angle_max: f64,
+    /// The angle between two beams, rad (non-zero; negative for a clockwise scan).
+    pub angle_increment: f64,
+    /// The nearest distance the sensor measures, m (>= 0).
+    pub range_min: f64,
+    /// The farthest distance the sensor measures, m (> `range_min`).
+    pub range_max: f64,
+    /// The sensor's pose on the robot about P0: x (m, forward), y (m, left), yaw (rad).
+    pub mount: [f64; 3],
+    /// The ranges, m, one per beam (`float`, as in `LaserScan`). Read during the call only.
+    pub ranges: *const f32,
+    /// The number of ranges.
+    pub ranges_len: usize,
 }
 
 /// What the controller computed at its last accepted step ([`wmr_controller_diagnostics`]).
@@ -337,11 +444,22 @@ pub extern "C" fn wmr_status_name(status: u32) -> *const c_char {
         WMR_NOT_STARTED,
         WMR_ERR_DRIVE,
         WMR_ERR_NON_FINITE_VELOCITY,
+        WMR_ERR_NO_LIDAR,
+        WMR_ERR_NOT_A_GOAL_CONTROLLER,
+        WMR_ERR_NON_FINITE_GOAL,
         WMR_REJECTED_NON_FINITE_TIME,
         WMR_REJECTED_NON_FINITE_MEASUREMENT,
         WMR_REJECTED_TIME_NOT_INCREASING,
         WMR_REJECTED_TIME_SKIPPED,
         WMR_REJECTED_NON_FINITE_COMMAND,
+        WMR_ERR_SCAN_EMPTY,
+        WMR_ERR_SCAN_TOO_MANY_BEAMS,
+        WMR_ERR_SCAN_NON_FINITE_GEOMETRY,
+        WMR_ERR_SCAN_BAD_ANGLES,
+        WMR_ERR_SCAN_BAD_RANGE_LIMITS,
+        WMR_ERR_SCAN_NEGATIVE_RANGE,
+        WMR_ERR_SCAN_FROM_THE_FUTURE,
+        WMR_ERR_SCAN_LENGTH_MISMATCH,
     ];
     all.iter().find(|s| **s as u32 == status).map_or(c"WMR_UNKNOWN_STATUS".as_ptr(), |s| s.name().as_ptr())
 }
@@ -537,6 +655,87 @@ pub unsafe extern "C" fn wmr_controller_step_velocity(
     })
 }
 
+/// [`wmr_controller_step`] with the scan taken for this step (`docs/embedding.md`, "Scans"):
+/// the scan is checked first; a refused scan returns its `WMR_ERR_SCAN_*` code, the step is
+/// not made, nothing is written and the controller is unchanged. An accepted scan goes into
+/// the controller's local map (`sensors.perception = "lidar"`) with this step's measured pose,
+/// and the step runs as [`wmr_controller_step`] (same `WMR_REJECTED_*` answers; a rejected step
+/// drops the scan). A controller that knows its obstacles checks the scan and ignores it.
+/// Closing a loop with the scenario's plant, give each scan of [`wmr_plant_scan`] to the step
+/// of the same tick: the run is then `wmr run`'s, bit for bit. No allocation but the message of
+/// a refused scan.
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT` (`c`, `measurement`, `scan`, `scan->ranges` or `torques`
+/// NULL), `WMR_ERR_LENGTH` (as [`wmr_controller_step`]), `WMR_ERR_DRIVE` (a velocity-driven
+/// scenario), `WMR_ERR_SCAN_*`, `WMR_REJECTED_*`.
+///
+/// # Safety
+/// As [`wmr_controller_step`]; `scan` is NULL or readable, and `scan->ranges` is NULL or
+/// points to `scan->ranges_len` readable floats.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_step_scan(
+    c: *mut wmr_controller,
+    t: f64,
+    measurement: *const f64,
+    measurement_len: usize,
+    scan: *const wmr_scan,
+    torques: *mut f64,
+    torques_len: usize,
+) -> wmr_status {
+    if c.is_null() || measurement.is_null() || torques.is_null() || scan.is_null() {
+        set_error(Message::Static(c"wmr_controller_step_scan: a pointer argument is NULL"));
+        return wmr_status::WMR_ERR_NULL_ARGUMENT;
+    }
+    // SAFETY: checked non-NULL, readable by the caller's promise.
+    let sc = unsafe { *scan };
+    if sc.ranges.is_null() {
+        set_error(Message::Static(c"wmr_controller_step_scan: `scan->ranges` is NULL"));
+        return wmr_status::WMR_ERR_NULL_ARGUMENT;
+    }
+    if measurement_len != WMR_MEASUREMENT_LEN || torques_len != WMR_TORQUES_LEN {
+        set_error(Message::Static(c"wmr_controller_step_scan: measurement_len must be 5 and torques_len 2"));
+        return wmr_status::WMR_ERR_LENGTH;
+    }
+    guard(|| {
+        // SAFETY: checked non-NULL; a live handle used by this thread only (caller's promise).
+        let c = unsafe { &mut *c };
+        if c.session.params().drive != Drive::Torque {
+            return Err((
+                wmr_status::WMR_ERR_DRIVE,
+                Message::Static(
+                    c"wmr_controller_step_scan: the scenario's robot takes velocity commands (robot.drive = \"velocity\"): use wmr_controller_step_velocity",
+                ),
+            ));
+        }
+        // SAFETY: checked non-NULL and of length 5.
+        let m = unsafe { std::slice::from_raw_parts(measurement, WMR_MEASUREMENT_LEN) };
+        let m = Measurement { x: m[0], y: m[1], theta: m[2], v: m[3], omega: m[4] };
+        // SAFETY: checked non-NULL; `ranges_len` readable floats by the caller's promise.
+        let ranges = unsafe { std::slice::from_raw_parts(sc.ranges, sc.ranges_len) };
+        let view = Scan {
+            time: sc.time,
+            angle_min: sc.angle_min,
+            angle_increment: sc.angle_increment,
+            range_min: sc.range_min,
+            range_max: sc.range_max,
+            mount: sc.mount,
+            ranges,
+        };
+        let refused = |e: ScanError| {
+            (wmr_status::of_scan(&e), owned(format!("wmr_controller_step_scan: the scan is refused: {e}")))
+        };
+        view.check_angle_max(sc.angle_max).map_err(refused)?;
+        let step = c.session.step_with_scan(t, &m, &view).map_err(refused)?;
+        if step.status == StepStatus::Ok {
+            // SAFETY: checked non-NULL and of length 2, writable by the caller's promise.
+            let out = unsafe { std::slice::from_raw_parts_mut(torques, WMR_TORQUES_LEN) };
+            out.copy_from_slice(&step.wheels);
+            return Ok(());
+        }
+        Err((wmr_status::of_step(step.status), Message::Static(rejection(step.status))))
+    })
+}
+
 /// What the scenario's robot takes as its command: `*out` = [`WMR_DRIVE_TORQUE`] (wheel
 /// torques, [`wmr_controller_step`]) or [`WMR_DRIVE_VELOCITY`] (a body velocity,
 /// [`wmr_controller_step_velocity`]).
@@ -558,6 +757,45 @@ pub unsafe extern "C" fn wmr_controller_drive(c: *const wmr_controller, out: *mu
         unsafe { *out = drive };
         Ok(())
     })
+}
+
+/// Go to the goal `(x, y)` (m) from the next step on, arriving with `heading` (rad; NaN: any
+/// heading), with the scenario's tolerance and speed limit: the controller's goal planner
+/// forgets its path and plans a new one at the next step (what RViz's "2D Goal Pose" asks of
+/// a navigation stack). `wmr_controller_reset` goes back to the scenario's goal.
+///
+/// Errors (nothing changes): `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_NOT_A_GOAL_CONTROLLER` (the
+/// scenario's reference is not `kind = "goal"`), `WMR_ERR_NON_FINITE_GOAL` (`x` or `y` NaN or
+/// infinite, `heading` infinite).
+///
+/// # Safety
+/// `c` is NULL or a live handle used by no other thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_set_goal(c: *mut wmr_controller, x: f64, y: f64, heading: f64) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let c = unsafe { c.as_mut() }.ok_or_else(|| null(c"wmr_controller_set_goal: `c` is NULL"))?;
+        let Some(old) = c.session.goal().map(|g| *g.goal()) else {
+            return Err(goal_error(GoalError::NotAGoalSession));
+        };
+        let heading = if heading.is_nan() { None } else { Some(heading) };
+        c.session.set_goal(Goal { position: [x, y], heading, ..old }).map_err(goal_error)
+    })
+}
+
+fn goal_error(e: GoalError) -> Fail {
+    match e {
+        GoalError::NotAGoalSession => (
+            wmr_status::WMR_ERR_NOT_A_GOAL_CONTROLLER,
+            Message::Static(
+                c"this controller follows a clock's reference: goals need a scenario with [reference] kind = \"goal\"",
+            ),
+        ),
+        GoalError::NonFinite => (
+            wmr_status::WMR_ERR_NON_FINITE_GOAL,
+            Message::Static(c"the goal's x, y or heading is not finite (NaN heading: any)"),
+        ),
+    }
 }
 
 fn rejection(s: StepStatus) -> &'static CStr {
@@ -696,7 +934,17 @@ pub unsafe extern "C" fn wmr_controller_diagnostics(c: *const wmr_controller, ou
 // ---- plant -----------------------------------------------------------------------------------
 
 fn plant_of(s: &Scenario) -> wmr_plant {
-    wmr_plant { plant: SimPlant::new(s), steps: s.ticks(), velocity_driven: s.robot.drive == ScenarioDrive::Velocity }
+    let s = s.clone().resolve();
+    let lidar = s.sensors.lidar.map(|p| {
+        let world = World::new(build::obstacles(&s), wmr_sim::sim::world_reach(&s)).with_rays();
+        PlantLidar::new(p, s.simulation.seed, world)
+    });
+    wmr_plant {
+        plant: SimPlant::new(&s),
+        steps: s.ticks(),
+        velocity_driven: s.robot.drive == ScenarioDrive::Velocity,
+        lidar,
+    }
 }
 
 /// Make the simulated plant of a scenario's TOML text (as [`wmr_controller_new_from_toml`],
@@ -890,6 +1138,9 @@ pub unsafe extern "C" fn wmr_plant_reset(p: *mut wmr_plant) -> wmr_status {
         // SAFETY: NULL or a live handle (caller's promise).
         let p = unsafe { p.as_mut() }.ok_or_else(|| null(c"wmr_plant_reset: `p` is NULL"))?;
         p.plant.reset();
+        if let Some(l) = p.lidar.take() {
+            p.lidar = Some(PlantLidar::new(l.params, l.seed, l.world));
+        }
         Ok(())
     })
 }
@@ -921,6 +1172,102 @@ pub unsafe extern "C" fn wmr_plant_clock(
             }
             if let Some(o) = steps.as_mut() {
                 *o = p.steps;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The scenario's simulated lidar (`[sensors.lidar]`) at the current time, exactly as `wmr run`
+/// casts it: scan `k` is due at `k / rate`, taken at the first tick at or after that time, from
+/// the robot's true pose at the tick, against every obstacle of the true world, with the
+/// scenario's noise and dropouts (`docs/worlds.md`). If this tick takes a scan, `*taken` is
+/// true and `*out` describes it: `out->ranges` points into the plant's own buffer, valid until
+/// the next `wmr_plant_step`, `_reset` or `_free`; give it to this tick's
+/// [`wmr_controller_step_scan`]. Otherwise `*taken` is false and `*out` is not written. Asking
+/// again at the same tick gives the same answer (the scan is cast once). No allocation.
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT`, `WMR_ERR_NO_LIDAR` (the scenario has no `[sensors.lidar]`).
+///
+/// # Safety
+/// `p` is NULL or a live handle; `out` and `taken` are NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_plant_scan(p: *mut wmr_plant, out: *mut wmr_scan, taken: *mut bool) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let p = unsafe { p.as_mut() }.ok_or_else(|| null(c"wmr_plant_scan: `p` is NULL"))?;
+        if out.is_null() || taken.is_null() {
+            return Err(null(c"wmr_plant_scan: `out` or `taken` is NULL"));
+        }
+        let Some(l) = p.lidar.as_mut() else {
+            return Err((
+                wmr_status::WMR_ERR_NO_LIDAR,
+                Message::Static(c"wmr_plant_scan: the scenario has no lidar ([sensors.lidar])"),
+            ));
+        };
+        let k = p.plant.tick_index();
+        let took = match l.asked {
+            Some((tick, took)) if tick == k => took,
+            _ => {
+                let s = p.plant.state();
+                let took = l.lidar.scan_if_due(&l.world, [s.x, s.y, s.theta], p.plant.time());
+                l.asked = Some((k, took));
+                took
+            }
+        };
+        // SAFETY: non-NULL and writable (caller's promise).
+        unsafe { *taken = took };
+        if took {
+            let v = l.lidar.view();
+            let value = wmr_scan {
+                time: v.time,
+                angle_min: v.angle_min,
+                angle_max: v.angle(v.ranges.len().saturating_sub(1)),
+                angle_increment: v.angle_increment,
+                range_min: v.range_min,
+                range_max: v.range_max,
+                mount: v.mount,
+                ranges: v.ranges.as_ptr(),
+                ranges_len: v.ranges.len(),
+            };
+            // SAFETY: non-NULL and writable (caller's promise).
+            unsafe { out.write(value) };
+        }
+        Ok(())
+    })
+}
+
+/// The controller's goal: `x`, `y` (m), `heading` (rad, NaN for any), `tolerance` (m). Any
+/// output may be NULL. `wmr run` ends a goal run at the first tick the robot's true position
+/// is within `tolerance` of the goal; a loop that mirrors it stops there too.
+///
+/// Errors: `WMR_ERR_NULL_ARGUMENT` (`c` NULL), `WMR_ERR_NOT_A_GOAL_CONTROLLER`.
+///
+/// # Safety
+/// `c` is NULL or a live handle; each output is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wmr_controller_goal(
+    c: *const wmr_controller,
+    x: *mut f64,
+    y: *mut f64,
+    heading: *mut f64,
+    tolerance: *mut f64,
+) -> wmr_status {
+    guard(|| {
+        // SAFETY: NULL or a live handle (caller's promise).
+        let c = unsafe { c.as_ref() }.ok_or_else(|| null(c"wmr_controller_goal: `c` is NULL"))?;
+        let g = *c.session.goal().ok_or_else(|| goal_error(GoalError::NotAGoalSession))?.goal();
+        // SAFETY: each is NULL or writable (caller's promise).
+        unsafe {
+            for (o, v) in [
+                (x, g.position[0]),
+                (y, g.position[1]),
+                (heading, g.heading.unwrap_or(f64::NAN)),
+                (tolerance, g.tolerance),
+            ] {
+                if let Some(o) = o.as_mut() {
+                    *o = v;
+                }
             }
         }
         Ok(())
