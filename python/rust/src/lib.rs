@@ -1350,7 +1350,12 @@ impl PyController {
     }
 
     fn __repr__(&self) -> String {
-        format!("Controller(drive={:?}, status={:?}, steps={})", self.drive(), self.session.status().name(), self.session.diagnostics().steps)
+        format!(
+            "Controller(drive={:?}, status={:?}, steps={})",
+            self.drive(),
+            self.session.status().name(),
+            self.session.diagnostics().steps
+        )
     }
 }
 
@@ -1362,8 +1367,7 @@ impl PyController {
         if is_velocity == velocity {
             return Ok(());
         }
-        let (drive, takes) =
-            if is_velocity { ("velocity", "velocity commands") } else { ("torque", "wheel torques") };
+        let (drive, takes) = if is_velocity { ("velocity", "velocity commands") } else { ("torque", "wheel torques") };
         Err(PyValueError::new_err(format!(
             "Controller.{called}: the scenario's robot takes {takes} (robot.drive = \"{drive}\"): call {instead}"
         )))
