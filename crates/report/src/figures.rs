@@ -610,7 +610,7 @@ pub(crate) fn fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, input: &Re
         polygon: s.robot.footprint.as_deref(),
     };
     draw_footprints(&mut chart, &fp, r)?;
-    draw_ends(&mut chart, rows, diverged(&input.summary), true, r)?;
+    draw_ends(&mut chart, rows, diverged(input.summary), true, r)?;
     if rows.is_empty() {
         chart.plotting_area().draw(&Text::new(
             "no trajectory rows".to_string(),
@@ -1122,7 +1122,7 @@ pub(crate) fn compare_path<DB: DrawingBackend>(
         dashed(&mut c, p, colour::GREY.stroke_width(2), (i == 0).then_some("reference"), r)?;
     }
     for (i, (run, p)) in runs.iter().zip(&paths).enumerate() {
-        let status = if diverged(&run.summary) { " (diverged)" } else { "" };
+        let status = if diverged(run.summary) { " (diverged)" } else { "" };
         line(&mut c, p, run_colour(i).stroke_width(2), Some(&format!("{}{status}", run.label)), r)?;
         if let Some(end) = p.iter().rev().find(|p| finite(**p)).filter(|p| inside(**p, r)) {
             c.draw_series(std::iter::once(
