@@ -28,7 +28,7 @@ LAYERS = [
     (6, ["wmr-report"]),
     (7, ["wmr-wasm", "wmr-ffi", "wmr-ros2", "wmr-python", "wmr-fuzz"]),
     (8, ["wmr-playground"]),
-    (9, ["wmr-cli"]),
+    (9, ["wmr-cli", "wmr-bench"]),
 ]
 # crates outside the main workspace, read by their manifests
 EXTRA = ["python/rust/Cargo.toml", "firmware/Cargo.toml", "fuzz/Cargo.toml"]

@@ -6,7 +6,6 @@
 
 use wmr_core::controller::KinematicLaw;
 use wmr_core::footprint::Footprint;
-use wmr_core::geometry::Polygon;
 use wmr_core::math::deg;
 use wmr_core::reference::{Circle, Goal, Lemniscate, Line, Sinusoid};
 use wmr_core::{Avoidance, ControllerParams, Drive, LawParams, Measurement, Obstacle, Plant, RobotParams};
@@ -68,10 +67,7 @@ pub fn controller_params(s: &Scenario) -> ControllerParams {
 
 /// The robot's footprint: the polygon of `robot.footprint` (validated convex), or a point.
 pub fn footprint(s: &Scenario) -> Footprint {
-    match s.robot.footprint.as_deref().map(Polygon::new) {
-        Some(Ok(p)) => Footprint::polygon(p),
-        _ => Footprint::Point,
-    }
+    s.footprint()
 }
 
 /// The plant (true parameters) of a scenario.

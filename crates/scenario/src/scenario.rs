@@ -880,6 +880,17 @@ pub struct CompareCfg {
 }
 
 impl Scenario {
+    /// The robot's footprint for the controller and the true world: the `robot.footprint`
+    /// polygon (vertices in the robot frame about P0, m), or a point robot (the paper's, and any
+    /// polygon validation refuses).
+    pub fn footprint(&self) -> wmr_core::footprint::Footprint {
+        use wmr_core::footprint::Footprint;
+        match self.robot.footprint.as_deref().map(wmr_core::geometry::Polygon::new) {
+            Some(Ok(p)) => Footprint::polygon(p),
+            _ => Footprint::Point,
+        }
+    }
+
     /// Number of control ticks `N = round(T / Ts)`; the run has `N + 1` ticks, `k = 0..=N`.
     pub fn ticks(&self) -> u64 {
         (self.simulation.duration / self.simulation.step).round() as u64

@@ -440,7 +440,7 @@ fn avoidance_and_start(s: &Scenario, v: &mut Checks) {
         return;
     }
     let start = [r.initial.x, r.initial.y];
-    let fp = crate::build::footprint(s);
+    let fp = s.footprint();
     let body = (fp.outer_radius() > 0.0 && r.initial.heading_deg.is_finite())
         .then(|| fp.place(start, r.initial.heading_deg.to_radians().sin_cos()));
     let mut names: Vec<&str> = Vec::new();
