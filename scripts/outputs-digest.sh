@@ -7,7 +7,7 @@
 #
 # It runs `wmr sweep sweeps/ci-clutter.toml` (50 episodes), a two-density `wmr study`,
 # `wmr run complex --law enhanced --mcap`, `wmr run corridor --law dwa` and `wmr compare` of
-# three scenarios under four laws, with wall-clock values zeroed. Replay commands in reports
+# three scenarios under four laws (paper, pd, enhanced, dwa), with wall-clock values zeroed. Replay commands in reports
 # name their output folder, so use the same OUT path for both builds (or compare after
 # replacing it).
 set -euo pipefail
@@ -19,7 +19,7 @@ rm -rf "$O"; mkdir -p "$O"
 "$W" run complex --law enhanced --out "$O/run/complex-enh" -q --mcap --mcap-every 10
 "$W" run corridor --law dwa --out "$O/run/corridor-dwa" -q
 "$W" study sweeps/ci-clutter.toml --densities 0.1,0.2 --out "$O/study" --threads 2 --set simulation.duration=20 >/dev/null 2>&1
-"$W" compare complex corridor paper --laws eso,pd,enhanced,dwa --out "$O/compare" >/dev/null 2>&1
+"$W" compare complex corridor paper --laws paper,pd,enhanced,dwa --out "$O/compare" >/dev/null 2>&1
 find "$O" -type f \( -name '*.json' -o -name '*.html' -o -name '*.md' \) -print0 | xargs -0 sed -i -E \
   -e 's/"wall_seconds": ?[-0-9.eE+]+/"wall_seconds": 0/g' \
   -e 's#(wall_seconds</code></td><td class="num">)[^<]*#\10#g' \
