@@ -287,6 +287,41 @@ mod tests {
     }
 
     #[test]
+    fn a_gap_a_few_centimetres_wider_than_the_robot_stays_open_when_optimistic() {
+        // a wall of touching cylinders (r = 0.075 m, 0.15 m apart) across the way, with one gap
+        // of 0.45 m between surfaces at y = 0; a robot of inner radius 0.165 m and d_s = 0.05 m
+        // keeps a clearance of 0.01 m at the gap's middle, which no 0.1 m cell centre reaches
+        let avoid = Avoidance { d_s: 0.05, d_d: 0.3 };
+        let wall: Vec<Obstacle> = (-20..=20)
+            .filter(|i: &i32| i.abs() >= 2)
+            .map(|i| {
+                let y = 0.15 * i as f64;
+                Obstacle::new(Shape::Circle { center: [3.0, y], radius: 0.075 }, avoid)
+            })
+            .collect();
+        let world = ObstacleMap::new(wall, None, 0.25).with_safety_range(1.0);
+        let m = Measurement { x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0 };
+        let plan = |optimistic: bool| {
+            let mut s = settings();
+            s.plan.hard_clearance = 0.005;
+            s.plan.inflate = 0.165;
+            s.plan.optimistic = optimistic;
+            let mut gp = GoalPlanner::new(goal(1.0), s);
+            gp.update(0.0, &m, &world);
+            gp.path().to_vec()
+        };
+        // the centre test closes it: no way, the straight line into the wall
+        assert_eq!(plan(false), [[0.0, 0.0], [6.0, 0.0]]);
+        // the optimistic test keeps it open: the way crosses the wall through the gap
+        let path = plan(true);
+        assert!(path.len() >= 2 && path[path.len() - 1] == [6.0, 0.0], "{path:?}");
+        let crossing = path.windows(2).find(|w| (w[0][0] - 3.0) * (w[1][0] - 3.0) <= 0.0).expect("crosses x = 3");
+        let y = crossing[0][1]
+            + (crossing[1][1] - crossing[0][1]) * (3.0 - crossing[0][0]) / (crossing[1][0] - crossing[0][0]);
+        assert!(y.abs() < 0.1, "crosses at y = {y}: {path:?}");
+    }
+
+    #[test]
     fn waits_for_a_slow_robot_and_goes_around_a_wall() {
         // a wall across the way, with a way around its end
         let wall: Vec<Obstacle> = (0..12)
