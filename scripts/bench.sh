@@ -14,3 +14,18 @@ for b in "wmr-bench core_pieces" "wmr-bench potential" "wmr-bench paper" "wmr-be
   echo "== cargo bench -p $1 --bench $2"
   cargo bench -q -p "$1" --bench "$2" "${quick[@]}" 2>/dev/null | grep -E "time:|thrpt:" -B0 | sed 's/^/  /' || true
 done
+# MuJoCo as the plant (issue 13's figure: a 60 s paper-traction run, model, settling, loop and
+# Result, under 3 s): wall and CPU time of one run per law, when a Python with wmr and mujoco is
+# given (PYTHON=/path/to/venv/bin/python scripts/bench.sh).
+if [ -n "${PYTHON:-}" ] && "$PYTHON" -c "import mujoco, wmr.mujoco" 2>/dev/null; then
+  echo "== MuJoCo: 60 s of paper-traction (60 000 ticks)"
+  "$PYTHON" - <<'PY'
+import time
+import wmr.mujoco as wm
+wm.run("paper-traction", "paper")  # warm: imports, first model compile
+for law in ("paper", "enhanced"):
+    t0, c0 = time.perf_counter(), time.process_time()
+    r = wm.run("paper-traction", law)
+    print(f"  {law:9s} wall {time.perf_counter() - t0:5.2f} s  cpu {time.process_time() - c0:5.2f} s  ({r.status})")
+PY
+fi

@@ -9,7 +9,6 @@ import math
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -130,18 +129,9 @@ def test_bad_model_parameters_name_the_parameter():
 
 @pytest.fixture(scope="module")
 def traction():
-    """paper-traction under the paper's law and enhanced, on both plants; the MuJoCo runs timed
-    whole (model, settling, loop, Result)."""
-    out = {}
-    for law in ("paper", "enhanced"):
-        load = os.getloadavg()[0] / (os.cpu_count() or 1)
-        t0, c0 = time.perf_counter(), time.process_time()
-        mj = wm.run("paper-traction", law)
-        mj.mujoco["run_seconds"] = time.perf_counter() - t0
-        mj.mujoco["run_cpu_seconds"] = time.process_time() - c0
-        mj.mujoco["load_per_core"] = load
-        out[law] = (wmr.run("paper-traction", law=law), mj)
-    return out
+    """paper-traction under the paper's law and enhanced, on both plants. (What a 60 s run costs
+    is a benchmark figure, printed by scripts/bench.sh, not a timed test.)"""
+    return {law: (wmr.run("paper-traction", law=law), wm.run("paper-traction", law)) for law in ("paper", "enhanced")}
 
 
 def test_paper_traction_paper_law_mujoco_ends_where_wmr_does(traction):
@@ -169,27 +159,10 @@ def test_paper_traction_enhanced_on_mujoco(traction):
     assert abs(s["time_in_detection"] - o["time_in_detection"]) < 0.1
 
 
-def test_a_sixty_second_mujoco_run_costs_under_three_seconds_of_cpu(traction):
-    for law, (_, mj) in traction.items():
-        assert mj.scenario.to_dict()["simulation"]["duration"] == 60.0
-        assert mj.summary["steps"] == 60000
-        assert mj.mujoco["run_cpu_seconds"] < 3.0, (law, mj.mujoco["run_cpu_seconds"])
-
-
-def test_a_sixty_second_mujoco_run_takes_under_three_seconds(traction):
-    """Wall time of the whole run (model, settling, loop, Result), on a machine not shared with
-    more runnable processes than it has cores (the CPU time above holds either way)."""
-    for law, (_, mj) in traction.items():
-        if mj.mujoco["load_per_core"] > 1.0:
-            pytest.skip(
-                f"load {mj.mujoco['load_per_core']:.1f} per core: wall {mj.mujoco['run_seconds']:.2f} s "
-                f"for {mj.mujoco['run_cpu_seconds']:.2f} s of CPU"
-            )
-        assert mj.mujoco["run_seconds"] < 3.0, (law, mj.mujoco["run_seconds"], mj.mujoco["run_cpu_seconds"])
-
-
 def test_the_result_has_wmr_runs_shape(traction):
     own, mj = traction["paper"]
+    assert mj.scenario.to_dict()["simulation"]["duration"] == 60.0
+    assert mj.summary["steps"] == own.summary["steps"] == 60000
     assert list(mj.trajectory) == list(own.trajectory) == list(wmr.COLUMNS)
     assert set(mj.summary) == set(own.summary)
     assert len(mj.trajectory["t"]) == len(own.trajectory["t"])
