@@ -542,12 +542,17 @@ impl Controller {
 
 /// The speed interval's lower end raised to `-limit` (m/s) when a reverse limit is set; where
 /// the barriers ask for backing off faster than that (the interval's upper end below `-limit`),
-/// the interval shrinks to its upper end: the slowest backward speed the barriers allow.
+/// the interval shrinks to `-limit`: the robot backs off, but no faster than the limit.
 #[inline]
 fn reverse_bound(si: &mut crate::safety::SpeedInterval, limit: Option<f64>) {
     if let Some(r) = limit {
         if si.lo < -r {
-            si.lo = (-r).min(si.hi);
+            // a barrier ahead asking to back off faster than `r` gets `r`: backing blind into
+            // what the sensor cannot see is worse than staying a little inside d_s
+            si.lo = -r;
+            if si.hi < si.lo {
+                si.hi = si.lo;
+            }
         }
     }
 }
@@ -562,10 +567,10 @@ mod tests {
         let mut a = si(-1.0, 1.0);
         reverse_bound(&mut a, Some(0.2));
         assert_eq!((a.lo, a.hi), (-0.2, 1.0));
-        // a mover coming at the robot asks for backing off faster than the limit: the slowest the barriers allow
+        // a barrier ahead asks for backing off faster than the limit: the limit
         let mut b = si(-1.0, -0.5);
         reverse_bound(&mut b, Some(0.2));
-        assert_eq!((b.lo, b.hi), (-0.5, -0.5));
+        assert_eq!((b.lo, b.hi), (-0.2, -0.2));
         let mut c = si(-1.0, 1.0);
         reverse_bound(&mut c, None);
         assert_eq!((c.lo, c.hi), (-1.0, 1.0));

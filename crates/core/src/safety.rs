@@ -361,8 +361,12 @@ pub struct SpeedInterval {
 }
 
 /// Speeds `v` with `v (h . n_i) >= rhs_i` for every condition and `|v| <= speed_limit` (m/s).
-/// If they contradict each other, the interval shrinks to the single speed that violates the
-/// worst of them least.
+/// A condition that asks for more than `speed_limit` (a violated barrier whose normal is nearly
+/// across the heading: `rhs / (h . n)` grows without bound) asks for `speed_limit`. If the
+/// conditions contradict each other (`lo > hi`: one asks to move away from an obstacle, another
+/// not to move towards one), the interval shrinks to the speed between the two demands nearest
+/// standstill: the robot stops rather than driving into one obstacle to get away from another
+/// (the turning rate is left to resolve it).
 #[inline]
 pub fn speed_interval(b: &[Barrier], h: Vec2, speed_limit: f64) -> SpeedInterval {
     let mut s = SpeedInterval { lo: -speed_limit, hi: speed_limit, lo_obstacle: false, hi_obstacle: false };
@@ -371,21 +375,21 @@ pub fn speed_interval(b: &[Barrier], h: Vec2, speed_limit: f64) -> SpeedInterval
         if a > 1e-9 {
             let v = c.rhs / a;
             if v > s.lo {
-                s.lo = v;
+                s.lo = if v < speed_limit { v } else { speed_limit };
                 s.lo_obstacle = true;
             }
         } else if a < -1e-9 {
             let v = c.rhs / a;
             if v < s.hi {
-                s.hi = v;
+                s.hi = if v > -speed_limit { v } else { -speed_limit };
                 s.hi_obstacle = true;
             }
         }
     }
     if s.lo > s.hi {
-        let mid = 0.5 * (s.lo + s.hi);
-        s.lo = mid;
-        s.hi = mid;
+        let v = clamp_to(0.0, s.hi, s.lo);
+        s.lo = v;
+        s.hi = v;
     }
     s
 }
@@ -512,6 +516,22 @@ mod tests {
             }
         }
 
+        /// Conditions that contradict each other give the one speed between their demands that
+        /// is nearest standstill: never a dash towards one obstacle to get away from another.
+        #[test]
+        fn contradicting_conditions_give_the_speed_nearest_standstill(r0 in 0.01f64..2.0, r1 in -0.5f64..2.0) {
+            // behind (normal along the heading): v >= r0 ; ahead: -v >= r1, i.e. v <= -r1
+            let b = [Barrier { n: [1.0, 0.0], rhs: r0, k: 0.0 }, Barrier { n: [-1.0, 0.0], rhs: r1, k: 0.0 }];
+            let s = speed_interval(&b, [1.0, 0.0], 1.0);
+            let (lo, hi) = (r0.min(1.0), (-r1).max(-1.0));
+            if lo > hi {
+                let want = if hi > 0.0 { hi } else if lo < 0.0 { lo } else { 0.0 };
+                proptest::prop_assert_eq!((s.lo, s.hi), (want, want));
+            } else {
+                proptest::prop_assert_eq!((s.lo, s.hi), (lo, hi));
+            }
+        }
+
         /// Every speed in the interval satisfies every condition along the heading.
         #[test]
         fn speeds_in_the_interval_are_safe(a0 in 0.0f64..6.3, a1 in 0.0f64..6.3, r0 in -1.0f64..0.2,
@@ -520,7 +540,8 @@ mod tests {
             let b = [mk(a0, r0), mk(a1, r1)];
             let h = [libm::cos(th), libm::sin(th)];
             let s = speed_interval(&b, h, 1.0);
-            proptest::prop_assert!(s.lo <= s.hi && s.hi <= 1.0 && s.lo >= -1.0 - 1e-12 || s.lo == s.hi);
+            // never past the speed limit, however a violated barrier leans across the heading
+            proptest::prop_assert!(s.lo <= s.hi && s.hi <= 1.0 && s.lo >= -1.0);
             if r0 <= 0.0 && r1 <= 0.0 {
                 // zero is always safe then: the interval is not empty
                 let v = s.lo + f * (s.hi - s.lo);
