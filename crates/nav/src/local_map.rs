@@ -46,11 +46,17 @@ wmr_core::params! {
         cell: f64 = 0.05; "m", Valid::POSITIVE;
         /// The side of the square window kept around the robot.
         window: f64 = 12.0; "m", Valid::POSITIVE;
-        /// How long a point is kept after its last hit.
-        persistence: f64 = 3.0; "s", Valid::POSITIVE;
-        /// The radius of the disc each point stands for: the lidar's noise and the gaps between
-        /// beams (the true surface between two hits can be nearer than either).
-        point_radius: f64 = 0.05; "m", Valid::NON_NEGATIVE;
+        /// How long a point is kept after its last hit. Inside the field of view a point is
+        /// hit again at every scan or cleared by the beams that look through it, so this is the
+        /// memory of what the lidar cannot see now (behind the robot, or hidden behind something
+        /// nearer): long, since a robot working its way through a narrow place for a minute
+        /// backs and turns into what it saw a minute ago. What moves is forgotten after
+        /// `mover_persistence`.
+        persistence: f64 = 60.0; "s", Valid::POSITIVE;
+        /// The radius of the disc each point stands for: the lidar's noise (about 2 sigma of a
+        /// 1 cm lidar) and the gaps between beams (the true surface between two hits can be
+        /// nearer than either: under 1 mm for 720 beams over 270 degrees at 2 m).
+        point_radius: f64 = 0.02; "m", Valid::NON_NEGATIVE;
         /// How far past a point the beams must reach to clear it.
         clear_margin: f64 = 0.1; "m", Valid::NON_NEGATIVE;
         /// The number of directions around the robot in which the nearest point is handed to
@@ -500,7 +506,7 @@ mod tests {
         }
         // the nearest point is handed to the controller: clearance from (0.5, 0) is 0.4 - d_s - r_p
         let c = map.clearance([0.5, 0.0], 0.0, 2.0);
-        assert!((c - (0.4 - 0.05 - 0.05)).abs() < 2e-3, "{c}");
+        assert!((c - (0.4 - 0.05 - 0.02)).abs() < 2e-3, "{c}");
         assert!(!map.nearby_points().is_empty());
         // the first post moves away: the next scan sees through where it was and clears it
         cast([0.0, 0.0], &posts[1..], 720, &mut r);
@@ -510,7 +516,9 @@ mod tests {
         let empty = vec![f32::NAN; 720];
         map.integrate(&scan(&empty, 1.0), [0.0, 0.0, 0.0]);
         assert!(map.points() > 0);
-        map.integrate(&scan(&empty, 3.2), [0.0, 0.0, 0.0]);
+        map.integrate(&scan(&empty, 60.0), [0.0, 0.0, 0.0]);
+        assert!(map.points() > 0, "kept for the 60 s of persistence");
+        map.integrate(&scan(&empty, 60.2), [0.0, 0.0, 0.0]);
         assert_eq!(map.points(), 0);
     }
 
