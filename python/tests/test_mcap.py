@@ -276,3 +276,73 @@ def test_run_without_mcap_writes_no_recording(cli, tmp_path):
     assert not (tmp_path / "o" / "run.mcap").exists()
     p = cli("run", "paper", "--mcap-every", "5", "--out", "o", "-q")
     assert p.returncode == 2 and "--mcap" in p.stderr
+
+
+def test_a_lidar_run_records_the_controllers_local_map(wmr_bin, tmp_path):
+    """`wmr run scenarios/narrow.toml --mcap` (nothing known but scans): `/wmr/controller/map`
+    is a valid `foxglove.Grid` at 2 Hz in the world frame whose base64 cells are 0 or 100 on the
+    map's 5 cm lattice, every occupied cell within a point's disc of a true obstacle's surface
+    (the map holds lidar returns), and `/wmr/controller/path` the planner's line strip; every
+    message is valid against its schema."""
+    import base64
+    import subprocess
+
+    d = tmp_path / "narrow"
+    p = subprocess.run(
+        [str(wmr_bin), "run", str(REPO / "scenarios" / "narrow.toml"), "--out", str(d), "--mcap", "-q",
+         "--set", "simulation.duration=2.0"],
+        capture_output=True, text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    scenario = wmr.load(str(REPO / "scenarios" / "narrow.toml")).to_dict()
+    circles = [(o["center"], o["radius"]) for o in scenario["obstacles"]]
+    validators, maps, plans, scans = {}, [], [], 0
+    with open(d / "run.mcap", "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        topics = {ch.topic: summary.schemas[ch.schema_id].name for ch in summary.channels.values()}
+        assert topics["/wmr/controller/map"] == "foxglove.Grid"
+        assert topics["/wmr/controller/path"] == "foxglove.SceneUpdate"
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            if schema.id not in validators:
+                s = json.loads(schema.data)
+                assert schema.data == schema_file(schema.name).read_bytes(), schema.name
+                jsonschema.validators.validator_for(s).check_schema(s)
+                validators[schema.id] = jsonschema_rs.validator_for(s)
+            msg = json.loads(message.data)
+            if not validators[schema.id].is_valid(msg):
+                validators[schema.id].validate(msg)
+            if channel.topic == "/wmr/controller/map":
+                maps.append((message.log_time, msg))
+            elif channel.topic == "/wmr/controller/path":
+                plans.append((message.log_time, msg))
+            elif channel.topic == "/wmr/scan":
+                scans += 1
+    assert scans == 41
+    assert [t for t, _ in maps] == [k * 500_000_000 for k in range(5)]
+    assert [t for t, _ in plans] == [t for t, _ in maps]
+    occupied, gaps = 0, []
+    for _, m in maps:
+        assert m["frame_id"] == "world" and m["cell_stride"] == 1
+        assert m["fields"] == [{"name": "occupied", "offset": 0, "type": 1}]
+        h, nx = m["cell_size"]["x"], m["column_count"]
+        assert h == m["cell_size"]["y"] == 0.05 and m["row_stride"] == nx
+        cells = base64.b64decode(m["data"], validate=True)
+        assert len(cells) % nx == 0 and set(cells) <= {0, 100}
+        x0, y0 = m["pose"]["position"]["x"], m["pose"]["position"]["y"]
+        assert abs(x0 / h - round(x0 / h)) < 1e-9 and abs(y0 / h - round(y0 / h)) < 1e-9
+        for i, c in enumerate(cells):
+            if c:
+                occupied += 1
+                # the cell's centre is within half a diagonal of a return, which lies on a
+                # cylinder's surface to the lidar's noise and the measured pose's error
+                cx, cy = x0 + (i % nx + 0.5) * h, y0 + (i // nx + 0.5) * h
+                gap = min(abs(math.hypot(cx - c0[0], cy - c0[1]) - r) for c0, r in circles)
+                assert gap < 0.1, (cx, cy, gap)
+                gaps.append(gap)
+    assert occupied > 5 * 200, occupied
+    assert sorted(gaps)[len(gaps) // 2] < h * math.sqrt(0.5), "most cells lie on a surface"
+    for _, pl in plans:
+        (e,) = pl["entities"]
+        assert e["id"] == "controller/path" and e["frame_id"] == "world"
+        assert len(e["lines"][0]["points"]) >= 2

@@ -8,14 +8,16 @@
 use serde::Serialize;
 
 /// Schema name, file and text of each Foxglove schema used (schema encoding `jsonschema`).
-/// (`foxglove.LaserScan` is written only into recordings of scenarios with a lidar; its text is
-/// wmr's own, `schemas/foxglove/README.md`.)
-pub const SCHEMAS: [(&str, &str, &str); 5] = [
+/// (`foxglove.LaserScan` is written only into recordings of scenarios with a lidar,
+/// `foxglove.Grid` only when the controller sees through it; their texts are wmr's own,
+/// `schemas/foxglove/README.md`.)
+pub const SCHEMAS: [(&str, &str, &str); 6] = [
     ("foxglove.FrameTransform", "FrameTransform.json", include_str!("../schemas/foxglove/FrameTransform.json")),
     ("foxglove.FrameTransforms", "FrameTransforms.json", include_str!("../schemas/foxglove/FrameTransforms.json")),
     ("foxglove.PoseInFrame", "PoseInFrame.json", include_str!("../schemas/foxglove/PoseInFrame.json")),
     ("foxglove.SceneUpdate", "SceneUpdate.json", include_str!("../schemas/foxglove/SceneUpdate.json")),
     ("foxglove.LaserScan", "LaserScan.json", include_str!("../schemas/foxglove/LaserScan.json")),
+    ("foxglove.Grid", "Grid.json", include_str!("../schemas/foxglove/Grid.json")),
 ];
 
 /// The text of the Foxglove schema named `name` (one of [`SCHEMAS`]).
@@ -357,6 +359,72 @@ pub struct TextPrimitive {
     pub text: String,
 }
 
+/// A size in the plane (`foxglove.Vector2`), m.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Vector2 {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+}
+
+/// `foxglove.PackedElementField`: one field packed in each cell of a grid.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PackedElementField {
+    /// The field's name.
+    pub name: String,
+    /// Its offset from the cell's first byte, bytes.
+    pub offset: u32,
+    /// Its `foxglove.NumericType` (1: `UINT8`).
+    #[serde(rename = "type")]
+    pub kind: u8,
+}
+
+/// `foxglove.NumericType` `UINT8`.
+pub const UINT8: u8 = 1;
+
+/// `foxglove.Grid`: a 2-D grid of cells, row after row along the pose's +y axis, each row's
+/// cells along its +x axis, the first cell's corner at the pose.
+#[derive(Clone, Debug, Serialize)]
+pub struct Grid<'a> {
+    /// Time of the grid (the simulation clock).
+    pub timestamp: Time,
+    /// Frame the pose is given in.
+    pub frame_id: &'a str,
+    /// The corner of cell (row 0, column 0) and the grid's orientation.
+    pub pose: Pose,
+    /// Cells per row.
+    pub column_count: u32,
+    /// A cell's size along x and y, m.
+    pub cell_size: Vector2,
+    /// Bytes from a row to the next.
+    pub row_stride: u32,
+    /// Bytes from a cell to the next.
+    pub cell_stride: u32,
+    /// The fields of a cell.
+    pub fields: Vec<PackedElementField>,
+    /// The cells' bytes, base64 (JSON has no bytes).
+    pub data: String,
+}
+
+/// `bytes` in standard base64 with padding (RFC 4648), as JSON carries a `bytes` field.
+pub fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for c in bytes.chunks(3) {
+        let n =
+            (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            if k <= c.len() {
+                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -391,5 +459,21 @@ mod tests {
         required.sort_unstable();
         ours.sort_unstable();
         assert_eq!(ours, required);
+    }
+
+    #[test]
+    fn base64_of_rfc_4648s_examples() {
+        for (raw, enc) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64(raw.as_bytes()), enc);
+        }
+        assert_eq!(base64(&[0xff, 0xfe, 0x00]), "//4A");
     }
 }

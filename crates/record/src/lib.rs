@@ -52,8 +52,9 @@ use std::io::{self, Write};
 use mcap::records::Metadata;
 use serde::Serialize;
 use wmr_nav::scan::Scan;
+use wmr_scenario::scenario::Perception;
 use wmr_scenario::Scenario;
-use wmr_sim::{Row, Sink};
+use wmr_sim::{Belief, Row, Sink};
 
 mod file;
 pub mod foxglove;
@@ -77,6 +78,16 @@ pub const FILE_NAME: &str = "run.mcap";
 /// Most points kept for each of the two paths (robot, reference); longer runs keep every
 /// second, fourth ... row, evenly spaced.
 pub const PATH_POINTS: usize = 4096;
+
+/// How often the controller's local model (its map and planned path, [`Belief`]) is recorded
+/// when it sees through a lidar: at the first scan at or after each multiple of `1 / BELIEF_RATE`
+/// s, Hz. A 12 m map of 5 cm cells is up to 57 600 cells (77 kB of base64) per message.
+pub const BELIEF_RATE: f64 = 2.0;
+
+/// The value of an occupied cell in `/wmr/controller/map` (a stored point in it); a cell
+/// without one is 0 (free or never seen: the map does not tell them apart). The scale of
+/// `nav_msgs/OccupancyGrid`, so that Foxglove's `map` and `costmap` colour modes draw it.
+pub const OCCUPIED: u8 = 100;
 
 /// How a recording is made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,6 +123,8 @@ struct Channels {
     reference_path: u16,
     /// `/wmr/scan`, with a lidar.
     scan: Option<u16>,
+    /// `/wmr/controller/map` and `/wmr/controller/path`, when the controller sees through it.
+    belief: Option<(u16, u16)>,
 }
 
 /// Points of a path, at most [`PATH_POINTS`], evenly spaced over the rows offered.
@@ -193,6 +206,12 @@ pub struct McapSink<W: Write> {
     scans: u32,
     /// The JSON of the last scan (reused).
     scan_text: Vec<u8>,
+    /// Beliefs recorded.
+    beliefs: u32,
+    /// The next belief is recorded at the first scan at or after `beliefs_due / BELIEF_RATE` s.
+    beliefs_due: u64,
+    /// The cells of the last map message (reused).
+    cells: Vec<u8>,
 }
 
 impl<W: Write> McapSink<W> {
@@ -260,6 +279,15 @@ impl<W: Write> McapSink<W> {
             }
             None => None,
         };
+        // and the controller's model after them (a recording without it is what it was)
+        let belief = match (&scenario.sensors.lidar, scenario.sensors.perception) {
+            (Some(_), Perception::Lidar) => {
+                let grid = schema(&mut out, "foxglove.Grid")?;
+                let map = channel(&mut out, grid, topics::CONTROLLER_MAP, &none)?;
+                Some((map, channel(&mut out, update, topics::CONTROLLER_PATH, &none)?))
+            }
+            _ => None,
+        };
         let every = options.every.max(1);
         let metadata = BTreeMap::from([
             ("scenario".to_string(), scenario.name.clone()),
@@ -271,7 +299,16 @@ impl<W: Write> McapSink<W> {
         Ok(Self {
             out: Some(out),
             finished: None,
-            channels: Channels { tf, obstacles_tf, robot_pose, reference_pose, robot_path, reference_path, scan },
+            channels: Channels {
+                tf,
+                obstacles_tf,
+                robot_pose,
+                reference_pose,
+                robot_path,
+                reference_path,
+                scan,
+                belief,
+            },
             groups,
             scene: scene_messages,
             moving,
@@ -286,6 +323,9 @@ impl<W: Write> McapSink<W> {
             done: false,
             scans: 0,
             scan_text: Vec::new(),
+            beliefs: 0,
+            beliefs_due: 0,
+            cells: Vec::new(),
         })
     }
 
@@ -487,6 +527,60 @@ impl<W: Write> Sink for McapSink<W> {
         self.scans = self.scans.wrapping_add(1);
         let out = self.out.as_mut().ok_or_else(|| io::Error::other("the recording is finished"))?;
         out.message(id, seq, ns, &self.scan_text)
+    }
+
+    /// `/wmr/controller/map` and `/wmr/controller/path` at [`BELIEF_RATE`]: the map's cells
+    /// (its own `cell`, addressed as it addresses them: `floor(x / cell)`) over the smallest
+    /// box holding every stored point, [`OCCUPIED`] where a point is stored, 0 elsewhere (one
+    /// free cell at the origin when the map is empty); the planned path as one line strip
+    /// (`controller/path`, no points without a plan). Both at the tick's time.
+    fn belief(&mut self, belief: &Belief<'_>) -> io::Result<()> {
+        let Some((map_id, path_id)) = self.channels.belief else { return Ok(()) };
+        if self.done {
+            return Err(io::Error::other("the recording is finished"));
+        }
+        if !(belief.time.is_finite() && belief.time * BELIEF_RATE >= self.beliefs_due as f64 - 1e-9) {
+            return Ok(());
+        }
+        self.beliefs_due = (belief.time * BELIEF_RATE + 1e-9).floor() as u64 + 1;
+        let ns = nanos(belief.time);
+        let stamp = Time::from_nanos(ns);
+        let h = belief.map.params().cell;
+        let key = |v: f64| (v / h).floor() as i64;
+        let (mut lo, mut hi) = ([i64::MAX; 2], [i64::MIN; 2]);
+        for (p, _) in belief.map.stored() {
+            for a in 0..2 {
+                lo[a] = lo[a].min(key(p[a]));
+                hi[a] = hi[a].max(key(p[a]));
+            }
+        }
+        if lo[0] > hi[0] {
+            (lo, hi) = ([0; 2], [0; 2]);
+        }
+        // at most the map's own window of cells (a point is never farther from the robot)
+        let (nx, ny) = ((hi[0] - lo[0] + 1) as usize, (hi[1] - lo[1] + 1) as usize);
+        self.cells.clear();
+        self.cells.resize(nx * ny, 0);
+        for (p, _) in belief.map.stored() {
+            let (i, j) = ((key(p[0]) - lo[0]) as usize, (key(p[1]) - lo[1]) as usize);
+            self.cells[j * nx + i] = OCCUPIED;
+        }
+        let grid = foxglove::Grid {
+            timestamp: stamp,
+            frame_id: WORLD,
+            pose: foxglove::Pose::at(lo[0] as f64 * h, lo[1] as f64 * h, 0.0),
+            column_count: nx as u32,
+            cell_size: foxglove::Vector2 { x: h, y: h },
+            row_stride: nx as u32,
+            cell_stride: 1,
+            fields: vec![foxglove::PackedElementField { name: "occupied".into(), offset: 0, kind: foxglove::UINT8 }],
+            data: foxglove::base64(&self.cells),
+        };
+        let seq = self.beliefs;
+        self.beliefs = self.beliefs.wrapping_add(1);
+        put_json(self.out()?, map_id, seq, ns, &grid)?;
+        let plan = scene::path("controller/path", belief.path, Color::rgb8(44, 160, 44, 1.0), stamp);
+        put_json(self.out()?, path_id, seq, ns, &plan)
     }
 
     fn finish(&mut self) -> io::Result<()> {

@@ -22,6 +22,12 @@ pub const AVOIDANCE: &str = "/wmr/obstacles/avoidance";
 /// The lidar's scans (`foxglove.LaserScan`, frame `world`, the sensor's true pose at the scan),
 /// every scan; only in scenarios with a lidar (`[sensors.lidar]`).
 pub const SCAN: &str = "/wmr/scan";
+/// The controller's local map (`foxglove.Grid`, frame `world`), at [`crate::BELIEF_RATE`]; only
+/// when the controller sees through the lidar (`sensors.perception = "lidar"`).
+pub const CONTROLLER_MAP: &str = "/wmr/controller/map";
+/// The path the controller's planner follows (`foxglove.SceneUpdate`, one line strip replaced
+/// at each message), at [`crate::BELIEF_RATE`], with the map.
+pub const CONTROLLER_PATH: &str = "/wmr/controller/path";
 /// The detection regions `L < d_d` (`foxglove.SceneUpdate`, translucent), once.
 pub const DETECTION: &str = "/wmr/obstacles/detection";
 

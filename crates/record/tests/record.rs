@@ -367,6 +367,116 @@ fn lidar_scans_are_laser_scans() {
     }
     // at 3 m, many beams see nothing (+inf), and 1 % drop out (NaN): both null
     assert!(nulls > 0);
+    // the controller does not see through this lidar: its model is not recorded
+    assert!(!got.channels.contains_key(topics::CONTROLLER_MAP) && !got.channels.contains_key(topics::CONTROLLER_PATH));
     let no_lidar = record(&scenario("complex", &["simulation.duration=1.0"]), &McapOptions::default()).0;
     assert!(!read(&no_lidar).channels.contains_key(topics::SCAN));
+}
+
+/// Standard base64 (RFC 4648, padded) back to bytes.
+fn unbase64(text: &str) -> Vec<u8> {
+    let value = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("not base64: {c}"),
+    };
+    let mut out = Vec::new();
+    for q in text.as_bytes().chunks(4) {
+        assert_eq!(q.len(), 4, "padded");
+        let pad = q.iter().filter(|&&c| c == b'=').count();
+        let n = q.iter().take(4 - pad).enumerate().fold(0u32, |n, (i, &c)| n | u32::from(value(c)) << (18 - 6 * i));
+        out.extend_from_slice(&[(n >> 16) as u8, (n >> 8) as u8, n as u8][..3 - pad]);
+    }
+    out
+}
+
+/// A run seeing through its lidar (`scenarios/narrow.toml`, 3 s): `/wmr/controller/map` is a
+/// `foxglove.Grid` at `BELIEF_RATE` (the first scan at or after each 0.5 s), in the world frame,
+/// whose occupied cells are exactly the cells of the points the controller's map held at that
+/// tick, and `/wmr/controller/path` the goal planner's path then; a lidar that the controller
+/// does not see through (`lidar_scans_are_laser_scans`'s) records neither.
+#[test]
+fn the_controllers_local_map_and_plan_at_two_hertz() {
+    type Snapshot = (f64, std::collections::BTreeSet<(i64, i64)>, Vec<[f64; 2]>, f64);
+    struct Beliefs(Vec<Snapshot>);
+    impl Sink for Beliefs {
+        fn row(&mut self, _row: &Row) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn belief(&mut self, b: &wmr_sim::Belief<'_>) -> std::io::Result<()> {
+            let h = b.map.params().cell;
+            let cells = b.map.stored().map(|(p, _)| ((p[0] / h).floor() as i64, (p[1] / h).floor() as i64)).collect();
+            self.0.push((b.time, cells, b.path.to_vec(), h));
+            Ok(())
+        }
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/narrow.toml");
+    let s = load::load(path, &["simulation.duration=3.0".to_string()], None).unwrap().scenario;
+    let mut sim = Simulation::new(&s);
+    let mut sink = McapSink::new(Vec::new(), &sim.scenario, &McapOptions::default()).unwrap();
+    let mut keep = Beliefs(Vec::new());
+    sim.run(&mut wmr_sim::sink::Tee(&mut sink, &mut keep)).unwrap();
+    let got = read(&sink.into_inner().unwrap());
+    assert_eq!(got.channels[topics::CONTROLLER_MAP], ("foxglove.Grid".into(), "jsonschema".into(), "json".into()));
+    assert_eq!(
+        got.channels[topics::CONTROLLER_PATH],
+        ("foxglove.SceneUpdate".into(), "jsonschema".into(), "json".into())
+    );
+    // the sink was offered one belief per scan (20 Hz over 3 s: 61); 2 Hz of them are recorded
+    assert_eq!(keep.0.len(), 61);
+    let maps = &got.messages[topics::CONTROLLER_MAP];
+    let plans = &got.messages[topics::CONTROLLER_PATH];
+    let times: Vec<u64> = maps.iter().map(|(ns, _)| *ns).collect();
+    assert_eq!(times, (0..=6).map(|k| k * 500_000_000).collect::<Vec<u64>>());
+    assert_eq!(plans.iter().map(|(ns, _)| *ns).collect::<Vec<_>>(), times);
+    let schema: serde_json::Value =
+        serde_json::from_str(wmr_record::foxglove::schema("foxglove.Grid").unwrap()).unwrap();
+    let required: Vec<&str> = schema["required"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let mut occupied_total = 0;
+    for ((ns, m), (_, plan)) in maps.iter().zip(plans) {
+        let (t, cells, path, h) = keep.0.iter().find(|b| nanos(b.0) == *ns).expect("a belief at the message's time");
+        assert_eq!(nanos(*t), *ns);
+        for k in &required {
+            assert!(m.get(*k).is_some(), "no {k}");
+        }
+        assert_eq!(m["frame_id"], "world");
+        assert_eq!((m["cell_size"]["x"].as_f64().unwrap(), m["cell_size"]["y"].as_f64().unwrap()), (*h, *h));
+        assert_eq!(m["cell_stride"], 1);
+        assert_eq!(m["fields"], serde_json::json!([{"name": "occupied", "offset": 0, "type": 1}]));
+        let nx = m["column_count"].as_u64().unwrap() as usize;
+        assert_eq!(m["row_stride"].as_u64().unwrap() as usize, nx);
+        let data = unbase64(m["data"].as_str().unwrap());
+        assert_eq!(data.len() % nx, 0);
+        let (x0, y0) = (m["pose"]["position"]["x"].as_f64().unwrap(), m["pose"]["position"]["y"].as_f64().unwrap());
+        let (k0, l0) = ((x0 / h).round() as i64, (y0 / h).round() as i64);
+        assert!((x0 - k0 as f64 * h).abs() < 1e-9 && (y0 - l0 as f64 * h).abs() < 1e-9, "on the map's cell lattice");
+        assert_eq!(m["pose"]["orientation"], serde_json::json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}));
+        let mut drawn = std::collections::BTreeSet::new();
+        for (i, v) in data.iter().enumerate() {
+            match v {
+                0 => {}
+                100 => {
+                    drawn.insert((k0 + (i % nx) as i64, l0 + (i / nx) as i64));
+                }
+                _ => panic!("cell value {v}"),
+            }
+        }
+        assert_eq!(&drawn, cells, "at {ns} ns the grid's occupied cells are the map's");
+        occupied_total += drawn.len();
+        let (e,) = (&plan["entities"][0],);
+        assert_eq!(e["id"], "controller/path");
+        let pts = e["lines"][0]["points"].as_array().unwrap();
+        assert_eq!(pts.len(), path.len());
+        for (q, p) in pts.iter().zip(path) {
+            // (serde_json's float parsing may be an ulp off the printed shortest digits)
+            let (x, y) = (q["x"].as_f64().unwrap(), q["y"].as_f64().unwrap());
+            assert!((x - p[0]).abs() < 1e-12 && (y - p[1]).abs() < 1e-12, "{q} vs {p:?}");
+        }
+    }
+    // the map saw the field (hundreds of points from the first scan on) and the goal planner planned
+    assert!(occupied_total > 7 * 100, "{occupied_total}");
+    assert!(plans.iter().skip(1).all(|(_, p)| p["entities"][0]["lines"][0]["points"].as_array().unwrap().len() >= 2));
 }

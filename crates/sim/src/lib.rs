@@ -29,4 +29,4 @@ pub mod world;
 pub use metrics::{Status, Summary};
 pub use plant::SimPlant;
 pub use sim::Simulation;
-pub use sink::{CsvSink, Decimator, KeptScan, NullSink, Row, ScanKeeper, Sink, COLUMNS};
+pub use sink::{Belief, CsvSink, Decimator, KeptScan, NullSink, Row, ScanKeeper, Sink, COLUMNS};

@@ -19,7 +19,9 @@
 //! 2, from the true state at `t_k` ([`crate::lidar`]), and hands it to the control session
 //! (`Session::scan`), which folds it into its local map in that same tick's step with that
 //! step's measured pose; [`Simulation::run`] also gives it to the sink ([`Sink::scan`], with the
-//! robot's true pose at `t_k`). Without a lidar nothing of this runs.
+//! robot's true pose at `t_k`) and, when the controller sees through it, what the controller
+//! then believed ([`Sink::belief`]: its local map after that tick's step, its planned path;
+//! read-only, changing no number of the run). Without a lidar nothing of this runs.
 //!
 //! # A velocity-driven robot (`robot.drive = "velocity"`)
 //!
@@ -55,7 +57,7 @@ use wmr_scenario::{build, Scenario};
 use crate::lidar::Lidar;
 use crate::metrics::{Metrics, Status, Summary, TickFacts};
 use crate::plant::SimPlant;
-use crate::sink::{Row, Sink};
+use crate::sink::{Belief, Row, Sink};
 use crate::world::World;
 
 /// Table I's averaging window for the final errors (S9), s.
@@ -304,6 +306,16 @@ impl Simulation {
         RefSample { pos: [at(0), at(1)], vel: [r.vel[0] + dt * r.acc[0], r.vel[1] + dt * r.acc[1]], ..r }
     }
 
+    /// The path the controller's planner follows now (world frame, m): the goal planner's, or
+    /// the detour planner's while it guides; empty without a planner.
+    pub fn planned_path(&self) -> &[[f64; 2]] {
+        match (self.session.goal(), self.session.navigator()) {
+            (Some(g), _) => g.path(),
+            (None, Some(n)) => n.path(),
+            (None, None) => &[],
+        }
+    }
+
     /// Why the current state is unphysical, if it is ([`fault`]).
     pub fn fault(&self) -> Option<String> {
         fault(self.plant.state())
@@ -333,6 +345,9 @@ impl Simulation {
             let (row, facts) = self.tick();
             if let (Some(pose), Some(lidar)) = (self.scanned, &self.lidar) {
                 sink.scan(&lidar.view(), pose)?;
+                if let Some(map) = self.session.local_map() {
+                    sink.belief(&Belief { time: row.t, map, path: self.planned_path() })?;
+                }
             }
             metrics.add(k, &row, facts);
             // a goal run ends at the tick the true position is within the tolerance (logged)

@@ -3,6 +3,7 @@
 
 use std::io::{self, Write};
 
+use wmr_nav::local_map::LocalMap;
 use wmr_nav::scan::Scan;
 
 /// One logged tick (SPEC S11). Everything is at `t_k`; the state is the true one.
@@ -159,6 +160,20 @@ impl Row {
     }
 }
 
+/// What the controller believed at a tick with a scan (`sensors.perception = "lidar"`): its
+/// local map as it stood after that tick's control step, and the path its planner followed
+/// then. Read-only views into the control session: nothing in them changes a number of the run.
+#[derive(Clone, Copy, Debug)]
+pub struct Belief<'a> {
+    /// The tick's time `t_k`, s.
+    pub time: f64,
+    /// The controller's local map ([`LocalMap::stored`]: its points in the world frame, m).
+    pub map: &'a LocalMap,
+    /// The planned path the reference follows, world frame, m: the goal planner's, or the
+    /// detour planner's while it guides; empty without one.
+    pub path: &'a [[f64; 2]],
+}
+
 /// Where logged rows go.
 pub trait Sink {
     /// Take one row.
@@ -168,6 +183,13 @@ pub trait Sink {
     /// rows ignore it.
     fn scan(&mut self, scan: &Scan<'_>, pose: [f64; 3]) -> io::Result<()> {
         let _ = (scan, pose);
+        Ok(())
+    }
+    /// Take what the controller believed at a tick with a scan ([`Belief`]), right after that
+    /// tick's [`scan`](Self::scan); only when the controller sees through a lidar
+    /// (`sensors.perception = "lidar"`). Sinks that do not draw it ignore it.
+    fn belief(&mut self, belief: &Belief<'_>) -> io::Result<()> {
+        let _ = belief;
         Ok(())
     }
     /// Flush whatever is buffered (called at the end of a run, also after a divergence).
@@ -361,6 +383,11 @@ impl<A: Sink + ?Sized, B: Sink + ?Sized> Sink for Tee<'_, A, B> {
         self.1.scan(scan, pose)
     }
 
+    fn belief(&mut self, belief: &Belief<'_>) -> io::Result<()> {
+        self.0.belief(belief)?;
+        self.1.belief(belief)
+    }
+
     fn finish(&mut self) -> io::Result<()> {
         self.0.finish()?;
         self.1.finish()
@@ -375,6 +402,10 @@ impl<S: Sink + ?Sized> Sink for &mut S {
 
     fn scan(&mut self, scan: &Scan<'_>, pose: [f64; 3]) -> io::Result<()> {
         (**self).scan(scan, pose)
+    }
+
+    fn belief(&mut self, belief: &Belief<'_>) -> io::Result<()> {
+        (**self).belief(belief)
     }
 
     fn finish(&mut self) -> io::Result<()> {
