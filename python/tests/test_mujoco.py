@@ -169,6 +169,85 @@ def test_paper_traction_enhanced_on_mujoco(traction):
     assert abs(s["time_in_detection"] - o["time_in_detection"]) < 0.1
 
 
+def test_the_wheel_loop_on_mujocos_motors_is_wmrs_bit_for_bit():
+    """wm.WheelLoop against wmr's own wheel-speed loop (wmr.Plant.step_velocity): the same held
+    commands (saturating ones among them, so that the anti-windup and the torque limit act) and
+    the same measured wheel speeds give the same torques to the last bit, with the scenario's
+    gains and with others."""
+    for sets in ({}, {"robot.wheel_loop.kp": 0.3, "robot.wheel_loop.ki": 9.0, "robot.torque_limit": 0.6}):
+        s = wmr.load("paper-traction", {"robot.drive": "velocity", **sets})
+        d = s.to_dict()
+        plant = wmr.Plant(s)
+        loop = wm.WheelLoop.of(d, d["simulation"]["step"])
+        b, r = d["robot"]["half_track"], d["robot"]["wheel_radius"]
+        rng = np.random.default_rng(5)
+        saturated = 0
+        for k in range(3000):
+            if k % 50 == 0:
+                cmd = (float(rng.uniform(-2.0, 2.0)), float(rng.uniform(-4.0, 4.0)))
+            _, _, _, v, om = plant.state
+            want = plant.step_velocity(*cmd)
+            got = loop.step(cmd, ((v + b * om) / r, (v - b * om) / r))
+            assert got == want, (k, got, want)
+            saturated += abs(want[0]) == loop.limit
+        assert saturated > 100, saturated
+
+
+@pytest.fixture(scope="module")
+def velocity_traction():
+    """paper-traction with `robot.drive = "velocity"` under enhanced for 60 s, on wmr's plant and
+    on MuJoCo (the wheel loop fed by the wheels' encoders): one MuJoCo run, about 3 s."""
+    s = wmr.load("paper-traction", {"robot.drive": "velocity"})
+    return wmr.run(s, law="enhanced"), wm.run(s, "enhanced")
+
+
+def test_a_velocity_driven_robot_on_mujoco_ends_where_wmr_does(velocity_traction):
+    """The wheel-speed loop on MuJoCo's motors agrees with wmr's plant within the bounds the
+    torque-driven robot is held to (test_paper_traction_enhanced_on_mujoco's; measured: final
+    states 3e-6 m apart, the wheels' creep under the encoders' loop, minimum clearance 1.3 mm,
+    time in detection 5 ms)."""
+    own, mj = velocity_traction
+    o, s = own.summary, mj.summary
+    assert own.status == "completed" and abs(o["final_e_x"]) < 1e-3 and abs(o["final_e_y"]) < 1e-3
+    assert mj.status == "completed", s.get("reason")
+    assert mj.scenario.to_dict()["robot"]["drive"] == "velocity"
+    assert not s["collided"] and not s["avoidance_violated"]
+    assert mj.mujoco["resets"] == 0 and mj.mujoco["obstacle_contact_ticks"] == 0
+    assert mj.mujoco["max_slip"] < 0.01
+    assert abs(s["final_e_x"] - o["final_e_x"]) < 1e-4 and abs(s["final_e_y"] - o["final_e_y"]) < 1e-4
+    assert abs(s["min_clearance"] - o["min_clearance"]) < 5e-3
+    assert abs(s["time_in_detection"] - o["time_in_detection"]) < 0.1
+    # the torques are the wheel loop's, within the torque limit, and the command is held over
+    # the command period (20 Hz: 50 ticks), as on wmr's plant
+    tau = np.asarray(mj.trajectory["tau_r"])
+    assert 0.5 < np.max(np.abs(tau)) <= mj.scenario.to_dict()["robot"]["torque_limit"]
+    v_r, own_v_r = np.asarray(mj.trajectory["v_r"]), np.asarray(own.trajectory["v_r"])
+    assert np.all(v_r[1:50] == v_r[0]) and v_r[50] != v_r[0]
+    assert abs(v_r[0] - own_v_r[0]) < 1e-9  # the first command, from (almost) the same state
+
+
+def test_the_wheel_loop_can_read_the_rolling_speeds():
+    """`wheel_speeds="rolling"`: the loop fed `(v +- b omega) / r` of the chassis, as on wmr's
+    plant (docs/mujoco.md has the 60 s numbers: final states 1e-8 m apart)."""
+    s = wmr.load("paper-traction", {"robot.drive": "velocity", "simulation.duration": 2.0})
+    mj, own = wm.run(s, "enhanced", wheel_speeds="rolling"), wmr.run(s, law="enhanced")
+    assert mj.status == "completed", mj.summary.get("reason")
+    assert abs(mj.summary["final_e_x"] - own.summary["final_e_x"]) < 1e-3
+
+
+def test_a_velocity_driven_robot_needs_step_velocity_and_no_lidar():
+    s = wmr.load("paper-traction", {"robot.drive": "velocity"})
+
+    class TorqueOnly:
+        def step(self, *a):
+            return 0.0, 0.0
+
+    with pytest.raises(ValueError, match="step_velocity"):
+        wm.run(s, controller=TorqueOnly())
+    with pytest.raises(ValueError, match="wheel_speeds"):
+        wm.run(s, "enhanced", wheel_speeds="hall sensors")
+
+
 def test_a_sixty_second_mujoco_run_costs_under_three_seconds_of_cpu(traction):
     for law, (_, mj) in traction.items():
         assert mj.scenario.to_dict()["simulation"]["duration"] == 60.0

@@ -208,6 +208,62 @@ class Lidar:
         return r
 
 
+#: ``[robot.wheel_loop]``'s defaults (crates/scenario/src/scenario.rs, ``WheelLoopParams``).
+_WHEEL_LOOP_DEFAULTS = {"kp": 0.5, "ki": 5.0}
+#: ``[controller.velocity]``'s ``time_constant`` default, s (crates/core/src/velocity.rs).
+_TIME_CONSTANT_DEFAULT = 0.1
+
+
+class WheelLoop:
+    """A velocity-driven robot's motor controller (``robot.drive = "velocity"``): wmr's per-wheel
+    PI speed loop (``crates/sim/src/wheel_loop.rs``, docs/velocity.md), here on MuJoCo's motors.
+
+    ``step((v_c, omega_c), (w_r, w_l))``: the held body-velocity command (m/s, rad/s) becomes the
+    wheel-speed references ``((v_c + b omega_c) / r, (v_c - b omega_c) / r)`` (rad/s) and, per
+    wheel, with the speed error ``e = w_c - w`` (``w`` the wheel's measured speed, rad/s) and the
+    torque limit ``tau_max`` (N m, None: unlimited), ``I_try = I + ki Ts e``; ``I = I_try`` unless
+    the output would saturate in the direction ``e`` pushes it (conditional integration), then
+    ``I`` clamped to ``tau_max``; ``tau = clamp(kp e + I, tau_max)`` (N m), the same arithmetic in
+    the same order as wmr's, so the same inputs give the same torques bit for bit.
+    """
+
+    def __init__(self, kp: float, ki: float, limit: Optional[float], dt: float, half_track: float, wheel_radius: float):
+        self.kp, self.ki, self.limit, self.dt = float(kp), float(ki), limit, float(dt)
+        self.b, self.r = float(half_track), float(wheel_radius)
+        #: The integrators, N m (right, left).
+        self.integral = [0.0, 0.0]
+
+    @classmethod
+    def of(cls, scenario: Dict[str, Any], dt: float) -> "WheelLoop":
+        """The loop of a scenario (its ``to_dict()``): ``[robot.wheel_loop]``, ``robot.torque_limit``,
+        the robot's own ``half_track`` and ``wheel_radius``, the simulation step ``dt`` (s)."""
+        rb = scenario["robot"]
+        wl = {**_WHEEL_LOOP_DEFAULTS, **(rb.get("wheel_loop") or {})}
+        lim = rb.get("torque_limit")
+        return cls(wl["kp"], wl["ki"], None if lim is None else float(lim), dt, rb["half_track"], rb["wheel_radius"])
+
+    def step(self, command, wheel_speeds):
+        """The wheel torques ``(tau_r, tau_l)``, N m, held over the next step."""
+        b, r, kp, ki, lim = self.b, self.r, self.kp, self.ki, self.limit
+        wc = ((command[0] + b * command[1]) / r, (command[0] - b * command[1]) / r)
+        tau = [0.0, 0.0]
+        for i in range(2):
+            e = wc[i] - wheel_speeds[i]
+            old = self.integral[i]
+            trial = old + ki * self.dt * e
+            integral = trial
+            if lim is not None:
+                if e > 0.0:
+                    integral = min(trial, max(old, lim - kp * e))
+                elif e < 0.0:
+                    integral = max(trial, min(old, -lim - kp * e))
+                integral = max(-lim, min(lim, integral))
+            self.integral[i] = integral
+            u = kp * e + integral
+            tau[i] = u if lim is None else max(-lim, min(lim, u))
+        return tau[0], tau[1]
+
+
 def _full_m(mujoco, m, d, out) -> None:
     """The dense joint-space inertia matrix (MuJoCo 4: ``mj_fullM(m, d, dst)``)."""
     try:
@@ -269,7 +325,13 @@ class MujocoResult:
 
 
 def run(
-    scenario, law: Optional[str] = None, *, controller=None, lidar_noise: bool = True, **params: Any
+    scenario,
+    law: Optional[str] = None,
+    *,
+    controller=None,
+    lidar_noise: bool = True,
+    wheel_speeds: str = "encoders",
+    **params: Any,
 ) -> MujocoResult:
     """Close the loop of ``scenario`` with wmr's controller on the MuJoCo plant.
 
@@ -292,6 +354,15 @@ def run(
     of that tick (``lidar_noise=False``: exact ranges, no dropouts). With a goal reference
     (``kind = "goal"``) the run ends at the tick the robot is within the goal's tolerance, as
     ``wmr run`` ends it.
+
+    With ``robot.drive = "velocity"`` (docs/velocity.md) the robot takes body velocities: every
+    ``Controller.period`` (``robot.command_rate``) the controller's ``step_velocity`` gives
+    ``(v, omega)``, held until the next, and every tick :class:`WheelLoop` (wmr's per-wheel PI
+    speed loop, its gains, anti-windup and torque limit) turns it into the motors' torques from
+    the wheels' measured speeds: ``wheel_speeds="encoders"`` (the default) the hinges' speeds, as
+    a motor controller reads its encoders; ``"rolling"`` the speeds ``(v +- b omega) / r`` of
+    rolling without slip at the chassis' measured velocity, as on wmr's plant. Not with a lidar
+    yet (``step_velocity`` takes no scan).
 
     Returns a :class:`MujocoResult`: ``summary`` (S9, the keys of ``wmr.run``'s; ``collided``
     from MuJoCo's contacts between the footprint and the obstacle geoms), ``trajectory`` (S11,
@@ -342,6 +413,29 @@ def run(
         if not fast:
             raise ValueError("a lidar scenario needs wmr.Controller (its scans go through Controller.step)")
         lidar = Lidar(plant, ctrl.lidar, sensors["lidar"], int(sd["simulation"].get("seed", 0)), lidar_noise)
+    # a velocity-driven robot (docs/velocity.md): the controller's (v, omega) every
+    # `command_every` ticks, held, through wmr's wheel-speed loop on the motors every tick
+    wheel_loop = None
+    if sd["robot"].get("drive") == "velocity":
+        if lidar is not None:
+            raise ValueError(
+                "a velocity-driven robot seeing through a lidar is not supported on MuJoCo yet "
+                "(Controller.step_velocity takes no scan)"
+            )
+        if not hasattr(ctrl, "step_velocity"):
+            raise ValueError("a velocity-driven scenario needs a controller with step_velocity(t, x, y, theta, v, omega)")
+        wheel_loop = WheelLoop.of(sd, dt)
+        wb, wr = wheel_loop.b, wheel_loop.r
+        if wheel_speeds not in ("encoders", "rolling"):
+            raise ValueError(f"wheel_speeds must be \"encoders\" or \"rolling\", not {wheel_speeds!r}")
+        encoders = wheel_speeds == "encoders"
+        period = float(getattr(ctrl, "period", dt))
+        command_every = max(1, int(round(period / dt)))
+        vc = sd["controller"].get("velocity") or {}
+        tv = float(vc.get("time_constant", _TIME_CONSTANT_DEFAULT))
+        tw = float(vc.get("turn_time_constant") or tv)
+        held = (0.0, 0.0)
+        held_diag = [0.0] * (len(_DIAG) - 2)
     ref = sd["reference"]
     goal = (float(ref["goal"][0]), float(ref["goal"][1]), float(ref["tolerance"])) if ref.get("kind") == "goal" else None
     atan2, sin, cos, tanh = math.atan2, math.sin, math.cos, math.tanh
@@ -382,7 +476,27 @@ def run(
         if not (abs(q[0]) < pos_bound and abs(q[1]) < pos_bound and abs(v) < v_bound and abs(om) < w_bound):
             stopped = (t, f"the MuJoCo state left physical bounds (x={q[0]:.4g}, y={q[1]:.4g}, v={v:.4g}, omega={om:.4g})")
             break
-        if fast:
+        if wheel_loop is not None:
+            if k % command_every == 0:
+                held = ctrl.step_velocity(t, q[0], q[1], theta, v, om)
+                dg = getattr(ctrl, "diagnostics", None) or {}
+                if dg.get("status", "ok") != "ok":
+                    stopped = (t, f"the controller refused the step ({dg.get('status')}) and gave zero velocity")
+                    break
+                # logged as wmr logs a velocity-driven run: the command held as v_r, omega_r, the
+                # observer's estimates of the last command instant
+                held_diag = [float(held[0]), float(held[1])] + [float(dg.get(key, 0.0)) for key in diag_keys[2:-2]]
+            # the motor controller measures its wheels: their encoders (the hinges' speeds), or
+            # the speeds of rolling without slip at the chassis' velocity, as on wmr's plant
+            if encoders:
+                tau_r, tau_l = wheel_loop.step(held, (qv[6], qv[7]))
+            else:
+                tau_r, tau_l = wheel_loop.step(held, ((v + wb * om) / wr, (v - wb * om) / wr))
+            rec_diag.extend(held_diag)
+            # `u` such that f = nu' - u is the lumped term of the velocity observer's model
+            rec_diag.append((held[0] - v) / tv)
+            rec_diag.append((held[1] - om) / tw)
+        elif fast:
             if lidar is not None and lidar.due(t):
                 for mid, (vx, vy) in movers:  # the movers where they are at t_k
                     mocap[mid, 0] = vx * t
