@@ -307,6 +307,61 @@ for (const [name, viewport] of [['desktop', { width: 1280, height: 800 }], ['pho
   });
 }
 
+/** Pixels of the world canvas within 2 of each colour [r, g, b] of `colours` (by name). */
+async function canvasColours(page, colours) {
+  return page.evaluate((want) => {
+    const c = document.getElementById('world');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const out = {};
+    for (const k of Object.keys(want)) out[k] = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      for (const [k, [r, g, b]] of Object.entries(want)) {
+        if (Math.abs(d[i] - r) <= 2 && Math.abs(d[i + 1] - g) <= 2 && Math.abs(d[i + 2] - b) <= 2) out[k]++;
+      }
+    }
+    return out;
+  }, colours);
+}
+
+test('a lidar scenario draws the latest scan and the controller\'s local map live', async () => {
+  const { page, context, errors } = await open(pageUrl());
+  await page.waitForSelector('body.ready', { timeout: 30000 });
+  // the colours playground.js draws the hits (#e8710a) and the map's points (#8e24aa) in
+  const colours = { hit: [232, 113, 10], map: [142, 36, 170] };
+  const toml = fs.readFileSync(new URL('../../scenarios/narrow.toml', import.meta.url), 'utf8');
+  await page.evaluate((t) => window.wmrPlayground.loadToml(t, 'narrow.toml'), toml);
+  assert.equal(await page.textContent('#message'), 'loaded narrow.toml');
+  assert.ok(await page.isVisible('.lidar-only'), 'the legend names the beams and the map');
+  const pcAt = async (ticks) => {
+    await page.evaluate((k) => { window.wmrPlayground.target = k; }, ticks);
+    await page.waitForFunction((k) => window.wmrPlayground.e.x.wmr_ticks_done() >= k && !window.wmrPlayground.dirty, ticks, { timeout: 60000 });
+    return page.evaluate(() => window.wmrPlayground.perception);
+  };
+  const early = await pcAt(1001);
+  // the API: the scan of t = 1 s with its hits, the map's points, the goal planner's path
+  assert.equal(early.scan.t, 1);
+  assert.ok(early.scan.hits.length > 300, `${early.scan.hits.length} hits`);
+  assert.ok(early.map.points.length > 300, `${early.map.points.length} map points`);
+  assert.ok(early.path.length >= 2, 'a planned path');
+  const drawnEarly = await canvasColours(page, colours);
+  assert.ok(drawnEarly.hit > 100 && drawnEarly.map > 100, JSON.stringify(drawnEarly));
+  // live: later the scan is a newer one from elsewhere, and the map has grown
+  const late = await pcAt(4001);
+  assert.equal(late.scan.t, 4);
+  assert.notDeepEqual(late.scan.origin, early.scan.origin);
+  const drawnLate = await canvasColours(page, colours);
+  assert.ok(drawnLate.hit > 100 && drawnLate.map > 100, JSON.stringify(drawnLate));
+  await page.screenshot({ path: path.join(SCREENS, 'playground-lidar.png') });
+  // a scenario without a lidar draws neither
+  await page.selectOption('#scenario', 'paper');
+  const none = await pcAt(1001);
+  assert.equal(none, null);
+  assert.deepEqual(await canvasColours(page, colours), { hit: 0, map: 0 });
+  assert.ok(!(await page.isVisible('.lidar-only')));
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('the run report replays the run: scrubber, plot marker, no console errors', async () => {
   const dir = path.join(OUT, 'native-paper');
   if (!fs.existsSync(path.join(dir, 'report.html'))) wmrRun('paper', dir);

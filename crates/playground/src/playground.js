@@ -103,6 +103,9 @@
     { name: 'noise', label: 'velocity noise \u03c3', unit: 'm/s, rad/s', min: 0, max: 0.05, log: false },
     { name: 'mass_ratio', label: 'mass mismatch m/m\u2080', unit: '', min: 0.5, max: 2.5, log: false },
   ];
+  // what the lidar saw and the controller believes (drawn with a lidar; the browser test looks
+  // for the map's and the hits' colours on the canvas)
+  var PERCEPTION = { ray: 'rgba(232, 113, 10, 0.18)', hit: '#e8710a', map: '#8e24aa', plan: '#2ca02c' };
   var SPEEDS = [0.25, 0.5, 1, 2, 5, 10, 25, 100, Infinity];
   var STEP_SECONDS = 0.1;
   var FRAME_BUDGET_MS = 24;
@@ -236,6 +239,8 @@
   Playground.prototype.refresh = function (ticks) {
     this.setup = this.e.json('wmr_setup', 600);
     this.scenario = this.setup.scenario;
+    document.body.classList.toggle('lidar', !!(this.scenario.sensors && this.scenario.sensors.lidar));
+    this.perception = null; // what drawPerception last drew (for the browser test)
     this.dt = this.scenario.simulation.step;
     this.every = Math.max(1, Math.round(0.01 / this.dt));
     this.n = 0;
@@ -486,6 +491,7 @@
     var rp = this.setup.reference_path;
     WmrView.drawPolyline(ctx, v, rp.map(function (p) { return p[0]; }), rp.map(function (p) { return p[1]; }), 0, rp.length,
       { color: WmrView.COLORS.reference, width: 1.5, dash: [6, 5] });
+    if (s.sensors && s.sensors.lidar) this.drawPerception(ctx, v);
     var xs = new Array(n), ys = new Array(n);
     for (var i = 0; i < n; i++) { xs[i] = d[i * R + COL.x]; ys[i] = d[i * R + COL.y]; }
     WmrView.drawPolyline(ctx, v, xs, ys, 0, n, { color: WmrView.COLORS.trail, width: 2 });
@@ -510,6 +516,40 @@
     }
     this.drawPlots(n, t);
     this.readout(last, n, t);
+  };
+
+  /** The latest scan's beams (rays to their hits, and the hits), the controller's local map
+   * (its stored points, one cell each) and its planned path, as wmr_perception gives them. */
+  Playground.prototype.drawPerception = function (ctx, v) {
+    var pc = this.e.json('wmr_perception');
+    this.perception = pc;
+    var sc = pc.scan;
+    if (sc) {
+      var o = v.px(sc.origin);
+      ctx.save();
+      ctx.strokeStyle = PERCEPTION.ray; ctx.lineWidth = 1;
+      ctx.beginPath();
+      sc.hits.forEach(function (h) { var q = v.px(h); ctx.moveTo(o[0], o[1]); ctx.lineTo(q[0], q[1]); });
+      ctx.stroke();
+      ctx.restore();
+    }
+    if (pc.map) {
+      // opaque whole-pixel squares: the colour is exact on the canvas
+      var c = Math.max(3, Math.ceil(pc.map.cell * v.s));
+      ctx.fillStyle = PERCEPTION.map;
+      pc.map.points.forEach(function (p) {
+        var q = v.px(p);
+        ctx.fillRect(Math.round(q[0] - c / 2), Math.round(q[1] - c / 2), c, c);
+      });
+    }
+    if (pc.path.length > 1) {
+      WmrView.drawPolyline(ctx, v, pc.path.map(function (p) { return p[0]; }), pc.path.map(function (p) { return p[1]; }),
+        0, pc.path.length, { color: PERCEPTION.plan, width: 2 });
+    }
+    if (sc) {
+      ctx.fillStyle = PERCEPTION.hit;
+      sc.hits.forEach(function (h) { var q = v.px(h); ctx.fillRect(Math.round(q[0]) - 1, Math.round(q[1]) - 1, 2, 2); });
+    }
   };
 
   Playground.prototype.drawPlots = function (n, t) {

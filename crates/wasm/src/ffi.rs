@@ -259,6 +259,13 @@ pub extern "C" fn wmr_setup(samples: u32) -> i32 {
     text(|p| p.setup_json(samples as usize))
 }
 
+/// Output: the latest lidar scan's hit points, the controller's local map and its planned
+/// path, as JSON ([`Session::perception_json`]).
+#[no_mangle]
+pub extern "C" fn wmr_perception() -> i32 {
+    text(Session::perception_json)
+}
+
 /// Output: the metrics so far (SPEC S9 names), as JSON.
 #[no_mangle]
 pub extern "C" fn wmr_summary() -> i32 {

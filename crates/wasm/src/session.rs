@@ -57,6 +57,8 @@ pub struct Session {
     rows: Vec<f64>,
     /// Why the run diverged, when it did.
     reason: String,
+    /// The robot's true pose `[x m, y m, theta rad]` at the latest lidar scan (none yet: `None`).
+    scan_pose: Option<[f64; 3]>,
 }
 
 /// Validate a set-up; the first error's key and message when it is not valid.
@@ -158,6 +160,7 @@ impl Session {
             last: Row::default(),
             rows: Vec::new(),
             reason: String::new(),
+            scan_pose: None,
         }
     }
 
@@ -192,6 +195,7 @@ impl Session {
         self.last = Row::default();
         self.rows.clear();
         self.reason.clear();
+        self.scan_pose = None;
     }
 
     /// Replace the set-up with `s` if it is valid (and restart); the old one stays otherwise.
@@ -342,6 +346,10 @@ impl Session {
             self.k += 1;
             done += 1;
             self.last = row;
+            if self.sim.scanned() {
+                // the scan was cast from the true pose at t_k, the row's
+                self.scan_pose = Some([row.x, row.y, row.theta]);
+            }
             if k % every == 0 || k == last_k {
                 self.rows.extend_from_slice(&row.values());
             }
@@ -387,6 +395,61 @@ impl Session {
     /// Why the run diverged (empty unless it did).
     pub fn reason(&self) -> &str {
         &self.reason
+    }
+
+    /// What the lidar saw and what the controller believes, as JSON, for the page to draw:
+    /// `scan` the latest scan (`null` before the first, or without a lidar) with its time `t`
+    /// (s), the sensor's true position `origin` (m) and the world-frame end `hits` (m) of every
+    /// beam with a finite range, in beam order; `map` the controller's local map
+    /// (`sensors.perception = "lidar"`; else `null`) as its `cell` size (m) and the stored
+    /// `points` (m); `path` the path its planner follows now (m, empty without one).
+    pub fn perception_json(&self) -> String {
+        let pts = |v: &mut String, it: &mut dyn Iterator<Item = [f64; 2]>| {
+            v.push('[');
+            for (i, p) in it.enumerate() {
+                if i > 0 {
+                    v.push(',');
+                }
+                v.push_str(&format!("[{},{}]", json_number(p[0]), json_number(p[1])));
+            }
+            v.push(']');
+        };
+        let mut out = String::from("{\"scan\":");
+        match (self.sim.lidar(), self.scan_pose) {
+            (Some(lidar), Some(pose)) => {
+                let scan = lidar.view();
+                let (s, c) = (pose[2].sin(), pose[2].cos());
+                let [mx, my, myaw] = scan.mount;
+                let (ox, oy, yaw) = (pose[0] + c * mx - s * my, pose[1] + s * mx + c * my, pose[2] + myaw);
+                out.push_str(&format!(
+                    "{{\"t\":{},\"origin\":[{},{}],\"hits\":",
+                    json_number(scan.time),
+                    json_number(ox),
+                    json_number(oy)
+                ));
+                let mut hits = scan.ranges.iter().enumerate().filter(|(_, r)| r.is_finite()).map(|(i, r)| {
+                    let a = yaw + scan.angle_min + i as f64 * scan.angle_increment;
+                    let r = f64::from(*r);
+                    [ox + r * a.cos(), oy + r * a.sin()]
+                });
+                pts(&mut out, &mut hits);
+                out.push('}');
+            }
+            _ => out.push_str("null"),
+        }
+        out.push_str(",\"map\":");
+        match self.sim.session().local_map() {
+            Some(map) => {
+                out.push_str(&format!("{{\"cell\":{},\"points\":", json_number(map.params().cell)));
+                pts(&mut out, &mut map.stored().map(|(p, _)| p));
+                out.push('}');
+            }
+            None => out.push_str("null"),
+        }
+        out.push_str(",\"path\":");
+        pts(&mut out, &mut self.sim.planned_path().iter().copied());
+        out.push('}');
+        out
     }
 
     /// The current set-up as scenario TOML: `wmr run` on this file reproduces the run.
@@ -507,6 +570,42 @@ mod tests {
         assert_eq!(p.last().values(), want.values());
         assert_eq!(p.last().t, 3.0);
         assert_eq!(p.ticks_done(), 3001);
+    }
+
+    /// The page's view of the lidar and the local map: nothing for a scenario without them; for
+    /// `scenarios/narrow.toml` (nothing known but scans) after 1 s, the scan of `t = 1` with one
+    /// hit per finite range, at that range from the sensor, every stored point of the map, and
+    /// the goal planner's path.
+    #[test]
+    fn perception_is_the_latest_scan_the_map_and_the_plan() {
+        let p = Session::shipped("paper").unwrap();
+        let v: serde_json::Value = serde_json::from_str(&p.perception_json()).unwrap();
+        assert_eq!(v, serde_json::json!({"scan": null, "map": null, "path": []}));
+        let mut p = Session::from_toml(include_str!("../../../scenarios/narrow.toml"), "narrow").unwrap();
+        p.step(1001, 100);
+        assert_eq!(p.last().t, 1.0);
+        let v: serde_json::Value = serde_json::from_str(&p.perception_json()).unwrap();
+        let scan = p.sim.lidar().unwrap().view();
+        assert_eq!(v["scan"]["t"], 1.0);
+        let hits = v["scan"]["hits"].as_array().unwrap();
+        let finite: Vec<f32> = scan.ranges.iter().copied().filter(|r| r.is_finite()).collect();
+        assert!(finite.len() > 300, "{}", finite.len());
+        assert_eq!(hits.len(), finite.len());
+        let o = [v["scan"]["origin"][0].as_f64().unwrap(), v["scan"]["origin"][1].as_f64().unwrap()];
+        for (h, r) in hits.iter().zip(&finite) {
+            let d = (h[0].as_f64().unwrap() - o[0]).hypot(h[1].as_f64().unwrap() - o[1]);
+            assert!((d - f64::from(*r)).abs() < 1e-9, "{d} vs {r}");
+        }
+        let map = p.sim.session().local_map().unwrap();
+        assert_eq!(v["map"]["cell"], map.params().cell);
+        assert_eq!(v["map"]["points"].as_array().unwrap().len(), map.points());
+        assert!(map.points() > 300);
+        assert!(v["path"].as_array().unwrap().len() >= 2, "the goal planner's path");
+        p.reset();
+        assert_eq!(
+            serde_json::from_str::<serde_json::Value>(&p.perception_json()).unwrap()["scan"],
+            serde_json::Value::Null
+        );
     }
 
     #[test]
