@@ -72,16 +72,6 @@ impl Common {
         if let Some(l) = law {
             wmr_scenario::laws::apply_law(&mut s, l).map_err(|e| anyhow::anyhow!("--law: {e}"))?;
         }
-        if !s.robot.drive.is_torque() {
-            // the nodes speak wheel efforts only: a velocity-driven robot would get zero efforts
-            // (controller) or efforts that bypass its wheel loop (robot)
-            anyhow::bail!(
-                "{}: robot.drive = \"velocity\" is not supported by wmr-ros2 yet (its nodes exchange wheel \
-                 efforts; Twist on /cmd_vel is issue 24's open part): run it with `wmr run`, or from C or \
-                 Python (docs/velocity.md)",
-                self.scenario
-            );
-        }
         Ok(s)
     }
 

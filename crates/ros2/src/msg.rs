@@ -248,6 +248,70 @@ pub struct Path {
     pub poses: Vec<PoseStamped>,
 }
 
+/// `geometry_msgs/msg/TwistStamped`: a [`Twist`] with a stamp and the frame of its velocities
+/// (wmr: the stamp of the state the command was computed from, the robot's base frame).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TwistStamped {
+    /// Stamp and frame.
+    pub header: Header,
+    /// The velocity: `linear.x` m/s, `angular.z` rad/s.
+    pub twist: Twist,
+}
+
+/// `sensor_msgs/msg/LaserScan`: a planar range scan (REP 117 for the meaning of `+inf`, `-inf`
+/// and NaN ranges). Beam `i` points at `angle_min + i angle_increment` in `header.frame_id`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LaserScan {
+    /// Stamp (the time of the first beam) and the laser's frame.
+    pub header: Header,
+    /// The first beam's angle, rad.
+    pub angle_min: f32,
+    /// The last beam's angle, rad.
+    pub angle_max: f32,
+    /// The angle between two beams, rad.
+    pub angle_increment: f32,
+    /// Time between two beams, s.
+    pub time_increment: f32,
+    /// Time between two scans, s.
+    pub scan_time: f32,
+    /// The nearest range measured, m.
+    pub range_min: f32,
+    /// The farthest range measured, m.
+    pub range_max: f32,
+    /// The ranges, m (`+inf`: nothing within `range_max`; `-inf`: nearer than `range_min`;
+    /// NaN: no reading).
+    pub ranges: Vec<f32>,
+    /// Intensities (device units; wmr leaves them empty).
+    pub intensities: Vec<f32>,
+}
+
+/// `nav_msgs/msg/MapMetaData`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MapMetaData {
+    /// When the map was loaded.
+    pub map_load_time: Time,
+    /// The side of a cell, m.
+    pub resolution: f32,
+    /// Cells along x.
+    pub width: u32,
+    /// Cells along y.
+    pub height: u32,
+    /// The pose of cell (0, 0)'s corner in the map's frame.
+    pub origin: Pose,
+}
+
+/// `nav_msgs/msg/OccupancyGrid`: row-major cells from `info.origin`, each 0 (free) to 100
+/// (occupied), -1 unknown.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OccupancyGrid {
+    /// Stamp and frame.
+    pub header: Header,
+    /// The grid's geometry.
+    pub info: MapMetaData,
+    /// The cells, `width * height`, row `y` after row `y - 1`.
+    pub data: Vec<i8>,
+}
+
 /// `std_msgs/msg/ColorRGBA`, each in `[0, 1]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ColorRGBA {
@@ -478,19 +542,47 @@ pub fn parse_command_label(label: &str) -> Option<(bool, Time)> {
 /// it back exactly only for most headings ([`planar_quaternion`]); this carries it unchanged,
 /// for runs that must be deterministic to the bit (`controller --exact-state`).
 pub fn exact_state(stamp: Time, x: [f64; 5]) -> Float64MultiArray {
-    let label = format!("state@{}.{:09}", stamp.sec, stamp.nanosec);
-    Float64MultiArray {
-        layout: MultiArrayLayout { dim: vec![MultiArrayDimension { label, size: 5, stride: 5 }], data_offset: 0 },
-        data: x.to_vec(),
+    exact_state_with_scan(stamp, x, None)
+}
+
+/// The exact geometry of a scan, in `f64` (a `LaserScan` carries it in `f32`): `angle_min`,
+/// `angle_increment` (rad), `range_min`, `range_max` (m).
+pub type ScanGeometry = [f64; 4];
+
+/// [`exact_state`], announcing that a scan stamped with the same stamp was published at this
+/// tick, with its exact geometry: a second dimension labelled `scan@SEC.NANOSEC` and the four
+/// numbers of [`ScanGeometry`] after the state (`data` has 9 values). A lockstep controller
+/// waits for that scan before it steps, and reads its angles and limits from here, so that the
+/// run is `wmr run`'s bit for bit although the `LaserScan` rounds them to `f32`.
+pub fn exact_state_with_scan(stamp: Time, x: [f64; 5], scan: Option<ScanGeometry>) -> Float64MultiArray {
+    let at = format!("{}.{:09}", stamp.sec, stamp.nanosec);
+    let mut dim = vec![MultiArrayDimension { label: format!("state@{at}"), size: 5, stride: 5 }];
+    let mut data = x.to_vec();
+    if let Some(g) = scan {
+        dim.push(MultiArrayDimension { label: format!("scan@{at}"), size: 4, stride: 4 });
+        data.extend_from_slice(&g);
     }
+    Float64MultiArray { layout: MultiArrayLayout { dim, data_offset: 0 }, data }
 }
 
 /// Read an [`exact_state`] message: the stamp and `[x, y, theta, v, omega]`.
 pub fn parse_exact_state(m: &Float64MultiArray) -> Option<(Time, [f64; 5])> {
+    parse_exact_state_with_scan(m).map(|(t, x, _)| (t, x))
+}
+
+/// Read an [`exact_state_with_scan`] message: the stamp, `[x, y, theta, v, omega]` and the
+/// geometry of the scan it announces, if any.
+pub fn parse_exact_state_with_scan(m: &Float64MultiArray) -> Option<(Time, [f64; 5], Option<ScanGeometry>)> {
     let stamp = m.layout.dim.first()?.label.strip_prefix("state@")?;
     let (sec, nanosec) = stamp.split_once('.')?;
-    let x: [f64; 5] = m.data.get(m.layout.data_offset as usize..)?.try_into().ok()?;
-    Some((Time { sec: sec.parse().ok()?, nanosec: nanosec.parse().ok()? }, x))
+    let data = m.data.get(m.layout.data_offset as usize..)?;
+    let announces = m.layout.dim.get(1).is_some_and(|d| d.label.starts_with("scan@"));
+    let (x, scan) = match (data.len(), announces) {
+        (5, false) => (data.try_into().ok()?, None),
+        (9, true) => (data[..5].try_into().ok()?, Some(data[5..].try_into().ok()?)),
+        _ => return None,
+    };
+    Some((Time { sec: sec.parse().ok()?, nanosec: nanosec.parse().ok()? }, x, scan))
 }
 
 #[cfg(test)]
@@ -510,6 +602,17 @@ mod tests {
         assert_eq!(parse_exact_state(&bad), None);
         bad.layout.dim[0].label = "efforts@3.000000007".into();
         assert_eq!(parse_exact_state(&bad), None);
+        // with a scan announced: the geometry after the state
+        let g = [-2.356194490192345, 0.006554, 0.1, 30.0];
+        let with = exact_state_with_scan(t, x, Some(g));
+        assert_eq!(with.layout.dim[1].label, "scan@3.000000007");
+        let (t3, x3, g3) = parse_exact_state_with_scan(&with).unwrap();
+        assert_eq!((t3, x3[..4].to_vec(), g3), (t, x[..4].to_vec(), Some(g)));
+        assert_eq!(parse_exact_state(&with).map(|(t, _)| t), Some(t));
+        assert_eq!(parse_exact_state_with_scan(&exact_state(t, x)).unwrap().2, None);
+        let mut cut = with.clone();
+        cut.data.pop();
+        assert_eq!(parse_exact_state_with_scan(&cut), None);
     }
 
     #[test]
