@@ -53,6 +53,21 @@ pub struct Common {
     /// `JointGroupEffortController`).
     #[arg(long, default_value = "/wheel_effort_controller/commands")]
     command_topic: String,
+    /// Velocity command topic (`geometry_msgs/msg/Twist`, or `TwistStamped` with `--stamped`):
+    /// the command of a velocity-driven robot (`robot.drive = "velocity"`, docs/velocity.md).
+    #[arg(long, default_value = "/cmd_vel")]
+    cmd_vel_topic: String,
+    /// Velocity commands as `geometry_msgs/msg/TwistStamped` (the stamp of the state each
+    /// answers) instead of `Twist`: what Jazzy's `diff_drive_controller` takes.
+    #[arg(long)]
+    stamped: bool,
+    /// Laser scan topic (`sensor_msgs/msg/LaserScan`).
+    #[arg(long, default_value = "/scan")]
+    scan_topic: String,
+    /// QoS of the scan topic; the default is ROS 2's sensor-data profile (best effort, keep
+    /// last 5), which matches any publisher.
+    #[arg(long, default_value_t = QosSpec::best_effort(5))]
+    scan_qos: QosSpec,
     /// The wheel joints' names, right then left (joint states; the robot's messages).
     #[arg(long, value_delimiter = ',', default_value = "right_wheel_joint,left_wheel_joint")]
     joint_names: Vec<String>,

@@ -19,17 +19,17 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run the controller: subscribe to the robot's state, publish wheel efforts every period.
-    Controller(controller::ControllerArgs),
-    /// Run wmr's plant as a ROS 2 robot: publish odometry, apply the received efforts.
-    Robot(robot::RobotArgs),
+    /// Run the controller: subscribe to the robot's state (and scans, goals), publish wheel efforts or a velocity every period.
+    Controller(Box<controller::ControllerArgs>),
+    /// Run wmr's plant as a ROS 2 robot: publish odometry (and scans), apply the received efforts or velocity.
+    Robot(Box<robot::RobotArgs>),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.command {
-        Command::Controller(a) => controller::run(a),
-        Command::Robot(a) => robot::run(a),
+        Command::Controller(a) => controller::run(*a),
+        Command::Robot(a) => robot::run(*a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -40,6 +40,31 @@ pub enum Fault {
         /// The last good stamp, ns.
         last: i64,
     },
+    /// A controller that sees through a lidar has no scan, or only one older than the scan
+    /// timeout, at a good state ([`stale_scan`]).
+    StaleScan {
+        /// The state's stamp minus the last scan's, `None` before the first scan.
+        age: Option<Duration>,
+        /// The scan timeout.
+        timeout: Duration,
+    },
+}
+
+/// The scan check of a controller that sees through a lidar, at a good state stamped `state`
+/// (ns): a fault when no scan was taken yet (`last_scan` `None`) or the last one is older than
+/// `timeout` on the stamps' clock (`state - last_scan > timeout`). Its answer is a missing
+/// state's: zero efforts (or a zero velocity), said in the diagnostics. The stamps' clock, not
+/// the wall clock, so that a lockstep run or a simulation running faster than real time is
+/// judged as the robot lives it; a lidar that stops while the states go on is caught at the
+/// next state, and silence of both by the state timeout.
+pub fn stale_scan(state: i64, last_scan: Option<i64>, timeout: Duration) -> Option<Fault> {
+    match last_scan {
+        None => Some(Fault::StaleScan { age: None, timeout }),
+        Some(s) if state.saturating_sub(s) as i128 > timeout.as_nanos() as i128 => {
+            Some(Fault::StaleScan { age: Some(Duration::from_nanos(state.saturating_sub(s) as u64)), timeout })
+        }
+        Some(_) => None,
+    }
 }
 
 impl Fault {
@@ -49,6 +74,7 @@ impl Fault {
             Fault::Timeout { .. } => "timeout",
             Fault::NotFinite { .. } => "not_finite",
             Fault::Backwards { .. } => "time_backwards",
+            Fault::StaleScan { .. } => "stale_scan",
         }
     }
 }
@@ -68,6 +94,15 @@ impl std::fmt::Display for Fault {
                 "time ran backwards: stamp {:.9} s after {:.9} s: state rejected, zero efforts",
                 *stamp as f64 * 1e-9,
                 *last as f64 * 1e-9
+            ),
+            Fault::StaleScan { age: None, timeout } => {
+                write!(f, "no scan yet (scan timeout {:.3} ms): zero efforts", timeout.as_secs_f64() * 1e3)
+            }
+            Fault::StaleScan { age: Some(age), timeout } => write!(
+                f,
+                "the last scan is {:.3} ms older than the state (scan timeout {:.3} ms): zero efforts",
+                age.as_secs_f64() * 1e3,
+                timeout.as_secs_f64() * 1e3
             ),
         }
     }
@@ -144,6 +179,11 @@ impl Guard {
     /// When the timeout fires if no good state arrives (`None` before the first state).
     pub fn deadline(&self) -> Option<Instant> {
         self.last.map(|(_, _, at)| at + self.timeout)
+    }
+
+    /// The first good stamp, ns: the origin of the controller's clock (`t = 0`).
+    pub fn origin(&self) -> Option<i64> {
+        self.origin
     }
 
     /// The last good stamp, ns.
@@ -284,6 +324,19 @@ mod tests {
             Verdict::Reject(f) => f.to_string(),
             _ => String::new(),
         }
+    }
+
+    #[test]
+    fn a_scan_older_than_the_scan_timeout_is_a_fault() {
+        let ms = Duration::from_millis;
+        let f = stale_scan(5 * MS, None, ms(150)).unwrap();
+        assert_eq!(f.kind(), "stale_scan");
+        assert_eq!(f.to_string(), "no scan yet (scan timeout 150.000 ms): zero efforts");
+        assert_eq!(stale_scan(150 * MS, Some(0), ms(150)), None); // exactly the timeout: still good
+        let f = stale_scan(151 * MS, Some(0), ms(150)).unwrap();
+        assert!(f.to_string().starts_with("the last scan is 151.000 ms older than the state"), "{f}");
+        // a scan stamped after the state is not stale
+        assert_eq!(stale_scan(0, Some(10 * MS), ms(150)), None);
     }
 
     #[test]

@@ -242,6 +242,20 @@ impl RobotPlant {
     }
 }
 
+/// Scenarios for the tests of other modules.
+#[cfg(test)]
+pub(crate) mod tests_support {
+    /// sweeps/jackal.toml (a lidar, nothing known but scans, a goal 8 m ahead) among a few
+    /// posts, `duration` s.
+    pub(crate) fn jackal(duration: f64) -> String {
+        let posts = "obstacles = [\n  { kind = \"circle\", center = [0.3, 2.0], radius = 0.15 },\n  \
+                     { kind = \"circle\", center = [-0.5, 3.5], radius = 0.2 },\n  \
+                     { kind = \"rectangle\", center = [0.6, 5.0], size = [0.6, 0.3] },\n]\n";
+        let text = include_str!("../../../sweeps/jackal.toml").replacen("obstacles = []", posts, 1);
+        text.replacen("duration = 100.0", &format!("duration = {duration:?}"), 1)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -361,19 +375,9 @@ mod tests {
         (PlantState { x: r.x, y: r.y, theta: r.theta, v: r.v, omega: r.omega }, summary)
     }
 
-    /// sweeps/jackal.toml (a lidar, nothing known but scans, a goal 8 m ahead) among a few
-    /// posts, `duration` s.
-    pub(crate) fn jackal_among_posts(duration: f64) -> String {
-        let posts = "obstacles = [\n  { kind = \"circle\", center = [0.3, 2.0], radius = 0.15 },\n  \
-                     { kind = \"circle\", center = [-0.5, 3.5], radius = 0.2 },\n  \
-                     { kind = \"rectangle\", center = [0.6, 5.0], size = [0.6, 0.3] },\n]\n";
-        let text = include_str!("../../../sweeps/jackal.toml").replacen("obstacles = []", posts, 1);
-        text.replacen("duration = 100.0", &format!("duration = {duration:?}"), 1)
-    }
-
     #[test]
     fn a_lidar_loop_ends_at_the_simulators_state_bit_for_bit() {
-        let text = jackal_among_posts(20.0);
+        let text = super::tests_support::jackal(20.0);
         let mut s = load::from_str(&text, "jackal among posts", &[]).unwrap().scenario;
         wmr_scenario::laws::apply_law(&mut s, "enhanced").unwrap();
         let (want, summary) = simulated(&s);
