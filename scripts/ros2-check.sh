@@ -6,7 +6,16 @@
 #  (b) `controller` against an independent DDS peer, Eclipse Cyclone DDS from PyPI playing a
 #      simple robot in Python (scripts/ros2_peer.py), at 1 kHz for 10 s;
 #  (c) the timeout case: the peer stops publishing; the controller must send zero efforts
-#      within its timeout (3 periods) and recover when the peer resumes.
+#      within its timeout (3 periods) and recover when the peer resumes;
+#  (d) lockstep with the lidar (sweeps/jackal.toml among three posts, to its goal) and with
+#      velocity commands (`paper`, robot.drive = "velocity", --output twist): both end at
+#      `wmr run`'s final row bit for bit;
+#  (e) the controller seeing through a lidar against the Cyclone DDS peer publishing LaserScan
+#      at 20 Hz and odometry at 1 kHz for 10 s: every scan it publishes is used (the
+#      controller's `scans_used`); the scans stop for 0.3 s mid-run: zero efforts after the
+#      scan timeout, efforts again when they resume;
+#  (f) `--output twist` against the Cyclone DDS peer playing a velocity-driven robot (odometry
+#      at 1 kHz for 10 s): it receives every Twist, at the command rate (20 Hz).
 #
 # The namespace has only `lo`: nothing of this traffic can leave it (checked: its interfaces
 # and routes are listed, and the DDS participants are told to use 127.0.0.1 only).
@@ -97,6 +106,55 @@ in_ns "${RT[@]}" "$PY" scripts/ros2_peer.py --rate 1000 --duration 10 --pause 0.
   >"$WORK/b-peer.json" 2>"$WORK/b-peer.err" || { cat "$WORK/b-peer.err" >&2; exit 1; }
 wait "${PIDS[-1]}" || true
 
+# ---- (d) lockstep with the lidar and with velocity commands ----------------------------------
+say "(d) lockstep: a lidar scenario and a velocity-driven one"
+# sweeps/jackal.toml among three posts (crates/ros2/tests/nodes.rs has the same world)
+python3 - "$WORK/jackal-posts.toml" <<'PYEOF'
+import sys
+text = open("sweeps/jackal.toml").read()
+posts = ('obstacles = [\n  { kind = "circle", center = [0.3, 2.0], radius = 0.15 },\n  '
+         '{ kind = "circle", center = [-0.5, 3.5], radius = 0.2 },\n  '
+         '{ kind = "rectangle", center = [0.6, 5.0], size = [0.6, 0.3] },\n]\n')
+out = text.replace("obstacles = []", posts, 1).replace("duration = 100.0", "duration = 20.0", 1)
+assert out != text
+open(sys.argv[1], "w").write(out)
+PYEOF
+"$WMR" run "$WORK/jackal-posts.toml" --law enhanced --out "$WORK/jackal" >/dev/null
+VEL=(--set 'robot.drive="velocity"')
+"$WMR" run paper "${VEL[@]}" --out "$WORK/paper-velocity" >/dev/null
+t0=$SECONDS
+in_ns "${RT[@]}" "$ROS2" controller --scenario "$WORK/jackal-posts.toml" --law enhanced "${NET[@]}" --exact-state \
+  --state-qos reliable:100 --scan-qos reliable:10 --timeout 10 --exit-after-idle 2 --max-wait 60 \
+  >"$WORK/d-lidar-controller.json" 2>"$WORK/d-lidar-controller.err" &
+PIDS+=($!)
+in_ns "${RT[@]}" "$ROS2" robot --scenario "$WORK/jackal-posts.toml" --lockstep --stop-at-goal "${NET[@]}" \
+  --state-qos reliable:100 --scan-qos reliable:10 >"$WORK/d-lidar-robot.json" 2>"$WORK/d-lidar-robot.err"
+wait "${PIDS[-1]}" || true
+in_ns "${RT[@]}" "$ROS2" controller --scenario paper "${VEL[@]}" --output twist "${NET[@]}" --exact-state \
+  --state-qos reliable:100 --timeout 10 --exit-after-idle 2 --max-wait 60 \
+  >"$WORK/d-twist-controller.json" 2>"$WORK/d-twist-controller.err" &
+PIDS+=($!)
+in_ns "${RT[@]}" "$ROS2" robot --scenario paper "${VEL[@]}" --lockstep "${NET[@]}" --state-qos reliable:100 \
+  >"$WORK/d-twist-robot.json" 2>"$WORK/d-twist-robot.err"
+wait "${PIDS[-1]}" || true
+say "(d) took $((SECONDS - t0)) s"
+
+# ---- (e) scans from Cyclone DDS, (f) Twist to Cyclone DDS --------------------------------------
+say "(e) controller with a lidar against Cyclone DDS: LaserScan at 20 Hz, odometry at 1 kHz, 10 s"
+in_ns "${RT[@]}" "$ROS2" controller --scenario sweeps/jackal.toml "${NET[@]}" --exit-after-idle 1 --max-wait 60 \
+  >"$WORK/e-controller.json" 2>"$WORK/e-controller.err" &
+PIDS+=($!)
+in_ns "${RT[@]}" "$PY" scripts/ros2_peer.py --rate 1000 --duration 10 --scan-rate 20 --scan-pause 0.3 \
+  --pause 0 --resume 0.1 >"$WORK/e-peer.json" 2>"$WORK/e-peer.err" || { cat "$WORK/e-peer.err" >&2; exit 1; }
+wait "${PIDS[-1]}" || true
+say "(f) --output twist against Cyclone DDS: odometry at 1 kHz, 10 s"
+in_ns "${RT[@]}" "$ROS2" controller --scenario paper "${VEL[@]}" --output twist "${NET[@]}" --exit-after-idle 1 \
+  --max-wait 60 >"$WORK/f-controller.json" 2>"$WORK/f-controller.err" &
+PIDS+=($!)
+in_ns "${RT[@]}" "$PY" scripts/ros2_peer.py --twist --rate 1000 --duration 10 \
+  >"$WORK/f-peer.json" 2>"$WORK/f-peer.err" || { cat "$WORK/f-peer.err" >&2; exit 1; }
+wait "${PIDS[-1]}" || true
+
 # ---- nothing left the namespace --------------------------------------------------------------
 in_ns ip -o link show >"$WORK/links"
 in_ns ip -o addr show >"$WORK/addrs"
@@ -116,9 +174,28 @@ def load(name):
 robot, ctrl_a, robot_o, ctrl_o, peer, ctrl_b = (load(n) for n in (
     "a-exact-robot.json", "a-exact-controller.json", "a-odom-robot.json", "a-odom-controller.json",
     "b-peer.json", "b-controller.json"))
-with open(os.path.join(work, "paper", "trajectory.csv")) as f:
-    last = list(csv.DictReader(f))[-1]
+d_lidar_r, d_lidar_c, d_twist_r, d_twist_c, e_peer, e_ctrl, f_peer, f_ctrl = (load(n) for n in (
+    "d-lidar-robot.json", "d-lidar-controller.json", "d-twist-robot.json", "d-twist-controller.json",
+    "e-peer.json", "e-controller.json", "f-peer.json", "f-controller.json"))
+def last_row(run):
+    with open(os.path.join(work, run, "trajectory.csv")) as f:
+        return list(csv.DictReader(f))[-1]
+last = last_row("paper")
 keys = ["t", "x", "y", "theta", "v", "omega"]
+lidar_last, twist_last = last_row("jackal"), last_row("paper-velocity")
+lockstep_lidar = all(float(lidar_last[k]) == float(d_lidar_r[k]) for k in keys) and d_lidar_r["reached_goal"] \
+    and d_lidar_c["scans_used"] == d_lidar_r["scans_published"] and d_lidar_c["zero_efforts_sent"] == 0
+lockstep_twist = all(float(twist_last[k]) == float(d_twist_r[k]) for k in keys) and d_twist_c["zero_efforts_sent"] == 0
+pause = e_peer.get("scan_pause") or {}
+ages = [a for a in e_ctrl["stale_scan_first_age_ms"] if a is not None]
+scans_all_used = e_ctrl["scans_used"] == e_peer["scans_published"] and e_ctrl["scans_refused"] == 0
+scan_timeout_ok = bool(ages) and ages[0] <= e_ctrl["scan_timeout_s"] * 1e3 + 1.0 and pause.get("all_zero") \
+    and pause.get("efforts_again")
+h_ns = round(f_ctrl["period_s"] * 1e9)
+twists_expected = (f_ctrl["last_stamp_ns"] - f_ctrl["origin_stamp_ns"]) // h_ns + 1
+twists_sent = f_ctrl["commands_sent"] - f_ctrl["zero_efforts_sent"]
+twist_all = f_peer["twists_received"] == twists_expected == twists_sent == f_ctrl["control_steps"]
+twist_rate_ok = abs(f_peer["twist_rate_hz"] * f_ctrl["period_s"] - 1.0) < 0.01
 # both sides print shortest round-trip decimals: equal floats are equal bits
 lockstep = all(float(last[k]) == float(robot[k]) for k in keys) and robot["ticks"] == ctrl_a["stepped"]
 lockstep_odom = all(float(last[k]) == float(robot_o[k]) for k in keys) and robot_o["ticks"] == ctrl_o["stepped"]
@@ -141,6 +218,14 @@ out = {
     "rtt_p99_ms": peer["rtt_p99_ms"],
     "discovery_s": peer["discovery_s"],
     "timeout_zero_efforts": timeout_ok,
+    "lockstep_lidar_identical": lockstep_lidar,
+    "lockstep_twist_identical": lockstep_twist,
+    "scans_published": e_peer["scans_published"],
+    "scans_used": e_ctrl["scans_used"],
+    "scan_timeout_zero_efforts": scan_timeout_ok,
+    "twists_expected": twists_expected,
+    "twists_received": f_peer["twists_received"],
+    "twist_rate_hz": f_peer["twist_rate_hz"],
     "details": {
         "lockstep_final": {k: robot[k] for k in keys},
         "wmr_run_final": {k: float(last[k]) for k in keys},
@@ -157,9 +242,24 @@ out = {
         "timeout_zero_commands": peer["timeout_zero_commands"],
         "timeout_recovered_after_ms": peer["timeout_recovered_after_ms"],
         "controller_timeouts_during_run": ctrl_b["timeouts"],
-        "qos_mismatches": sum(j["qos_mismatches"] for j in (ctrl_a, ctrl_o, ctrl_b, robot, robot_o)),
-        "type_mismatches": sum(j["type_mismatches"] for j in (ctrl_a, ctrl_o, ctrl_b, robot, robot_o)),
+        "qos_mismatches": sum(j["qos_mismatches"] for j in (ctrl_a, ctrl_o, ctrl_b, robot, robot_o, d_lidar_r,
+                                                           d_lidar_c, d_twist_r, d_twist_c, e_ctrl, f_ctrl)),
+        "type_mismatches": sum(j["type_mismatches"] for j in (ctrl_a, ctrl_o, ctrl_b, robot, robot_o, d_lidar_r,
+                                                             d_lidar_c, d_twist_r, d_twist_c, e_ctrl, f_ctrl)),
         "namespace_links": links, "namespace_routes": routes, "namespace_lo_rx_packets": rx_packets,
+        "lockstep_lidar_final": {k: d_lidar_r[k] for k in keys},
+        "lockstep_lidar_wmr_run_final": {k: float(lidar_last[k]) for k in keys},
+        "lockstep_lidar_scans": d_lidar_r["scans_published"], "lockstep_lidar_wall_s": round(d_lidar_r["wall_s"], 2),
+        "lockstep_twist_final": {k: d_twist_r[k] for k in keys},
+        "lockstep_twist_wmr_run_final": {k: float(twist_last[k]) for k in keys},
+        "lockstep_twist_commands": d_twist_r["velocity_commands"], "lockstep_twist_wall_s": round(d_twist_r["wall_s"], 2),
+        "scan_peer_rtt_median_ms": e_peer["rtt_median_ms"], "scan_peer_received_fraction": e_peer["received_fraction"],
+        "scans_received": e_ctrl["scans_received"], "scans_refused": e_ctrl["scans_refused"],
+        "scan_timeout_first_zero_age_ms": ages[0] if ages else None,
+        "scan_pause_zero_commands": pause.get("zero_commands"),
+        "state_timeouts_during_scan_run": e_ctrl["timeouts"],
+        "twists_sent": twists_sent, "twist_control_steps": f_ctrl["control_steps"],
+        "twist_peer_states": f_peer["states_published"],
         "sched": sched, "load_avg_1m": peer["load_avg_1m"],
     },
 }
@@ -168,6 +268,12 @@ hard = {
     "received_fraction >= 0.999": peer["received_fraction"] >= 0.999,
     "discovery_s < 5": peer["discovery_s"] < 5,
     "timeout_zero_efforts": timeout_ok,
+    "lockstep_lidar_identical": lockstep_lidar,
+    "lockstep_twist_identical": lockstep_twist,
+    "every scan used": scans_all_used,
+    "scan_timeout_zero_efforts": scan_timeout_ok,
+    "every Twist received": twist_all,
+    "twist rate within 1 %": twist_rate_ok,
     "only lo in the namespace": links == ["lo"] and all(r.startswith(("127.", "local", "::1")) for r in routes),
 }
 soft = {

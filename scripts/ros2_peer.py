@@ -11,6 +11,18 @@ Run by scripts/ros2-check.sh, inside a loopback-only network namespace. Phases:
      efforts, `zero@...`), then publish again for `--resume` s (it must recover).
 Prints one JSON object of measurements.
 
+With `--scan-rate HZ` it also plays a lidar: after discovery (the first command, zero efforts
+included: a controller that sees through a lidar answers zeros until its first scan) and
+`--settle` s of odometry alone, it publishes a `sensor_msgs/LaserScan` every `1 / HZ` s on
+`rt/scan` (best effort, keep last 5: ROS 2's sensor-data profile), stamped with its tick and
+sent before that tick's odometry, 270 degrees, 720 beams, with `+inf`, `-inf` and NaN ranges
+(REP 117); with `--scan-pause S` the scans stop for S s in the middle of the run (the odometry
+goes on), and the peer reports the stamp at which the controller's zero efforts began.
+
+With `--twist` it plays a velocity-driven robot instead: it takes `geometry_msgs/Twist` on
+`rt/cmd_vel` (no labels: no round trips), its velocity following the command with a 0.1 s lag,
+and counts the commands and their rate.
+
 The robot is a unicycle with the paper's mass, inertia and wheel geometry and viscous friction
 (semi-implicit Euler): it only has to move plausibly under the efforts; the bit-exact check is
 the lockstep run against wmr's own plant.
@@ -93,6 +105,20 @@ class TwistWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::TwistWi
 
 
 @dataclass
+class LaserScan(IdlStruct, typename="sensor_msgs::msg::dds_::LaserScan_"):
+    header: Header = field(default_factory=Header)
+    angle_min: float32 = 0.0
+    angle_max: float32 = 0.0
+    angle_increment: float32 = 0.0
+    time_increment: float32 = 0.0
+    scan_time: float32 = 0.0
+    range_min: float32 = 0.0
+    range_max: float32 = 0.0
+    ranges: sequence[float32] = field(default_factory=list)
+    intensities: sequence[float32] = field(default_factory=list)
+
+
+@dataclass
 class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
     header: Header = field(default_factory=Header)
     child_frame_id: str = ""
@@ -127,6 +153,14 @@ C_V, C_W = 0.5, 0.05  # viscous friction, N s/m and N m s
 class Robot:
     def __init__(self):
         self.x, self.y, self.theta, self.v, self.omega = 1.0, 1.5, math.radians(60), 0.35, 0.2
+
+    def follow(self, nu, dt, lag=0.1):
+        """A velocity-driven robot: v and omega follow the command `nu` with a first-order lag."""
+        self.v += dt * (nu[0] - self.v) / lag
+        self.omega += dt * (nu[1] - self.omega) / lag
+        self.theta += dt * self.omega
+        self.x += dt * self.v * math.cos(self.theta)
+        self.y += dt * self.v * math.sin(self.theta)
 
     def step(self, tau, dt):
         tr, tl = tau
@@ -166,7 +200,15 @@ def main():
     ap.add_argument("--discovery-timeout", type=float, default=20.0)
     ap.add_argument("--odom-topic", default="rt/odom")
     ap.add_argument("--command-topic", default="rt/wheel_effort_controller/commands")
+    ap.add_argument("--scan-rate", type=float, default=0.0, help="LaserScan per second (0: none)")
+    ap.add_argument("--scan-pause", type=float, default=0.0, help="scans stop for this long mid-run, s")
+    ap.add_argument("--settle", type=float, default=0.5, help="odometry alone before the scans, s")
+    ap.add_argument("--scan-topic", default="rt/scan")
+    ap.add_argument("--twist", action="store_true", help="take Twist on --cmd-vel-topic instead of efforts")
+    ap.add_argument("--cmd-vel-topic", default="rt/cmd_vel")
     a = ap.parse_args()
+    if a.twist:
+        return twist_peer(a)
 
     t_start = time.perf_counter_ns()
     period_ns = round(1e9 / a.rate)
@@ -175,6 +217,11 @@ def main():
               Policy.History.KeepLast(a.depth), Policy.Durability.Volatile)
     writer = DataWriter(dp, Topic(dp, a.odom_topic, Odometry), qos=qos)
     reader = DataReader(dp, Topic(dp, a.command_topic, Float64MultiArray), qos=qos)
+    sensor_qos = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(5), Policy.Durability.Volatile)
+    scan_writer = DataWriter(dp, Topic(dp, a.scan_topic, LaserScan), qos=sensor_qos) if a.scan_rate > 0 else None
+    scan_every = max(1, round(a.rate / a.scan_rate)) if a.scan_rate > 0 else 0
+    scans = {"on": False, "published": 0, "last_stamp": None, "stamps": []}
+    scan_msg = laser_scan(0, a.scan_rate) if scan_writer else None  # the ranges built once
     ws = WaitSet(dp)
     ws.attach(ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any))
 
@@ -217,24 +264,54 @@ def main():
                     drain()
             if publish:
                 stamp = k * period_ns
+                if scans["on"] and k % scan_every == 0:
+                    scan_msg.header.stamp = Time(sec=stamp // 1_000_000_000, nanosec=stamp % 1_000_000_000)
+                    scan_writer.write(scan_msg)
+                    scans["published"] += 1
+                    scans["last_stamp"] = stamp
+                    scans["stamps"].append(stamp)
                 sent[stamp] = time.perf_counter_ns()
                 writer.write(robot.odometry(k, period_ns))
             drain()
             robot.step(tau, period_ns * 1e-9)
             k += 1
 
-    # 1. discovery: until the first command comes back
+    # 1. discovery: until the first command comes back (with scans, zero efforts count: the
+    #    controller answers zeros until its first scan)
     deadline = t_start + int(a.discovery_timeout * 1e9)
-    while not answers:
+    while not (answers or (scan_writer and zeros)):
         if time.perf_counter_ns() > deadline:
             print(json.dumps({"error": f"no command within {a.discovery_timeout} s"}))
             raise SystemExit(1)
         run_until(t0 + (k + 1) * period_ns, True)
-    discovery_s = (min(answers.values()) - t_start) * 1e-9
+    discovery_s = (min(list(answers.values()) + [z[0] for z in zeros]) - t_start) * 1e-9
+    scan_pause = None
+    if scan_writer:
+        # odometry alone while the scan endpoints match, then the scans with it
+        run_until(time.perf_counter_ns() + int(a.settle * 1e9), True)
+        scans["on"] = True
     # 2. the measured run
     first_k = k
     begin = t0 + k * period_ns
-    run_until(begin + int(a.duration * 1e9), True)
+    if scan_writer and a.scan_pause > 0:
+        run_until(begin + int(a.duration * 5e8), True)
+        scans["on"] = False
+        paused_after = scans["last_stamp"]
+        n_zeros = len(zeros)
+        run_until(time.perf_counter_ns() + int(a.scan_pause * 1e9), True)
+        scans["on"] = True
+        stale = [z for z in zeros[n_zeros:] if z[1] > paused_after]
+        scan_pause = {
+            "last_scan_stamp_s": paused_after * 1e-9,
+            "zero_after_stamp_ms": round((stale[0][1] - paused_after) * 1e-6, 3) if stale else None,
+            "zero_commands": len(stale),
+            "all_zero": all(z[2] == [0.0, 0.0] for z in stale) and bool(stale),
+        }
+        n_eff = len(efforts_after)
+        run_until(begin + int(a.duration * 1e9), True)
+        scan_pause["efforts_again"] = len(efforts_after) > n_eff
+    else:
+        run_until(begin + int(a.duration * 1e9), True)
     measured = [s for s in sent if s >= first_k * period_ns]
     end_k = k
     last_sent = sent[max(sent)]
@@ -265,7 +342,98 @@ def main():
         "timeout_recovered_after_ms": round((recovered[0] - resumed_at) * 1e-6, 3) if recovered else None,
         "load_avg_1m": round(os.getloadavg()[0], 2),
     }
+    if scan_writer:
+        out["scans_published"] = scans["published"]
+        out["scan_every_ticks"] = scan_every
+        out["scan_pause"] = scan_pause
     print(json.dumps(out))
+
+
+def laser_scan(stamp_ns, rate, beams=720):
+    """A 270 degree scan of open space (REP 117): +inf (nothing within range_max) but for a
+    dropout (NaN) every 10th beam and one beam too near (-inf)."""
+    fov = math.radians(270.0)
+    ranges = [math.inf] * beams
+    for i in range(0, beams, 10):
+        ranges[i] = math.nan
+    ranges[beams // 2] = -math.inf
+    return LaserScan(
+        header=Header(stamp=Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000), frame_id="laser"),
+        angle_min=-fov / 2, angle_max=fov / 2, angle_increment=fov / (beams - 1),
+        scan_time=1.0 / rate, range_min=0.1, range_max=30.0, ranges=ranges)
+
+
+def twist_peer(a):
+    """A velocity-driven robot: odometry at --rate for --duration s after the first Twist, every
+    Twist counted."""
+    t_start = time.perf_counter_ns()
+    period_ns = round(1e9 / a.rate)
+    dp = DomainParticipant(0)
+    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=100_000_000),
+              Policy.History.KeepLast(a.depth), Policy.Durability.Volatile)
+    writer = DataWriter(dp, Topic(dp, a.odom_topic, Odometry), qos=qos)
+    reader = DataReader(dp, Topic(dp, a.cmd_vel_topic, Twist), qos=qos)
+    ws = WaitSet(dp)
+    ws.attach(ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any))
+    robot = Robot()
+    nu = [0.0, 0.0]
+    arrivals = []
+    k = 0
+    t0 = time.perf_counter_ns()
+
+    def drain():
+        nonlocal nu
+        now = time.perf_counter_ns()
+        for c in reader.take(N=1000):
+            nu = [c.linear.x, c.angular.z]
+            arrivals.append(now)
+
+    def run_until(until_ns, publish=True):
+        nonlocal k
+        while True:
+            due = t0 + k * period_ns
+            if due >= until_ns:
+                return
+            while True:
+                now = time.perf_counter_ns()
+                if now >= due:
+                    break
+                if ws.wait(due - now) > 0:
+                    drain()
+            if publish:
+                writer.write(robot.odometry(k, period_ns))
+            drain()
+            robot.follow(nu, period_ns * 1e-9)
+            k += 1
+
+    deadline = t_start + int(a.discovery_timeout * 1e9)
+    # the controller's Twist writer matched before the first state, and a little more for it to
+    # have matched us (the controller answers from the first state it gets: none is lost)
+    while reader.get_subscription_matched_status().current_count < 1:
+        if time.perf_counter_ns() > deadline:
+            print(json.dumps({"error": f"no Twist writer on {a.cmd_vel_topic} within {a.discovery_timeout} s"}))
+            raise SystemExit(1)
+        time.sleep(0.01)
+    time.sleep(0.3)
+    t0 = time.perf_counter_ns()
+    while not arrivals:
+        if time.perf_counter_ns() > deadline:
+            print(json.dumps({"error": f"no Twist within {a.discovery_timeout} s"}))
+            raise SystemExit(1)
+        run_until(t0 + (k + 1) * period_ns)
+    discovery_s = (arrivals[0] - t_start) * 1e-9
+    run_until(t0 + k * period_ns + int(a.duration * 1e9))
+    states = k
+    # the last answers, not the zeros of the controller's timeout (3 command periods later)
+    run_until(time.perf_counter_ns() + 20_000_000, publish=False)
+    span = (arrivals[-1] - arrivals[0]) * 1e-9
+    print(json.dumps({
+        "discovery_s": round(discovery_s, 4),
+        "states_published": states,
+        "twists_received": len(arrivals),
+        "twist_rate_hz": round((len(arrivals) - 1) / span, 3) if span > 0 else 0.0,
+        "load_avg_1m": round(os.getloadavg()[0], 2),
+    }))
 
 
 if __name__ == "__main__":

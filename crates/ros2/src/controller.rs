@@ -176,11 +176,15 @@ struct ScanCounts {
     refused: u64,
     superseded: u64,
     handed: u64,
-    /// Scans folded into the local map by the sessions reset since (the map counts the rest).
-    used_before_reset: u64,
+    /// Distinct scans folded into the local map (a scan re-handed to a restarted session
+    /// counts once).
+    used: u64,
     announced_missing: u64,
     stale_answers: u64,
     stale_episodes: u64,
+    /// The scan's age (state stamp minus scan stamp, ms; `None`: no scan yet) at the first zero
+    /// of each stale-scan episode.
+    stale_first_age_ms: Vec<Option<f64>>,
     goals_accepted: u64,
     goals_refused: u64,
 }
@@ -211,6 +215,11 @@ struct Node {
     scan_timeout: Duration,
     held_scan: Option<HeldScan>,
     last_scan: Option<i64>,
+    /// The last scan handed to the session (re-handed to a restarted one), and whether it is
+    /// still waiting to be folded in.
+    handed: Option<HeldScan>,
+    handed_pending: bool,
+    last_used: Option<i64>,
     deferred: Option<Deferred>,
     stale: bool,
     scans: ScanCounts,
@@ -400,28 +409,46 @@ impl Node {
     /// Hand the held scan to the session if a state stamped `stamp` (ns) has reached it; with
     /// `exact` (the lockstep robot's announcement), its geometry in `f64`.
     fn hand_scan(&mut self, stamp: i64, exact: Option<ScanGeometry>) {
-        let Some(h) = self.held_scan.take_if(|h| h.stamp <= stamp) else { return };
+        let Some(mut h) = self.held_scan.take_if(|h| h.stamp <= stamp) else { return };
+        if let Some(g) = exact.filter(|_| h.stamp == stamp) {
+            h.geometry = g;
+        }
+        if self.give(&h) {
+            if self.handed_pending {
+                // under velocity drive, two scans within one command period: the later is folded
+                self.scans.superseded += 1;
+            }
+            self.scans.handed += 1;
+            self.last_scan = Some(h.stamp);
+            self.handed_pending = true;
+            self.handed = Some(h);
+        }
+    }
+
+    /// Give a scan to the session at its tick's time on the controller's clock.
+    fn give(&mut self, h: &HeldScan) -> bool {
         let origin = self.guard.origin().unwrap_or(h.stamp);
         let k = ((h.stamp - origin) as f64 / (self.grid * 1e9)).round();
-        let geometry = match exact {
-            Some(g) if h.stamp == stamp => g,
-            _ => h.geometry,
-        };
-        let view = self.scan_view(k * self.grid, geometry, &h.ranges);
+        let view = self.scan_view(k * self.grid, h.geometry, &h.ranges);
         match self.session.scan(&view) {
-            Ok(()) => {
-                self.scans.handed += 1;
-                self.last_scan = Some(h.stamp);
-            }
+            Ok(()) => true,
             Err(e) => {
                 self.scans.refused += 1;
                 self.problem(e.name(), format!("a scan is refused by the controller ({e})"));
+                false
             }
         }
     }
 
-    fn scans_used(&self) -> u64 {
-        self.scans.used_before_reset + self.session.local_map().map_or(0, |m| m.scans())
+    /// After a session step: the handed scan has been folded in.
+    fn folded(&mut self) {
+        if std::mem::take(&mut self.handed_pending) {
+            let stamp = self.handed.as_ref().map(|h| h.stamp);
+            if stamp != self.last_used {
+                self.scans.used += 1;
+                self.last_used = stamp;
+            }
+        }
     }
 
     /// Restart the controller from the next measurement, keeping the goal the node was given. A
@@ -434,8 +461,15 @@ impl Node {
         if !self.session.started() {
             return;
         }
-        self.scans.used_before_reset = self.scans_used();
         self.session = ControlSession::new(&self.scenario);
+        // the restarted map starts from the last scan, not from nothing
+        if let Some(h) = self.handed.take() {
+            // folded at the next step; counted as used only if it was not yet
+            if !self.give(&h) {
+                self.handed_pending = false;
+            }
+            self.handed = Some(h);
+        }
         if let Some((p, h)) = self.goal {
             let _ = self.session.set_goal(p, h);
         }
@@ -469,6 +503,7 @@ impl Node {
                 }
                 let t = k as f64 * self.grid;
                 let (cmd, out) = self.session.step_output(t, &m);
+                self.folded();
                 self.control_steps += 1;
                 self.last_step_k = Some(k);
                 self.last_cmd = cmd;
@@ -484,6 +519,11 @@ impl Node {
                     self.scans.stale_answers += 1;
                     if !self.stale {
                         self.scans.stale_episodes += 1;
+                        let age = |f: &Fault| match f {
+                            Fault::StaleScan { age, .. } => age.map(|a| a.as_secs_f64() * 1e3),
+                            _ => None,
+                        };
+                        self.scans.stale_first_age_ms.push(age(&f));
                     }
                     self.stale = true;
                     self.send(true, stamp, [0.0; 2]);
@@ -560,7 +600,7 @@ impl Node {
         if self.expect_scans {
             values.extend([
                 kv("scans_received", self.scans.received.to_string()),
-                kv("scans_used", self.scans_used().to_string()),
+                kv("scans_used", self.scans.used.to_string()),
                 kv("scans_refused", self.scans.refused.to_string()),
                 kv("stale_scan_answers", self.scans.stale_answers.to_string()),
             ]);
@@ -904,6 +944,9 @@ pub fn run(a: ControllerArgs) -> Result<()> {
         scan_timeout,
         held_scan: None,
         last_scan: None,
+        handed: None,
+        handed_pending: false,
+        last_used: None,
         deferred: None,
         stale: false,
         scans: ScanCounts::default(),
@@ -1092,13 +1135,14 @@ pub fn run(a: ControllerArgs) -> Result<()> {
         "commands_sent": node.sent,
         "zero_efforts_sent": node.zeros,
         "scans_received": sc.received,
-        "scans_used": node.scans_used(),
+        "scans_used": sc.used,
         "scans_refused": sc.refused,
         "scans_superseded": sc.superseded,
         "scans_announced_missing": sc.announced_missing,
         "scan_timeout_s": scan_timeout.as_secs_f64(),
         "stale_scan_answers": sc.stale_answers,
         "stale_scan_episodes": sc.stale_episodes,
+        "stale_scan_first_age_ms": sc.stale_first_age_ms,
         "goals_accepted": sc.goals_accepted,
         "goals_refused": sc.goals_refused,
         "publish_errors": node.publish_errors,
