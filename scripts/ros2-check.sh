@@ -19,8 +19,8 @@
 #
 # The namespace has only `lo`: nothing of this traffic can leave it (checked: its interfaces
 # and routes are listed, and the DDS participants are told to use 127.0.0.1 only).
-# Prints one JSON object (with --json, only that). Exits non-zero when (a), (c), delivery
-# (>= 99.9 %) or discovery (< 5 s) fail; the timing figures (rate >= 990 Hz, round trip median
+# Prints one JSON object (with --json, only that). Exits non-zero when (a), (c), (d), (e), (f),
+# delivery (>= 99.9 %) or discovery (< 5 s) fail; the timing figures of (b) (rate >= 990 Hz, round trip median
 # < 1 ms, p99 < 5 ms) depend on the machine's load and fail the run only with
 # ROS2_CHECK_STRICT=1 (their verdicts are in the JSON either way).
 #

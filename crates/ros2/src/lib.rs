@@ -2,8 +2,11 @@
 //!
 //! The binary `wmr-ros2` has two subcommands (docs/ros2.md):
 //!
-//! - `controller`: the control session on a ROS 2 robot ([`controller`]);
-//! - `robot`: wmr's plant as a ROS 2 robot ([`robot`]), optionally in lockstep.
+//! - `controller`: the control session on a ROS 2 robot ([`controller`]): wheel efforts, or a
+//!   `Twist` on `/cmd_vel` for a velocity-driven robot; scans from `/scan`, goals from
+//!   `/goal_pose`;
+//! - `robot`: wmr's plant as a ROS 2 robot ([`robot`]), optionally in lockstep, with its lidar
+//!   and, for a velocity-driven robot, its wheel-speed loop.
 //!
 //! ROS 2 speaks DDS: the messages are serde structs in IDL field order ([`msg`]), put on the
 //! wire by `ros2-client` on RustDDS ([`dds`]). The safety layer is [`safety`]; the two ends of
