@@ -2,8 +2,11 @@
 //!
 //! The binary `wmr-ros2` has two subcommands (docs/ros2.md):
 //!
-//! - `controller`: the control session on a ROS 2 robot ([`controller`]);
-//! - `robot`: wmr's plant as a ROS 2 robot ([`robot`]), optionally in lockstep.
+//! - `controller`: the control session on a ROS 2 robot ([`controller`]): wheel efforts, or a
+//!   `Twist` on `/cmd_vel` for a velocity-driven robot; scans from `/scan`, goals from
+//!   `/goal_pose`;
+//! - `robot`: wmr's plant as a ROS 2 robot ([`robot`]), optionally in lockstep, with its lidar
+//!   and, for a velocity-driven robot, its wheel-speed loop.
 //!
 //! ROS 2 speaks DDS: the messages are serde structs in IDL field order ([`msg`]), put on the
 //! wire by `ros2-client` on RustDDS ([`dds`]). The safety layer is [`safety`]; the two ends of
@@ -53,6 +56,21 @@ pub struct Common {
     /// `JointGroupEffortController`).
     #[arg(long, default_value = "/wheel_effort_controller/commands")]
     command_topic: String,
+    /// Velocity command topic (`geometry_msgs/msg/Twist`, or `TwistStamped` with `--stamped`):
+    /// the command of a velocity-driven robot (`robot.drive = "velocity"`, docs/velocity.md).
+    #[arg(long, default_value = "/cmd_vel")]
+    cmd_vel_topic: String,
+    /// Velocity commands as `geometry_msgs/msg/TwistStamped` (the stamp of the state each
+    /// answers) instead of `Twist`: what Jazzy's `diff_drive_controller` takes.
+    #[arg(long)]
+    stamped: bool,
+    /// Laser scan topic (`sensor_msgs/msg/LaserScan`).
+    #[arg(long, default_value = "/scan")]
+    scan_topic: String,
+    /// QoS of the scan topic; the default is ROS 2's sensor-data profile (best effort, keep
+    /// last 5), which matches any publisher.
+    #[arg(long, default_value_t = QosSpec::best_effort(5))]
+    scan_qos: QosSpec,
     /// The wheel joints' names, right then left (joint states; the robot's messages).
     #[arg(long, value_delimiter = ',', default_value = "right_wheel_joint,left_wheel_joint")]
     joint_names: Vec<String>,
@@ -71,16 +89,6 @@ impl Common {
         let mut s = loaded.scenario;
         if let Some(l) = law {
             wmr_scenario::laws::apply_law(&mut s, l).map_err(|e| anyhow::anyhow!("--law: {e}"))?;
-        }
-        if !s.robot.drive.is_torque() {
-            // the nodes speak wheel efforts only: a velocity-driven robot would get zero efforts
-            // (controller) or efforts that bypass its wheel loop (robot)
-            anyhow::bail!(
-                "{}: robot.drive = \"velocity\" is not supported by wmr-ros2 yet (its nodes exchange wheel \
-                 efforts; Twist on /cmd_vel is issue 24's open part): run it with `wmr run`, or from C or \
-                 Python (docs/velocity.md)",
-                self.scenario
-            );
         }
         Ok(s)
     }
