@@ -258,4 +258,22 @@ mod tests {
         assert!((g.sample.vel[0].hypot(g.sample.vel[1]) - 0.6).abs() < 1e-12);
         assert!((g.across[0] * g.sample.vel[0] + g.across[1] * g.sample.vel[1]).abs() < 1e-12);
     }
+
+    #[test]
+    fn a_cloned_planner_plans_what_the_original_plans() {
+        // the search is bounded by the buffers' capacities: a clone (a session's reset) that
+        // lost them found no path (seen through wmr-ros2's restart)
+        let world = wall_world();
+        let reference = Reference::Line(Line::default());
+        let fresh = Navigator::new(DetourParams::default(), 0.3, 0.0);
+        let st = fresh.settings;
+        let t = (0..2000).map(|k| 0.1 * k as f64).find(|&t| reference.sample(t).pos[0] > 3.2).unwrap();
+        let (z, goal) = ([1.2, 1.2], reference.sample(t).pos);
+        let mut used = fresh.clone();
+        assert!(used.grid.plan(&world, z, goal, t, &st));
+        for mut nav in [fresh.clone(), used.clone()] {
+            assert!(nav.grid.plan(&world, z, goal, t, &st));
+            assert_eq!(nav.grid.path(), used.grid.path());
+        }
+    }
 }

@@ -97,7 +97,11 @@ pub struct PlanSettings {
 pub const MAX_PATH: usize = 4096;
 
 /// The grid planner's buffers and its last path.
-#[derive(Clone, Debug)]
+///
+/// Its search is bounded by its buffers' capacities, so [`Clone`] keeps them (a derived clone
+/// would give the heap and the cell chain the capacity of their contents, often none, and the
+/// clone would plan no path).
+#[derive(Debug)]
 pub struct GridPlanner {
     blocked: Vec<bool>,
     clear: Vec<f32>,
@@ -113,6 +117,32 @@ pub struct GridPlanner {
     arc: Vec<f64>,
     /// Number of plans made (a diagnostic).
     pub plans: u64,
+}
+
+impl Clone for GridPlanner {
+    fn clone(&self) -> Self {
+        fn with_room<T: Clone>(v: &Vec<T>) -> Vec<T> {
+            let mut c = Vec::with_capacity(v.capacity());
+            c.extend_from_slice(v);
+            c
+        }
+        let mut heap = BinaryHeap::with_capacity(self.heap.capacity());
+        heap.extend(self.heap.iter().copied());
+        Self {
+            blocked: self.blocked.clone(),
+            clear: self.clear.clone(),
+            g: self.g.clone(),
+            parent: self.parent.clone(),
+            stamp: self.stamp.clone(),
+            closed: self.closed.clone(),
+            generation: self.generation,
+            heap,
+            cells: with_room(&self.cells),
+            path: with_room(&self.path),
+            arc: with_room(&self.arc),
+            plans: self.plans,
+        }
+    }
 }
 
 impl GridPlanner {
