@@ -318,10 +318,15 @@ pub fn run(a: RobotArgs) -> Result<()> {
             reached = true;
             break;
         }
-        if plant.tick() >= plant.last_tick() {
+        let last = plant.tick() >= plant.last_tick();
+        let wait_for_command = a.lockstep && instant;
+        if last && !wait_for_command {
             break;
         }
-        let wait_for_command = a.lockstep && instant;
+        // in lockstep the last instant's answer is waited for too, though not applied: it shows
+        // the controller has had every state (those between two instants of a velocity-driven
+        // robot are not waited for, and a robot that exits at once can take the last of them
+        // with it, undelivered)
         if wait_for_command {
             let asked = Instant::now();
             let mut last_send = asked;
@@ -371,6 +376,9 @@ pub fn run(a: RobotArgs) -> Result<()> {
                 velocity_commands += 1;
             } else {
                 applied = got;
+            }
+            if last {
+                break;
             }
         } else if !a.lockstep {
             match (&commands, &cmd_vel) {

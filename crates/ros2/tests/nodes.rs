@@ -244,9 +244,9 @@ fn velocity_lockstep(test: u32, stamped: bool) {
     assert_final_state(&r, &row);
     let (r, c) = (summary(&r), summary(&c));
     assert_eq!(r["ticks"], 2001);
-    // 20 Hz over 2 s: the instants 0, 0.05, ..., 1.95 s are waited for (the last tick, 2 s,
-    // is not stepped past); the controller answers 2.0 s too
-    assert_eq!(r["velocity_commands"], 40, "{r}");
+    // 20 Hz over 2 s: the instants 0, 0.05, ..., 2.0 s are waited for (the last, 2 s, is not
+    // applied: no tick follows it), so the controller has answered every instant
+    assert_eq!(r["velocity_commands"], 41, "{r}");
     assert_eq!(c["control_steps"], 41, "{c}");
     assert_eq!(c["commands_sent"], 41, "{c}");
     assert_eq!(c["output"], if stamped { "twist_stamped" } else { "twist" });
