@@ -183,6 +183,35 @@ class Robot:
         )
 
 
+class Clock:
+    """Ticks every `period_ns` (tick k due at `t0 + k period_ns`, perf_counter ns), waiting on
+    the waitset `ws` between ticks and calling `drain` when it fires, so that arrivals are
+    timestamped as they come."""
+
+    def __init__(self, ws, period_ns):
+        self.ws, self.period_ns = ws, period_ns
+        self.k = 0
+        self.t0 = time.perf_counter_ns()
+
+    def due(self, k):
+        return self.t0 + k * self.period_ns
+
+    def run_until(self, until_ns, drain, tick):
+        """Run `tick(k)` at every tick due before `until_ns`."""
+        while True:
+            due = self.due(self.k)
+            if due >= until_ns:
+                return
+            while True:
+                now = time.perf_counter_ns()
+                if now >= due:
+                    break
+                if self.ws.wait(due - now) > 0:
+                    drain()
+            tick(self.k)
+            self.k += 1
+
+
 def parse_label(label):
     """`efforts@SEC.NANOSEC` or `zero@SEC.NANOSEC` -> (zero, stamp in ns)."""
     kind, _, stamp = label.partition("@")
@@ -231,8 +260,7 @@ def main():
     answers = {}  # stamp ns -> arrival time ns (efforts only)
     zeros = []  # (arrival ns, stamp ns, data)
     efforts_after = []  # arrival times of efforts commands
-    k = 0
-    t0 = time.perf_counter_ns()
+    clock = Clock(ws, period_ns)
 
     def drain():
         nonlocal tau
@@ -249,19 +277,8 @@ def main():
                 efforts_after.append(now)
 
     def run_until(until_ns, publish):
-        """Tick every period until `until_ns` (publishing the state if `publish`), waiting on
-        the reader between ticks so arrivals are timestamped as they come."""
-        nonlocal k
-        while True:
-            due = t0 + k * period_ns
-            if due >= until_ns:
-                return
-            while True:
-                now = time.perf_counter_ns()
-                if now >= due:
-                    break
-                if ws.wait(due - now) > 0:
-                    drain()
+        """Tick until `until_ns`, publishing the state at each tick if `publish`."""
+        def tick(k):
             if publish:
                 stamp = k * period_ns
                 if scans["on"] and k % scan_every == 0:
@@ -274,7 +291,7 @@ def main():
                 writer.write(robot.odometry(k, period_ns))
             drain()
             robot.step(tau, period_ns * 1e-9)
-            k += 1
+        clock.run_until(until_ns, drain, tick)
 
     # 1. discovery: until the first command comes back (with scans, zero efforts count: the
     #    controller answers zeros until its first scan)
@@ -283,7 +300,7 @@ def main():
         if time.perf_counter_ns() > deadline:
             print(json.dumps({"error": f"no command within {a.discovery_timeout} s"}))
             raise SystemExit(1)
-        run_until(t0 + (k + 1) * period_ns, True)
+        run_until(clock.due(clock.k + 1), True)
     discovery_s = (min(list(answers.values()) + [z[0] for z in zeros]) - t_start) * 1e-9
     scan_pause = None
     if scan_writer:
@@ -291,8 +308,8 @@ def main():
         run_until(time.perf_counter_ns() + int(a.settle * 1e9), True)
         scans["on"] = True
     # 2. the measured run
-    first_k = k
-    begin = t0 + k * period_ns
+    first_k = clock.k
+    begin = clock.due(clock.k)
     if scan_writer and a.scan_pause > 0:
         run_until(begin + int(a.duration * 5e8), True)
         scans["on"] = False
@@ -313,7 +330,7 @@ def main():
     else:
         run_until(begin + int(a.duration * 1e9), True)
     measured = [s for s in sent if s >= first_k * period_ns]
-    end_k = k
+    end_k = clock.k
     last_sent = sent[max(sent)]
     # 3. the timeout case: silence (answers to the last states still count), then publish again
     run_until(time.perf_counter_ns() + int(a.pause * 1e9), False)
@@ -378,8 +395,7 @@ def twist_peer(a):
     robot = Robot()
     nu = [0.0, 0.0]
     arrivals = []
-    k = 0
-    t0 = time.perf_counter_ns()
+    clock = Clock(ws, period_ns)
 
     def drain():
         nonlocal nu
@@ -389,22 +405,12 @@ def twist_peer(a):
             arrivals.append(now)
 
     def run_until(until_ns, publish=True):
-        nonlocal k
-        while True:
-            due = t0 + k * period_ns
-            if due >= until_ns:
-                return
-            while True:
-                now = time.perf_counter_ns()
-                if now >= due:
-                    break
-                if ws.wait(due - now) > 0:
-                    drain()
+        def tick(k):
             if publish:
                 writer.write(robot.odometry(k, period_ns))
             drain()
             robot.follow(nu, period_ns * 1e-9)
-            k += 1
+        clock.run_until(until_ns, drain, tick)
 
     deadline = t_start + int(a.discovery_timeout * 1e9)
     # the controller's Twist writer matched before the first state, and a little more for it to
@@ -415,15 +421,15 @@ def twist_peer(a):
             raise SystemExit(1)
         time.sleep(0.01)
     time.sleep(0.3)
-    t0 = time.perf_counter_ns()
+    clock.t0 = time.perf_counter_ns()
     while not arrivals:
         if time.perf_counter_ns() > deadline:
             print(json.dumps({"error": f"no Twist within {a.discovery_timeout} s"}))
             raise SystemExit(1)
-        run_until(t0 + (k + 1) * period_ns)
+        run_until(clock.due(clock.k + 1))
     discovery_s = (arrivals[0] - t_start) * 1e-9
-    run_until(t0 + k * period_ns + int(a.duration * 1e9))
-    states = k
+    run_until(clock.due(clock.k) + int(a.duration * 1e9))
+    states = clock.k
     # the last answers, not the zeros of the controller's timeout (3 command periods later)
     run_until(time.perf_counter_ns() + 20_000_000, publish=False)
     span = (arrivals[-1] - arrivals[0]) * 1e-9
