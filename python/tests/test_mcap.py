@@ -210,15 +210,26 @@ def test_the_scene_shows_the_paper_world(paper):
     assert (path[-1]["x"], path[-1]["y"]) == (float(rows[-1][1]), float(rows[-1][2]))
 
 
-def test_the_layout_shows_topics_the_recording_has(paper):
-    """docs/recordings-layout.json names only topics of a recording, and plots fields of the
-    group topics (`/wmr/error.e_x`)."""
+def test_the_layout_shows_topics_the_recording_has(paper, narrow):
+    """docs/recordings-layout.json names only topics of a recording (the paper's, or a lidar
+    run's: the scans, the local map and the planned path), shows every scene topic of both, and
+    plots fields of the group topics (`/wmr/error.e_x`)."""
     layout = json.loads((REPO / "docs" / "recordings-layout.json").read_text())
-    with open(paper[0] / "run.mcap", "rb") as f:
-        topics = {ch.topic for ch in make_reader(f).get_summary().channels.values()}
+
+    def topics_of(folder):
+        with open(folder / "run.mcap", "rb") as f:
+            return {ch.topic for ch in make_reader(f).get_summary().channels.values()}
+
+    paper_topics, lidar_topics = topics_of(paper[0]), topics_of(narrow)
+    topics = paper_topics | lidar_topics
     panels = layout["configById"]
     three_d = [c for k, c in panels.items() if k.startswith("3D!")]
     assert three_d and all(set(c["topics"]) <= topics for c in three_d)
+    # the lidar run's own topics are in the 3D panel, so Foxglove draws what the robot saw and
+    # believed beside the truth
+    lidar_only = lidar_topics - paper_topics
+    assert {"/wmr/scan", "/wmr/controller/map", "/wmr/controller/path"} <= lidar_only, lidar_only
+    assert all(lidar_only <= set(c["topics"]) for c in three_d), lidar_only
     plotted = [p["value"] for k, c in panels.items() if k.startswith("Plot!") for p in c["paths"]]
     series = [v for v in plotted if not v.replace(".", "", 1).isdigit()]
     assert series, plotted
@@ -278,22 +289,31 @@ def test_run_without_mcap_writes_no_recording(cli, tmp_path):
     assert p.returncode == 2 and "--mcap" in p.stderr
 
 
-def test_a_lidar_run_records_the_controllers_local_map(wmr_bin, tmp_path):
-    """`wmr run scenarios/narrow.toml --mcap` (nothing known but scans): `/wmr/controller/map`
-    is a valid `foxglove.Grid` at 2 Hz in the world frame whose base64 cells are 0 or 100 on the
-    map's 5 cm lattice, every occupied cell within a point's disc of a true obstacle's surface
-    (the map holds lidar returns), and `/wmr/controller/path` the planner's line strip; every
-    message is valid against its schema."""
-    import base64
+@pytest.fixture(scope="module")
+def narrow(wmr_bin, tmp_path_factory):
+    """`wmr run scenarios/narrow.toml --mcap` for 2 s: the folder of a lidar run (nothing known
+    but scans), whose recording has the scans, the local map and the planned path."""
     import subprocess
 
-    d = tmp_path / "narrow"
+    d = tmp_path_factory.mktemp("narrow-mcap")
     p = subprocess.run(
         [str(wmr_bin), "run", str(REPO / "scenarios" / "narrow.toml"), "--out", str(d), "--mcap", "-q",
          "--set", "simulation.duration=2.0"],
         capture_output=True, text=True,
     )
     assert p.returncode == 0, p.stderr
+    return d
+
+
+def test_a_lidar_run_records_the_controllers_local_map(narrow):
+    """`wmr run scenarios/narrow.toml --mcap` (nothing known but scans): `/wmr/controller/map`
+    is a valid `foxglove.Grid` at 2 Hz in the world frame whose base64 cells are 0 or 100 on the
+    map's 5 cm lattice, every occupied cell within a point's disc of a true obstacle's surface
+    (the map holds lidar returns), and `/wmr/controller/path` the planner's line strip; every
+    message is valid against its schema."""
+    import base64
+
+    d = narrow
     scenario = wmr.load(str(REPO / "scenarios" / "narrow.toml")).to_dict()
     circles = [(o["center"], o["radius"]) for o in scenario["obstacles"]]
     validators, maps, plans, scans = {}, [], [], 0
