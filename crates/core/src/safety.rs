@@ -272,8 +272,12 @@ impl Barriers {
 }
 
 /// The interval of turning rates (rad/s) the conditions allow at the planar velocity `zdot`
-/// (m/s), within `limit`: `k omega >= rhs - zdot . n` for every condition that turning moves. If
-/// they contradict each other it shrinks to the rate that violates the worst of them least.
+/// (m/s), within `[-limit, limit]`: `k omega >= rhs - zdot . n` for every condition that turning
+/// moves. A violated condition whose corner turning barely moves (small `k`) asks for a huge
+/// rate: it gets at most `limit`, as a violated speed barrier gets at most the speed limit. If
+/// the conditions contradict each other the interval shrinks to the rate between them nearest
+/// standstill: spinning a box faster to escape one corner swings another into what it contradicts
+/// (their midpoint, once used here, had a Jackal-sized box spinning at 8 rad/s into a wall).
 #[inline]
 pub fn turn_interval(b: &[Barrier], zdot: Vec2, limit: f64) -> (f64, f64) {
     let (mut lo, mut hi) = (-limit, limit);
@@ -281,15 +285,16 @@ pub fn turn_interval(b: &[Barrier], zdot: Vec2, limit: f64) -> (f64, f64) {
         if libm::fabs(c.k) > 1e-9 {
             let w = (c.rhs - dot(zdot, c.n)) / c.k;
             if c.k > 0.0 {
-                lo = lo.max(w);
+                lo = lo.max(w.min(limit));
             } else {
-                hi = hi.min(w);
+                hi = hi.min(w.max(-limit));
             }
         }
     }
     if lo > hi {
-        let mid = 0.5 * (lo + hi);
-        (mid, mid)
+        // every rate in [hi, lo] breaks one of the two; the one nearest zero
+        let w = clamp_to(0.0, hi, lo);
+        (w, w)
     } else {
         (lo, hi)
     }
@@ -473,6 +478,25 @@ mod tests {
         assert!((b.grad[0] / b.grad[1] - 0.75).abs() < 1e-14);
     }
 
+    /// Hand values: a corner that turning moves 1 cm per radian, 0.1 m/s inside its barrier,
+    /// asks for 10 rad/s and gets the 3 rad/s limit (the midpoint of 10 and 3, 6.5 rad/s, before);
+    /// two corners asking for at least 2 rad/s and at most 1 rad/s get 1 rad/s, the rate between
+    /// them nearest standstill (their midpoint, 1.5, before); asking for at least 1 and at most
+    /// -1 rad/s gives 0.
+    #[test]
+    fn turn_interval_hand_values() {
+        let c = |rhs: f64, k: f64| Barrier { n: [1.0, 0.0], rhs, k };
+        assert_eq!(turn_interval(&[c(0.1, 0.01)], [0.0; 2], 3.0), (3.0, 3.0));
+        assert_eq!(turn_interval(&[c(0.1, -0.01)], [0.0; 2], 3.0), (-3.0, -3.0));
+        // 0.2 w >= 0.4 (w >= 2) and -0.2 w >= -0.2 (w <= 1)
+        assert_eq!(turn_interval(&[c(0.4, 0.2), c(-0.2, -0.2)], [0.0; 2], 3.0), (1.0, 1.0));
+        // 0.2 w >= 0.2 (w >= 1) and -0.2 w >= 0.2 (w <= -1)
+        assert_eq!(turn_interval(&[c(0.2, 0.2), c(0.2, -0.2)], [0.0; 2], 3.0), (0.0, 0.0));
+        // the planar velocity counts: zdot . n = 0.3 leaves 0.1 for the turn, w >= 0.5
+        let (lo, hi) = turn_interval(&[c(0.4, 0.2)], [0.3, 0.0], 3.0);
+        assert!((lo - 0.5).abs() < 1e-12 && hi == 3.0, "{lo} {hi}");
+    }
+
     proptest::proptest! {
         /// The bounded gradient's time derivative is what `apply` puts in `hess_w`: move along
         /// `grad(t) = g0 + t hw` and difference.
@@ -529,6 +553,24 @@ mod tests {
                 proptest::prop_assert_eq!((s.lo, s.hi), (want, want));
             } else {
                 proptest::prop_assert_eq!((s.lo, s.hi), (lo, hi));
+            }
+        }
+
+        /// The turning rates a footprint's corners allow stay within the turn-rate limit,
+        /// however violated a barrier whose corner turning barely moves; rates inside the
+        /// interval satisfy every condition when the interval came from no contradiction.
+        #[test]
+        fn turning_rates_stay_within_the_limit(k0 in -0.3f64..0.3, k1 in -0.3f64..0.3, r0 in -1.0f64..1.0,
+                                               r1 in -1.0f64..1.0, zx in -1.0f64..1.0, f in 0.0f64..1.0) {
+            let b = [Barrier { n: [1.0, 0.0], rhs: r0, k: k0 }, Barrier { n: [0.0, 1.0], rhs: r1, k: k1 }];
+            let z = [zx, 0.0];
+            let (lo, hi) = turn_interval(&b, z, 3.0);
+            proptest::prop_assert!(-3.0 <= lo && lo <= hi && hi <= 3.0, "{} {}", lo, hi);
+            let w = lo + f * (hi - lo);
+            let ok = |w: f64| b.iter().all(|c| c.k.abs() <= 1e-9 || dot(z, c.n) + c.k * w >= c.rhs - 1e-9);
+            // a satisfiable pair (some rate within the limit satisfies both) gives only such rates
+            if (0..=600).any(|i| ok(-3.0 + 0.01 * i as f64)) {
+                proptest::prop_assert!(ok(w), "{} in [{}, {}]", w, lo, hi);
             }
         }
 
