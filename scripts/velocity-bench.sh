@@ -10,7 +10,8 @@
 #     (constant 1.5 N plus 3 sin(0.5 t) N on the forward channel) and a 30 % mass error (the
 #     robot 22.1 kg, the controller told 17 kg): final error, RMS over the run and from 30 s on;
 #  3. issue 11's random worlds (sweeps/velocity-clutter-{velocity,torque}.toml) at the densities
-#     0.10-0.25 with `wmr study`: success, collisions, violations per drive.
+#     0.10-0.25 with `wmr study`: success, collisions, violations per drive; then the same with
+#     the Jackal's box footprint (sweeps/velocity-clutter-box-{torque,velocity}.toml).
 #
 #   scripts/velocity-bench.sh [WMR_BINARY]
 #   EPISODES=1000 THREADS=2 OUT=out/velocity-bench scripts/velocity-bench.sh
@@ -87,7 +88,7 @@ if [ "${SKIP_STUDY:-0}" = 1 ]; then
 fi
 echo "## Random worlds (wmr study, densities 0.10-0.25)"
 echo
-for drive in torque velocity; do
+for drive in torque velocity box-torque box-velocity; do
     file="sweeps/velocity-clutter-$drive.toml"
     if [ -n "${EPISODES:-}" ]; then
         mkdir -p "$out/sweeps"

@@ -153,3 +153,36 @@ fn overrides_apply_on_top_of_the_law_preset() {
     assert_eq!(s.controller.law, LawKind::Pd);
     assert_eq!(s.controller.pd.kp, 9.5);
 }
+
+/// Every sweep file the repository ships (`sweeps/*.toml`) plans as `wmr sweep` plans it: it
+/// parses, its base loads with its `[set]` overrides, its laws are presets, and episode 0
+/// builds. A key renamed in a scenario table would otherwise leave a shipped sweep that fails
+/// only when somebody runs it.
+#[test]
+fn every_shipped_sweep_file_plans() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    let mut sweeps = 0;
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        // the folder also holds the scenarios sweeps start from (jackal.toml): a sweep has a base
+        let table: toml::Table = toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        if !table.contains_key("base") {
+            continue;
+        }
+        sweeps += 1;
+        let origin = f.display().to_string();
+        match Plan::from_text(&text, &origin, &dir, &[], &wmr_scenario::laws::apply_law, None) {
+            Ok((_, None)) => {}
+            Ok((_, Some(warning))) => panic!("{origin}: episode 0 does not build: {warning}"),
+            Err(wmr_sweep::run::PlanError::Scenario(e)) => panic!("{origin}: its base with its [set]:\n{e}"),
+            Err(e) => panic!("{origin}: {e:?}"),
+        }
+    }
+    assert!(sweeps >= 20, "{sweeps} sweep files in {}", dir.display());
+}
