@@ -340,6 +340,16 @@ impl Session {
         self.navigator.as_ref()
     }
 
+    /// The path the controller's planner follows now (world frame, m): the goal planner's, or
+    /// the detour planner's while it guides; empty without a planner.
+    pub fn planned_path(&self) -> &[Vec2] {
+        match (&self.goal, &self.navigator) {
+            (Some(g), _) => g.path(),
+            (None, Some(n)) => n.path(),
+            (None, None) => &[],
+        }
+    }
+
     /// A session built from parameters, without a scenario file: the controller's parameters,
     /// the reference, the obstacles it is told about (see [`ObstacleMap::new`]), the footprint
     /// radius (m) and the control period `Ts` (s).

@@ -113,11 +113,7 @@ impl ControlSession {
     /// The path the controller's planner follows now (the goal planner's, else the detour
     /// planner's; empty without one), m.
     pub fn plan(&self) -> &[Vec2] {
-        match (self.inner.goal(), self.inner.navigator()) {
-            (Some(g), _) => g.path(),
-            (None, Some(n)) => n.path(),
-            (None, None) => &[],
-        }
+        self.inner.planned_path()
     }
 
     /// The measurement of the last accepted step (m, rad, m/s, rad/s).

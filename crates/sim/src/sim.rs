@@ -309,11 +309,7 @@ impl Simulation {
     /// The path the controller's planner follows now (world frame, m): the goal planner's, or
     /// the detour planner's while it guides; empty without a planner.
     pub fn planned_path(&self) -> &[[f64; 2]] {
-        match (self.session.goal(), self.session.navigator()) {
-            (Some(g), _) => g.path(),
-            (None, Some(n)) => n.path(),
-            (None, None) => &[],
-        }
+        self.session.planned_path()
     }
 
     /// Why the current state is unphysical, if it is ([`fault`]).
