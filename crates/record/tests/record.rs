@@ -375,22 +375,8 @@ fn lidar_scans_are_laser_scans() {
 
 /// Standard base64 (RFC 4648, padded) back to bytes.
 fn unbase64(text: &str) -> Vec<u8> {
-    let value = |c: u8| match c {
-        b'A'..=b'Z' => c - b'A',
-        b'a'..=b'z' => c - b'a' + 26,
-        b'0'..=b'9' => c - b'0' + 52,
-        b'+' => 62,
-        b'/' => 63,
-        _ => panic!("not base64: {c}"),
-    };
-    let mut out = Vec::new();
-    for q in text.as_bytes().chunks(4) {
-        assert_eq!(q.len(), 4, "padded");
-        let pad = q.iter().filter(|&&c| c == b'=').count();
-        let n = q.iter().take(4 - pad).enumerate().fold(0u32, |n, (i, &c)| n | u32::from(value(c)) << (18 - 6 * i));
-        out.extend_from_slice(&[(n >> 16) as u8, (n >> 8) as u8, n as u8][..3 - pad]);
-    }
-    out
+    use base64::Engine as _;
+    base64::engine::general_purpose::STANDARD.decode(text).expect("padded standard base64")
 }
 
 /// A run seeing through its lidar (`scenarios/narrow.toml`, 3 s): `/wmr/controller/map` is a
