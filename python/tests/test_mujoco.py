@@ -160,7 +160,8 @@ def test_paper_traction_enhanced_on_mujoco(traction):
 
 
 def test_the_wheel_loop_on_mujocos_motors_is_wmrs_bit_for_bit():
-    """wm.WheelLoop against wmr's own wheel-speed loop (wmr.Plant.step_velocity): the same held
+    """wmr.WheelLoop, the loop wmr.mujoco runs on MuJoCo's motors, built from the scenario as
+    wmr.mujoco builds it, against wmr's own plant's loop (wmr.Plant.step_velocity): the same held
     commands (saturating ones among them, so that the anti-windup and the torque limit act) and
     the same measured wheel speeds give the same torques to the last bit, with the scenario's
     gains and with others."""
@@ -168,7 +169,7 @@ def test_the_wheel_loop_on_mujocos_motors_is_wmrs_bit_for_bit():
         s = wmr.load("paper-traction", {"robot.drive": "velocity", **sets})
         d = s.to_dict()
         plant = wmr.Plant(s)
-        loop = wm.WheelLoop.of(d, d["simulation"]["step"])
+        loop = wmr.WheelLoop(s)
         b, r = d["robot"]["half_track"], d["robot"]["wheel_radius"]
         rng = np.random.default_rng(5)
         saturated = 0

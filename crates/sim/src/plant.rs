@@ -58,13 +58,7 @@ impl SimPlant {
             nominal_wheel_radius: n.wheel_radius.unwrap_or(r.wheel_radius),
         };
         let sensors = Sensors::new(&s.sensors, s.simulation.seed, s.simulation.step, geom);
-        let wheel_loop = WheelLoop::new(
-            r.wheel_loop.unwrap_or_default(),
-            r.torque_limit,
-            s.simulation.step,
-            r.half_track,
-            r.wheel_radius,
-        );
+        let wheel_loop = WheelLoop::of(&s);
         Self {
             plant: plant(&s),
             disturbance: Disturbance::from_cfg(&s.disturbance, s.simulation.seed),

@@ -26,6 +26,7 @@ use wmr_core::math::clamp_abs;
 use wmr_core::Vec2;
 
 use wmr_scenario::scenario::WheelLoopParams;
+use wmr_scenario::Scenario;
 
 /// A per-wheel speed PI with anti-windup (module docs): parameters and the two integrators.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,6 +51,18 @@ impl WheelLoop {
         Self { params, limit, dt, half_track, wheel_radius, integral: [0.0; 2] }
     }
 
+    /// The loop of a (resolved) scenario's robot: `[robot.wheel_loop]` (its defaults when
+    /// absent), `robot.torque_limit`, the simulation step and the robot's own geometry.
+    pub fn of(s: &Scenario) -> Self {
+        let r = &s.robot;
+        Self::new(r.wheel_loop.unwrap_or_default(), r.torque_limit, s.simulation.step, r.half_track, r.wheel_radius)
+    }
+
+    /// The per-wheel torque limit, N m (`None`: none).
+    pub fn limit(&self) -> Option<f64> {
+        self.limit
+    }
+
     /// The integrators back to zero.
     pub fn reset(&mut self) {
         self.integral = [0.0; 2];
@@ -63,10 +76,18 @@ impl WheelLoop {
     }
 
     /// One step: the wheel torques `[right, left]` (N m) to hold over the step, for the command
-    /// `[v m/s, omega rad/s]` and the robot's true body velocity `measured` (same units).
+    /// `[v m/s, omega rad/s]` and the robot's true body velocity `measured` (same units): the
+    /// wheels' speeds those of rolling without slip ([`step_wheels`](Self::step_wheels)).
     #[inline]
     pub fn step(&mut self, command: Vec2, measured: Vec2) -> Vec2 {
-        let (wc, w) = (self.wheel_speeds(command), self.wheel_speeds(measured));
+        self.step_wheels(command, self.wheel_speeds(measured))
+    }
+
+    /// One step from the wheels' measured speeds `w` `[right, left]` (rad/s, e.g. their
+    /// encoders'): the wheel torques `[right, left]` (N m) for the command `[v m/s, omega rad/s]`.
+    #[inline]
+    pub fn step_wheels(&mut self, command: Vec2, w: Vec2) -> Vec2 {
+        let wc = self.wheel_speeds(command);
         let (kp, ki) = (self.params.kp, self.params.ki);
         let mut tau = [0.0; 2];
         for i in 0..2 {

@@ -1518,6 +1518,61 @@ impl PyPlant {
     }
 }
 
+/// A velocity-driven robot's wheel-speed loop (`robot.drive = "velocity"`,
+/// `crates/sim/src/wheel_loop.rs`): the per-wheel PI with anti-windup and the torque limit that
+/// `Plant.step_velocity` runs, for a plant of another simulator (`wmr.mujoco`) to run on its
+/// motors.
+#[pyclass(module = "wmr", name = "WheelLoop")]
+struct PyWheelLoop {
+    inner: wmr_sim::wheel_loop::WheelLoop,
+}
+
+#[pymethods]
+impl PyWheelLoop {
+    /// The loop of `scenario`'s robot: `[robot.wheel_loop]` (its defaults when absent),
+    /// `robot.torque_limit`, `simulation.step` and the robot's half track and wheel radius.
+    #[new]
+    fn new(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = scenario_arg(py, scenario)?.scenario.resolve();
+        Ok(Self { inner: wmr_sim::wheel_loop::WheelLoop::of(&s) })
+    }
+
+    /// One step: the wheel torques `(tau_r, tau_l)` (N m) to hold over the next step for the
+    /// body-velocity command `(v, omega)` (m/s, rad/s) and the wheels' measured speeds
+    /// `(w_r, w_l)` (rad/s).
+    fn step(&mut self, command: (f64, f64), wheel_speeds: (f64, f64)) -> (f64, f64) {
+        let tau = self.inner.step_wheels([command.0, command.1], [wheel_speeds.0, wheel_speeds.1]);
+        (tau[0], tau[1])
+    }
+
+    /// The wheel speeds `(w_r, w_l)` (rad/s) of rolling without slip at `(v, omega)` (m/s, rad/s).
+    fn wheel_speeds(&self, v: f64, omega: f64) -> (f64, f64) {
+        let w = self.inner.wheel_speeds([v, omega]);
+        (w[0], w[1])
+    }
+
+    /// The integrators back to zero.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    /// The per-wheel torque limit, N m (None: none).
+    #[getter]
+    fn limit(&self) -> Option<f64> {
+        self.inner.limit()
+    }
+
+    /// The integrators `(right, left)`, N m.
+    #[getter]
+    fn integral(&self) -> (f64, f64) {
+        (self.inner.integral[0], self.inner.integral[1])
+    }
+
+    fn __repr__(&self) -> String {
+        format!("WheelLoop(limit={:?})", self.inner.limit())
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 
 #[pymodule]
@@ -1529,6 +1584,7 @@ fn _wmr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRunResult>()?;
     m.add_class::<PyController>()?;
     m.add_class::<PyPlant>()?;
+    m.add_class::<PyWheelLoop>()?;
     m.add("COLUMNS", PyTuple::new(py, COLUMNS)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;

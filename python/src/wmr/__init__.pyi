@@ -218,6 +218,25 @@ class Plant:
     def state(self) -> Tuple[float, float, float, float, float]:
         """The true state."""
 
+class WheelLoop:
+    """A velocity-driven robot's wheel-speed loop (the per-wheel PI with anti-windup and the
+    torque limit that ``Plant.step_velocity`` runs), for another simulator's motors."""
+
+    def __init__(self, scenario: ScenarioLike) -> None: ...
+    def step(self, command: Tuple[float, float], wheel_speeds: Tuple[float, float]) -> Tuple[float, float]:
+        """The wheel torques ``(tau_r, tau_l)`` (N m) for the command ``(v, omega)`` (m/s,
+        rad/s) and the wheels' measured speeds ``(w_r, w_l)`` (rad/s)."""
+    def wheel_speeds(self, v: float, omega: float) -> Tuple[float, float]:
+        """The wheel speeds (rad/s) of rolling without slip at ``(v, omega)``."""
+    def reset(self) -> None:
+        """The integrators back to zero."""
+    @property
+    def limit(self) -> Optional[float]:
+        """The per-wheel torque limit, N m (None: none)."""
+    @property
+    def integral(self) -> Tuple[float, float]:
+        """The integrators ``(right, left)``, N m."""
+
 def scenarios() -> Dict[str, str]:
     """The shipped scenarios: name to one-line summary."""
 

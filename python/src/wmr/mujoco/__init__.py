@@ -28,9 +28,9 @@ from typing import Any
 
 from . import _model
 from ._model import Inertia, Params, World
-from ._run import MujocoResult, Plant, WheelLoop, run, run_many, sweep
+from ._run import MujocoResult, Plant, run, run_many, sweep
 
-__all__ = ["Inertia", "MujocoResult", "Params", "Plant", "WheelLoop", "World", "compare", "model_xml", "run", "run_many", "sweep"]
+__all__ = ["Inertia", "MujocoResult", "Params", "Plant", "World", "compare", "model_xml", "run", "run_many", "sweep"]
 
 #: The MuJoCo release this module is written and tested against (``pip install ./python[mujoco]``).
 MUJOCO_VERSION = "4.0.1"

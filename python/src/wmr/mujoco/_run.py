@@ -208,60 +208,8 @@ class Lidar:
         return r
 
 
-#: ``[robot.wheel_loop]``'s defaults (crates/scenario/src/scenario.rs, ``WheelLoopParams``).
-_WHEEL_LOOP_DEFAULTS = {"kp": 0.5, "ki": 5.0}
 #: ``[controller.velocity]``'s ``time_constant`` default, s (crates/core/src/velocity.rs).
 _TIME_CONSTANT_DEFAULT = 0.1
-
-
-class WheelLoop:
-    """A velocity-driven robot's motor controller (``robot.drive = "velocity"``): wmr's per-wheel
-    PI speed loop (``crates/sim/src/wheel_loop.rs``, docs/velocity.md), here on MuJoCo's motors.
-
-    ``step((v_c, omega_c), (w_r, w_l))``: the held body-velocity command (m/s, rad/s) becomes the
-    wheel-speed references ``((v_c + b omega_c) / r, (v_c - b omega_c) / r)`` (rad/s) and, per
-    wheel, with the speed error ``e = w_c - w`` (``w`` the wheel's measured speed, rad/s) and the
-    torque limit ``tau_max`` (N m, None: unlimited), ``I_try = I + ki Ts e``; ``I = I_try`` unless
-    the output would saturate in the direction ``e`` pushes it (conditional integration), then
-    ``I`` clamped to ``tau_max``; ``tau = clamp(kp e + I, tau_max)`` (N m), the same arithmetic in
-    the same order as wmr's, so the same inputs give the same torques bit for bit.
-    """
-
-    def __init__(self, kp: float, ki: float, limit: Optional[float], dt: float, half_track: float, wheel_radius: float):
-        self.kp, self.ki, self.limit, self.dt = float(kp), float(ki), limit, float(dt)
-        self.b, self.r = float(half_track), float(wheel_radius)
-        #: The integrators, N m (right, left).
-        self.integral = [0.0, 0.0]
-
-    @classmethod
-    def of(cls, scenario: Dict[str, Any], dt: float) -> "WheelLoop":
-        """The loop of a scenario (its ``to_dict()``): ``[robot.wheel_loop]``, ``robot.torque_limit``,
-        the robot's own ``half_track`` and ``wheel_radius``, the simulation step ``dt`` (s)."""
-        rb = scenario["robot"]
-        wl = {**_WHEEL_LOOP_DEFAULTS, **(rb.get("wheel_loop") or {})}
-        lim = rb.get("torque_limit")
-        return cls(wl["kp"], wl["ki"], None if lim is None else float(lim), dt, rb["half_track"], rb["wheel_radius"])
-
-    def step(self, command, wheel_speeds):
-        """The wheel torques ``(tau_r, tau_l)``, N m, held over the next step."""
-        b, r, kp, ki, lim = self.b, self.r, self.kp, self.ki, self.limit
-        wc = ((command[0] + b * command[1]) / r, (command[0] - b * command[1]) / r)
-        tau = [0.0, 0.0]
-        for i in range(2):
-            e = wc[i] - wheel_speeds[i]
-            old = self.integral[i]
-            trial = old + ki * self.dt * e
-            integral = trial
-            if lim is not None:
-                if e > 0.0:
-                    integral = min(trial, max(old, lim - kp * e))
-                elif e < 0.0:
-                    integral = max(trial, min(old, -lim - kp * e))
-                integral = max(-lim, min(lim, integral))
-            self.integral[i] = integral
-            u = kp * e + integral
-            tau[i] = u if lim is None else max(-lim, min(lim, u))
-        return tau[0], tau[1]
 
 
 def _full_m(mujoco, m, d, out) -> None:
@@ -357,7 +305,7 @@ def run(
 
     With ``robot.drive = "velocity"`` (docs/velocity.md) the robot takes body velocities: every
     ``Controller.period`` (``robot.command_rate``) the controller's ``step_velocity`` gives
-    ``(v, omega)``, held until the next, and every tick :class:`WheelLoop` (wmr's per-wheel PI
+    ``(v, omega)``, held until the next, and every tick :class:`wmr.WheelLoop` (wmr's per-wheel PI
     speed loop, its gains, anti-windup and torque limit) turns it into the motors' torques from
     the wheels' measured speeds: ``wheel_speeds="encoders"`` (the default) the hinges' speeds, as
     a motor controller reads its encoders; ``"rolling"`` the speeds ``(v +- b omega) / r`` of
@@ -424,8 +372,7 @@ def run(
             )
         if not hasattr(ctrl, "step_velocity"):
             raise ValueError("a velocity-driven scenario needs a controller with step_velocity(t, x, y, theta, v, omega)")
-        wheel_loop = WheelLoop.of(sd, dt)
-        wb, wr = wheel_loop.b, wheel_loop.r
+        wheel_loop = wmr.WheelLoop(s)  # wmr's own loop (crates/sim/src/wheel_loop.rs), step Ts = dt
         if wheel_speeds not in ("encoders", "rolling"):
             raise ValueError(f"wheel_speeds must be \"encoders\" or \"rolling\", not {wheel_speeds!r}")
         encoders = wheel_speeds == "encoders"
@@ -488,10 +435,8 @@ def run(
                 held_diag = [float(held[0]), float(held[1])] + [float(dg.get(key, 0.0)) for key in diag_keys[2:-2]]
             # the motor controller measures its wheels: their encoders (the hinges' speeds), or
             # the speeds of rolling without slip at the chassis' velocity, as on wmr's plant
-            if encoders:
-                tau_r, tau_l = wheel_loop.step(held, (qv[6], qv[7]))
-            else:
-                tau_r, tau_l = wheel_loop.step(held, ((v + wb * om) / wr, (v - wb * om) / wr))
+            wheels = (qv[6], qv[7]) if encoders else wheel_loop.wheel_speeds(v, om)
+            tau_r, tau_l = wheel_loop.step(held, wheels)
             rec_diag.extend(held_diag)
             # `u` such that f = nu' - u is the lumped term of the velocity observer's model
             rec_diag.append((held[0] - v) / tv)
