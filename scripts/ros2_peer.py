@@ -212,6 +212,19 @@ class Clock:
             self.k += 1
 
 
+def open_peer(a, command_topic, command_type):
+    """The participant, its odometry writer on --odom-topic and its reader of `command_type` on
+    `command_topic` (reliable, keep last --depth, volatile), and a waitset on the reader."""
+    dp = DomainParticipant(0)
+    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=100_000_000),
+              Policy.History.KeepLast(a.depth), Policy.Durability.Volatile)
+    writer = DataWriter(dp, Topic(dp, a.odom_topic, Odometry), qos=qos)
+    reader = DataReader(dp, Topic(dp, command_topic, command_type), qos=qos)
+    ws = WaitSet(dp)
+    ws.attach(ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any))
+    return dp, writer, reader, ws
+
+
 def parse_label(label):
     """`efforts@SEC.NANOSEC` or `zero@SEC.NANOSEC` -> (zero, stamp in ns)."""
     kind, _, stamp = label.partition("@")
@@ -241,18 +254,12 @@ def main():
 
     t_start = time.perf_counter_ns()
     period_ns = round(1e9 / a.rate)
-    dp = DomainParticipant(0)
-    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=100_000_000),
-              Policy.History.KeepLast(a.depth), Policy.Durability.Volatile)
-    writer = DataWriter(dp, Topic(dp, a.odom_topic, Odometry), qos=qos)
-    reader = DataReader(dp, Topic(dp, a.command_topic, Float64MultiArray), qos=qos)
+    dp, writer, reader, ws = open_peer(a, a.command_topic, Float64MultiArray)
     sensor_qos = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(5), Policy.Durability.Volatile)
     scan_writer = DataWriter(dp, Topic(dp, a.scan_topic, LaserScan), qos=sensor_qos) if a.scan_rate > 0 else None
     scan_every = max(1, round(a.rate / a.scan_rate)) if a.scan_rate > 0 else 0
     scans = {"on": False, "published": 0, "last_stamp": None, "stamps": []}
     scan_msg = laser_scan(0, a.scan_rate) if scan_writer else None  # the ranges built once
-    ws = WaitSet(dp)
-    ws.attach(ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any))
 
     robot = Robot()
     tau = [0.0, 0.0]
@@ -385,13 +392,7 @@ def twist_peer(a):
     Twist counted."""
     t_start = time.perf_counter_ns()
     period_ns = round(1e9 / a.rate)
-    dp = DomainParticipant(0)
-    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=100_000_000),
-              Policy.History.KeepLast(a.depth), Policy.Durability.Volatile)
-    writer = DataWriter(dp, Topic(dp, a.odom_topic, Odometry), qos=qos)
-    reader = DataReader(dp, Topic(dp, a.cmd_vel_topic, Twist), qos=qos)
-    ws = WaitSet(dp)
-    ws.attach(ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any))
+    _, writer, reader, ws = open_peer(a, a.cmd_vel_topic, Twist)
     robot = Robot()
     nu = [0.0, 0.0]
     arrivals = []
