@@ -249,3 +249,23 @@ fn a_density_study_is_the_same_whatever_the_threads() {
     assert_eq!(o.status.code(), Some(2), "{}", say(&o));
     assert!(say(&o).contains("has none"), "{}", say(&o));
 }
+
+/// The world in which a velocity-driven box broke `d_s` (issue 24; docs/velocity.md, "The lag in
+/// the safety layer"): episode 957 of `sweeps/velocity-clutter-box-velocity.toml` (0.42 m x
+/// 0.33 m, 20 Hz commands through the wheel-speed loop, `d_s` 5 cm from the box's edge). Backing
+/// at 0.74 m/s, allowed because a 3 rad/s turn kept a corner clear, then told to stop turning,
+/// the box came to 2.4 cm of an obstacle while its loop followed. With the speed taken at every
+/// rate between the measured and the commanded turn it keeps more than `d_s`.
+#[test]
+fn a_velocity_driven_box_keeps_d_s_while_its_turn_lags() {
+    let d = tmp("box-lag");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/velocity-clutter-box-velocity.toml");
+    let o = wmr(&["sweep", file.to_str().unwrap(), "--episode", "957", "--out", "ep"], &d);
+    assert!(o.status.success(), "{}", say(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("ep/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["collided"], false, "{summary}");
+    assert_eq!(summary["avoidance_violated"], false, "{summary}");
+    let clearance = summary["min_clearance"].as_f64().unwrap();
+    assert!(clearance >= 0.05, "min clearance {clearance} m, d_s 0.05 m");
+}

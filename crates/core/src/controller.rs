@@ -405,7 +405,12 @@ impl Controller {
                 kin.ff[1] = 0.0;
                 safety_active = true;
             }
-            let turned = barriers.at_turn_rate(kin.omega_r);
+            let turned = match &p.drive {
+                Drive::Torque => barriers.at_turn_rate(kin.omega_r),
+                // the robot's turn lags: the speed holds at every rate it passes through
+                #[cfg(feature = "velocity")]
+                Drive::Velocity(_) => barriers.at_turn_rates(m.omega, kin.omega_r),
+            };
             let mut si = speed_interval(turned.as_slice(), [sincos.1, sincos.0], sp.speed_limit);
             reverse_bound(&mut si, p.reverse_speed_limit);
             if kin.v_r < si.lo || kin.v_r > si.hi {
@@ -516,7 +521,7 @@ impl Controller {
         };
         // the correction must not take the command past what the safety layer allows
         if let Some(si) = &interval {
-            let c = clamp_to(u[0], si.lo, si.hi);
+            let c = brake_command(clamp_to(u[0], si.lo, si.hi), y[0], si);
             safety_active |= c != u[0];
             u[0] = c;
         }
@@ -538,6 +543,28 @@ impl Controller {
             ..Command::default()
         }
     }
+}
+
+/// The forward command `u` (m/s, already inside the interval `si`) when the measured speed
+/// `v` (m/s) is outside `si` on an obstacle's side (the robot's own speed loop lagged or
+/// overshot): mirrored about the violated end, `2 lo - v` (or `2 hi - v`), as far as `si` allows,
+/// so the speed loop is asked to come back at least as fast as the interval's end alone would
+/// ask; like `accel_cap` under torque drive, braking comes first. Otherwise `u` as is.
+#[cfg(feature = "velocity")]
+#[inline]
+fn brake_command(u: f64, v: f64, si: &SpeedInterval) -> f64 {
+    if si.lo_obstacle && v < si.lo {
+        let m = 2.0 * si.lo - v;
+        if m > u {
+            return if m < si.hi { m } else { si.hi };
+        }
+    } else if si.hi_obstacle && v > si.hi {
+        let m = 2.0 * si.hi - v;
+        if m < u {
+            return if m > si.lo { m } else { si.lo };
+        }
+    }
+    u
 }
 
 /// The speed interval's lower end raised to `-limit` (m/s) when a reverse limit is set; where
@@ -578,6 +605,25 @@ mod tests {
 
     use super::*;
     use crate::potential::NoObstacles;
+
+    /// The robot backs at 0.9 m/s where an obstacle behind allows 0.4: the command inside
+    /// `[-0.4, 0.5]` becomes the mirror `2 (-0.4) + 0.9 = 0.1` when it asked for less; a command
+    /// already braking harder, or a speed inside the interval, or an end set by the speed limit
+    /// (not an obstacle), is left alone; the mirror never leaves the interval.
+    #[cfg(feature = "velocity")]
+    #[test]
+    fn brake_command_hand_values() {
+        use crate::safety::SpeedInterval;
+        let si = |lo, hi, lo_obstacle, hi_obstacle| SpeedInterval { lo, hi, lo_obstacle, hi_obstacle };
+        let s = si(-0.4, 0.5, true, true);
+        assert!((brake_command(-0.4, -0.9, &s) - 0.1).abs() < 1e-15);
+        assert_eq!(brake_command(0.3, -0.9, &s), 0.3);
+        assert_eq!(brake_command(-0.2, -0.3, &s), -0.2);
+        assert_eq!(brake_command(-0.4, -0.9, &si(-0.4, 0.5, false, true)), -0.4);
+        // forward past hi = 0.5 at 0.8: 0.2; at 2.0 the mirror -1.0 is cut at lo
+        assert!((brake_command(0.5, 0.8, &s) - 0.2).abs() < 1e-15);
+        assert_eq!(brake_command(0.5, 2.0, &s), -0.4);
+    }
 
     #[test]
     fn paper_first_tick_torques() {

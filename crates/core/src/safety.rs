@@ -269,6 +269,23 @@ impl Barriers {
         }
         b
     }
+
+    /// The conditions on the planar velocity alone for every turning rate between `a` and `b`
+    /// (rad/s): `w . n >= rhs - min(k a, k b)`, the harder end of each (the conditions are
+    /// linear in the rate, so holding at both ends holds in between). A robot whose turning
+    /// lags its command (velocity drive) passes through every rate from the measured one to the
+    /// commanded one; its speed must not count on a turn it has not reached.
+    #[inline]
+    pub fn at_turn_rates(&self, a: f64, b: f64) -> Barriers {
+        let mut out = *self;
+        for c in &mut out.items[..self.len.min(MAX_NEARBY)] {
+            if c.k != 0.0 {
+                let (ka, kb) = (c.k * a, c.k * b);
+                c.rhs -= if ka < kb { ka } else { kb };
+            }
+        }
+        out
+    }
 }
 
 /// The interval of turning rates (rad/s) the conditions allow at the planar velocity `zdot`
@@ -497,7 +514,44 @@ mod tests {
         assert!((lo - 0.5).abs() < 1e-12 && hi == 3.0, "{lo} {hi}");
     }
 
+    /// A corner whose condition turning helps (`k = 0.2` m/rad, `w . n >= 0.1 - 0.2 omega`):
+    /// turning at 1 rad/s leaves `w . n >= -0.1`, at 0 rad/s `w . n >= 0.1`; between the two
+    /// rates (in either order) the harder, 0.1. A point robot's condition (`k = 0`) is untouched.
+    #[test]
+    fn at_turn_rates_hand_values() {
+        let mut b = Barriers::default();
+        b.items[0] = Barrier { n: [1.0, 0.0], rhs: 0.1, k: 0.2 };
+        b.items[1] = Barrier { n: [0.0, 1.0], rhs: -0.3, k: 0.0 };
+        b.len = 2;
+        assert!((b.at_turn_rate(1.0).items[0].rhs - -0.1).abs() < 1e-15);
+        for (a, c) in [(1.0, 0.0), (0.0, 1.0)] {
+            let r = b.at_turn_rates(a, c);
+            assert!((r.items[0].rhs - 0.1).abs() < 1e-15, "{}", r.items[0].rhs);
+            assert_eq!(r.items[1].rhs, -0.3);
+        }
+        // both rates on the harmful side: the larger harm, -0.2 * -2
+        assert!((b.at_turn_rates(-1.0, -2.0).items[0].rhs - 0.5).abs() < 1e-15);
+    }
+
     proptest::proptest! {
+        /// A planar velocity that meets the conditions of [`Barriers::at_turn_rates`] meets
+        /// those at every turning rate between the two ends.
+        #[test]
+        fn at_turn_rates_hold_in_between(k in -0.3f64..0.3, rhs in -1.0f64..1.0, a in -3.0f64..3.0,
+                                         c in -3.0f64..3.0, s in 0.0f64..1.0, v in -2.0f64..2.0) {
+            let mut b = Barriers::default();
+            b.items[0] = Barrier { n: [1.0, 0.0], rhs, k };
+            b.len = 1;
+            let both = b.at_turn_rates(a, c).items[0].rhs;
+            let mid = b.at_turn_rate(a + s * (c - a)).items[0].rhs;
+            if v >= both {
+                proptest::prop_assert!(v >= mid - 1e-12, "{} {} {}", v, both, mid);
+            }
+            // and it is no harder than it must be: one of the two ends gives it exactly
+            let ends = b.at_turn_rate(a).items[0].rhs.max(b.at_turn_rate(c).items[0].rhs);
+            proptest::prop_assert!((both - ends).abs() < 1e-12);
+        }
+
         /// The bounded gradient's time derivative is what `apply` puts in `hess_w`: move along
         /// `grad(t) = g0 + t hw` and difference.
         #[test]

@@ -206,10 +206,12 @@ fn velocity_runs_are_deterministic() {
 fn observer_correction_beats_the_plain_command_under_mass_error_and_disturbance() {
     // a robot 30 % heavier than the controller thinks (the wheel loop slower), three times the
     // paper's disturbance. Once the obstacles are passed (t >= 30 s) and at the end the observer's
-    // correction tracks several times better than the plain command; over the whole run it does
-    // not (docs/velocity.md, "Measured": the start and the detours, where the wheel loop saturates
-    // and the estimate of d winds up, dominate that RMS), which is checked here too so that a
-    // change that alters it is seen
+    // correction tracks several times better than the plain command; over the whole run neither
+    // is much better (docs/velocity.md, "Measured": the start and the detours, where the wheel
+    // loop saturates and the estimate of d winds up, dominate that RMS; with this box footprint
+    // the observer's was 9 % above the plain command's before the lag rules of the safety layer
+    // and is 7 % below after them, which changed the detours), which is checked here too so that
+    // a change that alters it is seen
     let extra = [
         "nominal.mass=17.0",
         "robot.mass=22.1",
@@ -232,5 +234,6 @@ fn observer_correction_beats_the_plain_command_under_mass_error_and_disturbance(
     let (obs, plain) = (run("observer"), run("plain"));
     assert!(obs.2 < plain.2 / 3.0 && obs.2 < 1e-3, "final: observer {obs:?} against plain {plain:?}");
     assert!(obs.1 < plain.1 / 2.0, "RMS from 30 s: observer {obs:?} against plain {plain:?}");
-    assert!(obs.0 > plain.0 && obs.0 < 1.3 * plain.0, "RMS of the run: observer {obs:?} against plain {plain:?}");
+    let ratio = obs.0 / plain.0;
+    assert!((0.8..1.25).contains(&ratio), "RMS of the run: observer {obs:?} against plain {plain:?}");
 }
