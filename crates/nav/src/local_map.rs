@@ -297,18 +297,46 @@ impl Clearance for LocalMap {
         // a window that wraps around the grid would visit cells twice: look at every point then
         let span = (hi.0 as i64 - lo.0 as i64 + 1).max(hi.1 as i64 - lo.1 as i64 + 1);
         let mut best = range;
-        if span >= self.n as i64 || span * span > self.occupied.len() as i64 {
+        if span >= self.n as i64 {
             for &slot in &self.occupied {
                 best = best.min(self.point_clearance(self.cells[slot as usize].point, z));
             }
             return best;
         }
-        for y in lo.1..=hi.1 {
-            for x in lo.0..=hi.0 {
-                let c = &self.cells[self.slot((x, y))];
-                if c.key == (x, y) {
-                    best = best.min(self.point_clearance(c.point, z));
+        // the window's cells in rings of growing Chebyshev distance from z's own cell, until no
+        // farther ring can hold a point nearer than the best so far: the same minimum as the
+        // whole window's (a point lies in the cell of its key, so one in ring k >= 1 is at least
+        // (k - 1) cells from z; 1 nm spares the floors' rounding), at a fraction of the cells
+        let (cx, cy) = self.key(z);
+        let (cx, cy) = (cx as i64, cy as i64);
+        let (x0, x1, y0, y1) = (lo.0 as i64, hi.0 as i64, lo.1 as i64, hi.1 as i64);
+        let rings = (cx - x0).max(x1 - cx).max(cy - y0).max(y1 - cy);
+        let off = self.params.point_radius + self.avoidance.d_s;
+        let h = self.params.cell;
+        let visit = |x: i64, y: i64, best: &mut f64| {
+            if x >= x0 && x <= x1 && y >= y0 && y <= y1 {
+                let key = (x as i32, y as i32);
+                let c = &self.cells[self.slot(key)];
+                if c.key == key {
+                    *best = best.min(self.point_clearance(c.point, z));
                 }
+            }
+        };
+        for k in 0..=rings {
+            if k >= 1 && (k - 1) as f64 * h - 1e-9 - off >= best {
+                break;
+            }
+            if k == 0 {
+                visit(cx, cy, &mut best);
+                continue;
+            }
+            for x in cx - k..=cx + k {
+                visit(x, cy - k, &mut best);
+                visit(x, cy + k, &mut best);
+            }
+            for y in cy - k + 1..=cy + k - 1 {
+                visit(cx - k, y, &mut best);
+                visit(cx + k, y, &mut best);
             }
         }
         best
@@ -520,6 +548,27 @@ mod tests {
         assert!(map.points() > 0, "kept for the 60 s of persistence");
         map.integrate(&scan(&empty, 60.2), [0.0, 0.0, 0.0]);
         assert_eq!(map.points(), 0);
+    }
+
+    proptest::proptest! {
+        /// The ring search of [`Clearance::clearance`] gives the same bits as the minimum over
+        /// every stored point (capped at `range`), wherever `z` is, on a cell's edge or not.
+        #[test]
+        fn clearance_is_the_nearest_point_bit_for_bit(
+            seed in proptest::collection::vec((0.3f64..4.0, -2.0f64..2.0, 0.03f64..0.3), 1..12),
+            zx in -1.0f64..4.5, zy in -2.5f64..2.5, on_edge in proptest::bool::ANY, range in 0.05f64..2.5,
+        ) {
+            let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.05, d_d: 0.4 });
+            let mut r = Vec::new();
+            let posts: Vec<(Vec2, f64)> = seed.iter().map(|&(x, y, rad)| ([x, y], rad)).collect();
+            cast([0.0, 0.0], &posts, 720, &mut r);
+            map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+            let h = map.params.cell;
+            let z = if on_edge { [libm::round(zx / h) * h, libm::round(zy / h) * h] } else { [zx, zy] };
+            let brute = map.stored().map(|(p, _)| map.point_clearance(p, z)).fold(range, f64::min);
+            let rings = map.clearance(z, 0.0, range);
+            proptest::prop_assert_eq!(rings.to_bits(), brute.to_bits(), "{} vs {}", rings, brute);
+        }
     }
 
     #[test]
