@@ -152,7 +152,7 @@ impl Body {
     #[inline]
     fn point_distance(&self, fp: &Polygon, c: Vec2, rho: f64, w: Vec2) -> BodyDistance {
         let q = [c[0] - self.z[0], c[1] - self.z[1]];
-        let sd = Shape::Polygon(*fp).surface_distance(q, w);
+        let sd = fp.surface_distance(q, w);
         // the footprint's point nearest c: c moved back along the gradient by L (outside), or
         // c itself pushed to the nearest edge (inside)
         let lever = [q[0] - sd.l * sd.grad[0], q[1] - sd.l * sd.grad[1]];

@@ -204,10 +204,13 @@ impl Polygon {
         p
     }
 
+    /// The signed distance from `z` (m) to this polygon's surface, its gradient and its Hessian
+    /// applied to `w` ([`Shape::surface_distance`] for a polygon, without copying it into a
+    /// `Shape`).
     // out of line: the potential and the safety layer both call it, and one copy
     // of a polygon's (or a wall's) distance is enough on a microcontroller
     #[inline(never)]
-    fn surface_distance(&self, z: Vec2, w: Vec2) -> SurfaceDistance {
+    pub fn surface_distance(&self, z: Vec2, w: Vec2) -> SurfaceDistance {
         // n <= MAX_VERTICES by construction; saying so lets the compiler drop the index checks
         // (the control step has no panic path: firmware/, `panic-never`)
         let n = self.n.min(MAX_VERTICES);
@@ -321,10 +324,13 @@ impl Segment {
         }
     }
 
+    /// The signed distance from `z` (m) to this polygon's surface, its gradient and its Hessian
+    /// applied to `w` ([`Shape::surface_distance`] for a polygon, without copying it into a
+    /// `Shape`).
     // out of line: the potential and the safety layer both call it, and one copy
     // of a polygon's (or a wall's) distance is enough on a microcontroller
     #[inline(never)]
-    fn surface_distance(&self, z: Vec2, w: Vec2) -> SurfaceDistance {
+    pub fn surface_distance(&self, z: Vec2, w: Vec2) -> SurfaceDistance {
         let e = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
         let len2 = dot(e, e);
         let d = [z[0] - self.a[0], z[1] - self.a[1]];

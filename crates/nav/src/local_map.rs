@@ -318,6 +318,13 @@ impl Clearance for LocalMap {
                 let key = (x as i32, y as i32);
                 let c = &self.cells[self.slot(key)];
                 if c.key == key {
+                    // a point surely farther than the best so far needs no hypot (the square
+                    // against the square, 1e-9 relative spares the roundings: the same minimum)
+                    let (dx, dy) = (c.point[0] - z[0], c.point[1] - z[1]);
+                    let lim = *best + off;
+                    if lim > 0.0 && dx * dx + dy * dy > lim * lim * (1.0 + 1e-9) {
+                        return;
+                    }
                     *best = best.min(self.point_clearance(c.point, z));
                 }
             }
@@ -363,13 +370,14 @@ impl Clearance for LocalMap {
     ) {
         let n = nx * ny;
         // the nearest point found so far per cell, as an index into `occupied`
-        let centre = |k: usize| [origin[0] + ((k % nx) as f64 + 0.5) * h, origin[1] + ((k / nx) as f64 + 0.5) * h];
+        // (cells are addressed by column and row here: no integer division per distance)
+        let centre = |ix: usize, iy: usize| [origin[0] + (ix as f64 + 0.5) * h, origin[1] + (iy as f64 + 0.5) * h];
         let cand = &mut scratch[..n];
         cand.fill(u32::MAX);
         let reach = s.range + self.params.point_radius + self.avoidance.d_s + s.inflate;
-        let dist2 = |k: usize, i: u32| {
+        let dist2 = |ix: usize, iy: usize, i: u32| {
             let p = self.cells[self.occupied[i as usize] as usize].point;
-            let c = centre(k);
+            let c = centre(ix, iy);
             (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1])
         };
         // seed: each point into every cell within `stamp` of it (clamped to the box), where the
@@ -390,23 +398,26 @@ impl Clearance for LocalMap {
             let (y0, y1) = ((cy - rs).max(0), (cy + rs).min(ny as i64 - 1));
             for ky in y0..=y1 {
                 for kx in x0..=x1 {
-                    let k = ky as usize * nx + kx as usize;
-                    if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
+                    let (kx, ky) = (kx as usize, ky as usize);
+                    let k = ky * nx + kx;
+                    if cand[k] == u32::MAX || dist2(kx, ky, i as u32) < dist2(kx, ky, cand[k]) {
                         cand[k] = i as u32;
                     }
                 }
             }
             // a point outside the box still seeds the border cell nearest it
             if x0 > x1 || y0 > y1 {
-                let k = (cy.clamp(0, ny as i64 - 1) as usize) * nx + cx.clamp(0, nx as i64 - 1) as usize;
-                if cand[k] == u32::MAX || dist2(k, i as u32) < dist2(k, cand[k]) {
+                let (kx, ky) = (cx.clamp(0, nx as i64 - 1) as usize, cy.clamp(0, ny as i64 - 1) as usize);
+                let k = ky * nx + kx;
+                if cand[k] == u32::MAX || dist2(kx, ky, i as u32) < dist2(kx, ky, cand[k]) {
                     cand[k] = i as u32;
                 }
             }
         }
-        let relax = |cand: &mut [u32], k: usize, j: usize| {
+        let relax = |cand: &mut [u32], ix: usize, iy: usize, j: usize| {
+            let k = iy * nx + ix;
             let c = cand[j];
-            if c != u32::MAX && (cand[k] == u32::MAX || dist2(k, c) < dist2(k, cand[k])) {
+            if c != u32::MAX && (cand[k] == u32::MAX || dist2(ix, iy, c) < dist2(ix, iy, cand[k])) {
                 cand[k] = c;
             }
         };
@@ -414,15 +425,15 @@ impl Clearance for LocalMap {
             for ix in 0..nx {
                 let k = iy * nx + ix;
                 if ix > 0 {
-                    relax(cand, k, k - 1);
+                    relax(cand, ix, iy, k - 1);
                 }
                 if iy > 0 {
-                    relax(cand, k, k - nx);
+                    relax(cand, ix, iy, k - nx);
                     if ix > 0 {
-                        relax(cand, k, k - nx - 1);
+                        relax(cand, ix, iy, k - nx - 1);
                     }
                     if ix + 1 < nx {
-                        relax(cand, k, k - nx + 1);
+                        relax(cand, ix, iy, k - nx + 1);
                     }
                 }
             }
@@ -431,15 +442,15 @@ impl Clearance for LocalMap {
             for ix in (0..nx).rev() {
                 let k = iy * nx + ix;
                 if ix + 1 < nx {
-                    relax(cand, k, k + 1);
+                    relax(cand, ix, iy, k + 1);
                 }
                 if iy + 1 < ny {
-                    relax(cand, k, k + nx);
+                    relax(cand, ix, iy, k + nx);
                     if ix + 1 < nx {
-                        relax(cand, k, k + nx + 1);
+                        relax(cand, ix, iy, k + nx + 1);
                     }
                     if ix > 0 {
-                        relax(cand, k, k + nx - 1);
+                        relax(cand, ix, iy, k + nx - 1);
                     }
                 }
             }
@@ -447,7 +458,7 @@ impl Clearance for LocalMap {
         for k in 0..n {
             let mut c = s.range;
             if cand[k] != u32::MAX {
-                c = c.min(libm::sqrt(dist2(k, cand[k])) - self.params.point_radius - self.avoidance.d_s);
+                c = c.min(libm::sqrt(dist2(k % nx, k / nx, cand[k])) - self.params.point_radius - self.avoidance.d_s);
             }
             if s.inflate > 0.0 {
                 c -= s.inflate;
