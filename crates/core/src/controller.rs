@@ -405,12 +405,13 @@ impl Controller {
                 kin.ff[1] = 0.0;
                 safety_active = true;
             }
-            let turned = match &p.drive {
-                Drive::Torque => barriers.at_turn_rate(kin.omega_r),
+            let from = match &p.drive {
+                Drive::Torque => kin.omega_r,
                 // the robot's turn lags: the speed holds at every rate it passes through
                 #[cfg(feature = "velocity")]
-                Drive::Velocity(_) => barriers.at_turn_rates(m.omega, kin.omega_r),
+                Drive::Velocity(_) => m.omega,
             };
+            let turned = barriers.at_turn_rates(from, kin.omega_r);
             let mut si = speed_interval(turned.as_slice(), [sincos.1, sincos.0], sp.speed_limit);
             reverse_bound(&mut si, p.reverse_speed_limit);
             if kin.v_r < si.lo || kin.v_r > si.hi {

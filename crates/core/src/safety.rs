@@ -261,13 +261,7 @@ impl Barriers {
     /// `w . n >= rhs - k omega` (the same conditions for a point robot, whose `k` is zero).
     #[inline]
     pub fn at_turn_rate(&self, omega: f64) -> Barriers {
-        let mut b = *self;
-        for c in &mut b.items[..self.len.min(MAX_NEARBY)] {
-            if c.k != 0.0 {
-                c.rhs -= c.k * omega;
-            }
-        }
-        b
+        self.at_turn_rates(omega, omega)
     }
 
     /// The conditions on the planar velocity alone for every turning rate between `a` and `b`
