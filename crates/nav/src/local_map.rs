@@ -36,7 +36,7 @@ use wmr_core::{Avoidance, Obstacle, PotentialEval, PotentialField, Shape, Vec2};
 
 use crate::planner::{Clearance, PlanSettings};
 use crate::scan::{Reading, Scan};
-use crate::tracks::{Track, TrackParams, Tracker};
+use crate::tracks::{Track, TrackParams, Tracker, MAX_CLUSTERS};
 
 wmr_core::params! {
     /// The local map's parameters, the scenario's `[controller.local_map]` (used with
@@ -49,10 +49,10 @@ wmr_core::params! {
         /// How long a point is kept after its last hit. Inside the field of view a point is
         /// hit again at every scan or cleared by the beams that look through it, so this is the
         /// memory of what the lidar cannot see now (behind the robot, or hidden behind something
-        /// nearer): long, since a robot working its way through a narrow place for a minute
-        /// backs and turns into what it saw a minute ago. What moves is forgotten after
-        /// `mover_persistence`.
-        persistence: f64 = 60.0; "s", Valid::POSITIVE;
+        /// nearer): long, since a robot working its way through a narrow place for minutes
+        /// backs and turns into what it saw minutes ago (the window bounds the memory in
+        /// space). What moves is forgotten after `mover_persistence`.
+        persistence: f64 = 600.0; "s", Valid::POSITIVE;
         /// The radius of the disc each point stands for: the lidar's noise (about 2 sigma of a
         /// 1 cm lidar) and the gaps between beams (the true surface between two hits can be
         /// nearer than either: under 1 mm for 720 beams over 270 degrees at 2 m).
@@ -60,10 +60,18 @@ wmr_core::params! {
         /// How far past a point the beams must reach to clear it.
         clear_margin: f64 = 0.1; "m", Valid::NON_NEGATIVE;
         /// The number of directions around the robot in which the nearest point is handed to
-        /// the potential and the safety layer.
+        /// the potential (and, beyond `guard`, to the safety layer).
         sectors: usize = 32; "", Valid::between(4.0, 256.0);
         /// The farthest points handed to the controller, beyond the detection radius.
         reach: f64 = 1.5; "m", Valid::POSITIVE;
+        /// Every point this near P0 at a scan is handed to the safety layer, not only the
+        /// nearest per sector: one point per sector leaves gaps between the selected discs that
+        /// a footprint's corner slips through (11 degree sectors are 6 cm wide at 0.3 m, wider
+        /// than the 4 cm of a point's radius and d_s). The footprint's outer radius, what it
+        /// may move between two scans and the margins: 0.5 m for the Jackal-sized box at 20 Hz.
+        guard: f64 = 0.5; "m", Valid::NON_NEGATIVE;
+        /// The largest number of those points (the nearest to P0 when more are within `guard`).
+        guard_points: usize = 64; "", Valid::between(0.0, 4096.0);
         /// The largest number of beams of a scan.
         max_beams: usize = 2048; "", Valid::between(1.0, 100_000.0);
         /// How long the returns of something moving (a tracked cluster faster than
@@ -85,10 +93,18 @@ struct Cell {
     key: (i32, i32),
     point: Vec2,
     seen: f64,
+    /// When the cell got a point, s (it has held one since).
+    since: f64,
     velocity: Vec2,
 }
 
-const EMPTY: Cell = Cell { key: (i32::MIN, i32::MIN), point: [0.0; 2], seen: f64::NEG_INFINITY, velocity: [0.0; 2] };
+const EMPTY: Cell = Cell {
+    key: (i32::MIN, i32::MIN),
+    point: [0.0; 2],
+    seen: f64::NEG_INFINITY,
+    since: f64::NEG_INFINITY,
+    velocity: [0.0; 2],
+};
 
 /// The points near the robot, selected at the last scan: what the controller's potential and
 /// safety layer see until the next scan.
@@ -100,8 +116,13 @@ pub struct LocalMap {
     cells: Vec<Cell>,
     /// Indices of occupied cells (a cell is listed once, while it holds a point).
     occupied: Vec<u32>,
-    /// The selected points: the nearest per sector around the robot.
+    /// The selected points: the nearest per sector around the robot (the potential's).
     near: Vec<Obstacle>,
+    /// The safety layer's points: every point within `guard` of the robot (at most
+    /// `guard_points`), and the sector points beyond.
+    guarded: Vec<Obstacle>,
+    /// Scratch of `select`: (distance squared, point, velocity) of the points within `guard`.
+    within: Vec<(f64, Vec2, Vec2)>,
     scans: u64,
     tracker: Tracker,
     /// The current scan's hit points in the world frame (`None`: no return).
@@ -119,6 +140,8 @@ impl LocalMap {
             cells: vec![EMPTY; n * n],
             occupied: Vec::with_capacity(n * n),
             near: Vec::with_capacity(params.sectors.max(1)),
+            guarded: Vec::with_capacity(params.sectors.max(1) + params.guard_points),
+            within: Vec::with_capacity(params.guard_points),
             scans: 0,
             tracker: Tracker::new(TrackParams { min_speed: params.min_speed, ..TrackParams::default() }),
             hits: Vec::with_capacity(params.max_beams),
@@ -223,10 +246,40 @@ impl LocalMap {
             });
         }
         self.tracker.update(scan.time, origin, self.hits.iter().copied());
+        // a moving cluster most of whose returns fall in cells that held a point before its
+        // track began is a static thing whose visible part changed (a cylinder among others as
+        // the robot turns slides its centroid): it stays static, so that it is kept out of view
+        let clusters = self.tracker.clusters();
+        let mut settled = [false; MAX_CLUSTERS];
+        for (ci, c) in clusters.iter().enumerate() {
+            let Some(track) = self.tracker.moving_track_of_cluster(ci) else { continue };
+            let (mut old, mut all) = (0usize, 0usize);
+            for j in c.beams.0 as usize..(c.beams.1 as usize).min(n) {
+                if let Some(p) = self.hits[j] {
+                    let key = self.key(p);
+                    let cell = &self.cells[self.slot(key)];
+                    all += 1;
+                    old += usize::from(cell.key == key && cell.since < track.born);
+                }
+            }
+            settled[ci] = 2 * old >= all;
+        }
         // marking
+        let mut cluster = None;
         for j in 0..n {
             if let Some(p) = self.hits[j] {
-                let velocity = self.tracker.moving_track_of(j).map_or([0.0; 2], |t| t.velocity);
+                // the beams of a cluster are consecutive: look the cluster up when leaving it
+                if cluster.is_none_or(|ci: usize| {
+                    !(clusters[ci].beams.0 as usize..clusters[ci].beams.1 as usize).contains(&j)
+                }) {
+                    cluster = self.tracker.cluster_of(j);
+                }
+                let velocity = match cluster {
+                    Some(ci) if !settled[ci] => {
+                        self.tracker.moving_track_of_cluster(ci).map_or([0.0; 2], |t| t.velocity)
+                    }
+                    _ => [0.0; 2],
+                };
                 let key = self.key(p);
                 let slot = self.slot(key);
                 let cell = &mut self.cells[slot];
@@ -235,6 +288,7 @@ impl LocalMap {
                         self.occupied.push(slot as u32);
                     }
                     cell.key = key;
+                    cell.since = scan.time;
                 }
                 cell.point = p;
                 cell.seen = scan.time;
@@ -244,15 +298,23 @@ impl LocalMap {
         self.select([pose[0], pose[1]], scan.time);
     }
 
-    /// The nearest point per sector within `reach + d_d` of `z`; a moving one with its
-    /// velocity, placed so that at `t` (s) it is where it was seen.
+    /// The nearest point per sector within `reach + d_d` of `z` (the potential's points), and
+    /// the safety layer's: every point within `guard` of `z` (the nearest `guard_points` of
+    /// them) and the sector points beyond; a moving one with its velocity, placed so that at
+    /// `t` (s) it is where it was seen.
     fn select(&mut self, z: Vec2, t: f64) {
         let sectors = self.params.sectors.max(1);
         self.near.clear();
+        self.guarded.clear();
+        self.within.clear();
         // (distance squared, point) per sector, in a fixed-capacity scratch of `near`
         let limit = self.params.reach + self.avoidance.d_d;
+        let guard2 = self.params.guard * self.params.guard;
+        let cap = self.params.guard_points;
         let mut best = [(f64::INFINITY, [0.0f64; 2], [0.0f64; 2]); 256];
         let best = &mut best[..sectors.min(256)];
+        // the farthest of `within` once it is full: (its index, its distance squared)
+        let mut farthest = (0, f64::INFINITY);
         for &slot in &self.occupied {
             let cell = self.cells[slot as usize];
             let p = cell.point;
@@ -261,22 +323,56 @@ impl LocalMap {
             if d2 > limit * limit {
                 continue;
             }
+            if d2 < guard2 && cap > 0 {
+                if self.within.len() < cap {
+                    self.within.push((d2, p, cell.velocity));
+                    if self.within.len() == cap {
+                        farthest = farthest_of(&self.within);
+                    }
+                } else if d2 < farthest.1 {
+                    self.within[farthest.0] = (d2, p, cell.velocity);
+                    farthest = farthest_of(&self.within);
+                }
+            }
             let a = libm::atan2(d[1], d[0]) + core::f64::consts::PI;
             let k = ((a / core::f64::consts::TAU * best.len() as f64) as usize).min(best.len() - 1);
             if d2 < best[k].0 {
                 best[k] = (d2, p, cell.velocity);
             }
         }
-        let rp = self.params.point_radius;
+        // a sector point is among the guarded ones when it is nearer than the farthest kept
+        // (or within `guard` while not all of those were kept); one at the same distance may
+        // be listed twice, which repeats a constraint and changes none
+        let kept = if self.within.len() < cap { guard2 } else { farthest.1 };
+        let point = |p: Vec2, v: Vec2| {
+            // the obstacle's shape is at t = 0: back from where it was seen at t
+            let centre = [p[0] - v[0] * t, p[1] - v[1] * t];
+            let shape = Shape::Circle { center: centre, radius: self.params.point_radius };
+            Obstacle { velocity: v, ..Obstacle::new(shape, self.avoidance) }
+        };
         for &(d2, p, v) in best.iter() {
             if d2.is_finite() {
-                // the obstacle's shape is at t = 0: back from where it was seen at t
-                let centre = [p[0] - v[0] * t, p[1] - v[1] * t];
-                let shape = Shape::Circle { center: centre, radius: rp };
-                self.near.push(Obstacle { velocity: v, ..Obstacle::new(shape, self.avoidance) });
+                self.near.push(point(p, v));
+                if d2 >= kept {
+                    self.guarded.push(point(p, v));
+                }
             }
         }
+        for &(_, p, v) in &self.within {
+            self.guarded.push(point(p, v));
+        }
     }
+}
+
+/// The index and distance squared of the farthest entry of `within`.
+fn farthest_of(within: &[(f64, Vec2, Vec2)]) -> (usize, f64) {
+    let mut far = (0, f64::NEG_INFINITY);
+    for (i, w) in within.iter().enumerate() {
+        if w.0 > far.1 {
+            far = (i, w.0);
+        }
+    }
+    far
 }
 
 impl LocalMap {
@@ -476,7 +572,7 @@ impl PotentialField for LocalMap {
     }
 
     fn nearby(&self, z: Vec2, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
-        self.near.as_slice().nearby(z, t, range, out)
+        self.guarded.as_slice().nearby(z, t, range, out)
     }
 
     #[inline]
@@ -485,7 +581,7 @@ impl PotentialField for LocalMap {
     }
 
     fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
-        self.near.as_slice().nearby_body(body, t, range, out)
+        self.guarded.as_slice().nearby_body(body, t, range, out)
     }
 }
 
@@ -555,10 +651,45 @@ mod tests {
         let empty = vec![f32::NAN; 720];
         map.integrate(&scan(&empty, 1.0), [0.0, 0.0, 0.0]);
         assert!(map.points() > 0);
-        map.integrate(&scan(&empty, 60.0), [0.0, 0.0, 0.0]);
-        assert!(map.points() > 0, "kept for the 60 s of persistence");
-        map.integrate(&scan(&empty, 60.2), [0.0, 0.0, 0.0]);
+        map.integrate(&scan(&empty, 600.0), [0.0, 0.0, 0.0]);
+        assert!(map.points() > 0, "kept for the 600 s of persistence");
+        map.integrate(&scan(&empty, 600.2), [0.0, 0.0, 0.0]);
         assert_eq!(map.points(), 0);
+    }
+
+    /// The brute force of the safety layer's nearest obstacle: the least `L - d_s` from the
+    /// footprint placed at `body` over every stored point's disc.
+    fn nearest_stored(map: &LocalMap, body: &Body) -> f64 {
+        let shape = |p: Vec2| Shape::Circle { center: p, radius: map.params.point_radius };
+        map.stored()
+            .map(|(p, _)| body.distance_to(&shape(p), [0.0; 2]).l - map.avoidance.d_s)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// A box beside a post: the sectors hand the potential one point of the post each, 6 cm
+    /// apart at 0.3 m, and the box's corner comes nearer the post between them than to either
+    /// (here the sectors' nearest keeps 1.9 cm more than the truth, which is at `d_s`): the
+    /// safety layer sees every point near the robot, so it sees the nearest one.
+    #[test]
+    fn the_safety_layer_sees_the_point_nearest_the_corner_not_only_the_sectors() {
+        use wmr_core::footprint::Footprint;
+        use wmr_core::geometry::Polygon;
+        let fp = Footprint::polygon(Polygon::rectangle([0.0, 0.0], [0.42, 0.33], 0.0).unwrap());
+        let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.02, d_d: 0.3 });
+        let mut r = Vec::new();
+        // a post above the front left corner (0.21, 0.165), a point's radius and d_s from it
+        let posts = [([0.2, 0.28], 0.075)];
+        cast([0.0, 0.0], &posts, 720, &mut r);
+        map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+        let body = fp.place([0.0, 0.0], (0.0, 1.0));
+        let mut near = [Near::default(); MAX_NEARBY];
+        let n = map.nearby_body(&body, 0.0, 1.0, &mut near);
+        assert!(n > 0);
+        let truth = nearest_stored(&map, &body);
+        assert_eq!((near[0].l - near[0].d_s).to_bits(), truth.to_bits());
+        // the potential's sector points alone would miss it
+        let sectors = map.nearby_points().nearby_body(&body, 0.0, 1.0, &mut near);
+        assert!(sectors > 0 && near[0].l - near[0].d_s > truth + 1e-3, "{} vs {truth}", near[0].l - near[0].d_s);
     }
 
     proptest::proptest! {
@@ -579,6 +710,32 @@ mod tests {
             let brute = map.stored().map(|(p, _)| map.point_clearance(p, z)).fold(range, f64::min);
             let rings = map.clearance(z, 0.0, range);
             proptest::prop_assert_eq!(rings.to_bits(), brute.to_bits(), "{} vs {}", rings, brute);
+        }
+
+        /// Wherever the box stands and whatever it faces, when a point is nearer its edge than
+        /// `guard` less its outer radius (so within `guard` of P0), the safety layer's nearest
+        /// is the nearest stored point, bit for bit.
+        #[test]
+        fn the_safety_layer_sees_the_nearest_stored_point(
+            seed in proptest::collection::vec((0.2f64..1.2, -1.0f64..1.0, 0.03f64..0.2), 1..8),
+            heading in -3.2f64..3.2,
+        ) {
+            use wmr_core::footprint::Footprint;
+            use wmr_core::geometry::Polygon;
+            let fp = Footprint::polygon(Polygon::rectangle([0.0, 0.0], [0.42, 0.33], 0.0).unwrap());
+            let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.02, d_d: 0.3 });
+            let mut r = Vec::new();
+            let posts: Vec<(Vec2, f64)> = seed.iter().map(|&(x, y, rad)| ([x, y], rad)).collect();
+            cast([0.0, 0.0], &posts, 720, &mut r);
+            map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+            proptest::prop_assume!(map.stored().filter(|(p, _)| libm::hypot(p[0], p[1]) < map.params.guard).count() <= map.params.guard_points);
+            let body = fp.place([0.0, 0.0], libm::sincos(heading));
+            let truth = nearest_stored(&map, &body);
+            proptest::prop_assume!(truth + map.avoidance.d_s + map.params.point_radius < map.params.guard - fp.outer_radius());
+            let mut near = [Near::default(); MAX_NEARBY];
+            let n = map.nearby_body(&body, 0.0, 1.0, &mut near);
+            proptest::prop_assert!(n > 0);
+            proptest::prop_assert_eq!((near[0].l - near[0].d_s).to_bits(), truth.to_bits());
         }
     }
 

@@ -70,6 +70,8 @@ pub struct Track {
     pub velocity: Vec2,
     /// Time of the last match, s.
     pub seen: f64,
+    /// Time the track was started, s.
+    pub born: f64,
     /// Matches in a row.
     pub hits: u32,
 }
@@ -126,11 +128,19 @@ impl Tracker {
 
     /// The track a beam's return belongs to, if it belongs to a moving one.
     pub fn moving_track_of(&self, beam: usize) -> Option<&Track> {
+        self.cluster_of(beam).and_then(|ci| self.moving_track_of_cluster(ci))
+    }
+
+    /// The index (into [`clusters`](Self::clusters)) of the cluster a beam's return belongs to.
+    pub fn cluster_of(&self, beam: usize) -> Option<usize> {
         let b = beam as u32;
-        self.clusters()
-            .iter()
-            .find(|c| c.beams.0 <= b && b < c.beams.1)
-            .and_then(|c| c.track.and_then(|i| self.tracks[i as usize].as_ref()).filter(|t| t.moving(&self.params)))
+        self.clusters().iter().position(|c| c.beams.0 <= b && b < c.beams.1)
+    }
+
+    /// The moving track cluster `ci` was matched to, if it was matched to a moving one.
+    pub fn moving_track_of_cluster(&self, ci: usize) -> Option<&Track> {
+        let c = self.clusters().get(ci)?;
+        c.track.and_then(|i| self.tracks[i as usize].as_ref()).filter(|t| t.moving(&self.params))
     }
 
     /// Cut the scan's world-frame hit points (`None` for a beam without a return) into clusters
@@ -223,8 +233,14 @@ impl Tracker {
             }
             if let Some(ti) = self.tracks.iter().position(Option::is_none) {
                 let c = self.clusters[ci];
-                self.tracks[ti] =
-                    Some(Track { centroid: c.centroid, radius: c.radius, velocity: [0.0; 2], seen: t, hits: 0 });
+                self.tracks[ti] = Some(Track {
+                    centroid: c.centroid,
+                    radius: c.radius,
+                    velocity: [0.0; 2],
+                    seen: t,
+                    born: t,
+                    hits: 0,
+                });
                 self.clusters[ci].track = Some(ti as u8);
             }
         }
