@@ -62,6 +62,12 @@ wmr_core::params! {
         release: f64 = 0.5; "s", Valid::POSITIVE;
         /// How far ahead on the reference a goal is looked for.
         horizon: f64 = 30.0; "s", Valid::POSITIVE;
+        /// Goal references: how long the robot may stand (moving less than 5 cm and turning
+        /// less than 0.2 rad) short of the goal before it backs off along its own trail.
+        stall_time: f64 = 3.0; "s", Valid::POSITIVE;
+        /// Goal references: how far it backs off along its trail, where it has been and so
+        /// knows free (0: it never backs off).
+        backoff: f64 = 0.4; "m", Valid::NON_NEGATIVE;
     }
 }
 

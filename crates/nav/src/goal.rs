@@ -18,6 +18,15 @@
 //!   layer is waited for) and never behind it; its velocity is the profile's along the path, its
 //!   heading the path's.
 //!
+//! - **Backing off**: a robot that has stood for `stall_time` short of the goal (moved less
+//!   than 5 cm, turned less than 0.2 rad), wedged where the safety layer lets it neither turn
+//!   nor go on, is given a reference `backoff` m back along its own trail (the positions it
+//!   has been at, where nothing stood), with the heading it had there, until it is within
+//!   5 cm of it (or `stall_time` more has passed); then the planner replans from there, and
+//!   from then on avoids the place where the robot stood wedged (a 0.3 m disc 0.15 m ahead of
+//!   it: every step into it costs 20 times more, no shortcut crosses it), so that it takes
+//!   another way if there is one (the last 16 such places are kept, until a new goal).
+//!
 //! Every buffer is allocated when the planner is built.
 
 use alloc::vec::Vec;
@@ -53,7 +62,23 @@ pub struct GoalSettings {
     pub replan: f64,
     /// The acceleration and deceleration along the path, m/s^2.
     pub accel: f64,
+    /// How long the robot may stand short of the goal before it backs off, s.
+    pub stall_time: f64,
+    /// How far it backs off along its own trail, m (0: never).
+    pub backoff: f64,
 }
+
+/// The number of trail points kept (5 cm apart: the last 3.2 m driven).
+const TRAIL: usize = 64;
+/// The spacing of the trail's points, m; and how near the back-off point counts as reached.
+const TRAIL_STEP: f64 = 0.05;
+/// A robot that moved less than `TRAIL_STEP` and turned less than this (rad) has stood.
+const STALL_TURN: f64 = 0.2;
+/// Where a robot stood wedged is avoided in the plans after its back-off: a disc of this
+/// radius (m), ...
+const AVOID_RADIUS: f64 = 0.3;
+/// ... this far ahead of P0 (m) along its heading then (what held it is ahead of it).
+const AVOID_AHEAD: f64 = 0.15;
 
 /// The goal planner: the goal, the grid planner, the path's speed profile and the reference's
 /// progress.
@@ -69,6 +94,16 @@ pub struct GoalPlanner {
     v_ref: f64,
     t_prev: Option<f64>,
     next_plan: f64,
+    /// The robot's last poses 5 cm apart (m, m, rad), oldest first, in a ring from `trail_head`.
+    trail: [[f64; 3]; TRAIL],
+    trail_len: usize,
+    trail_head: usize,
+    /// Where and when the robot last moved (or turned) enough not to count as standing.
+    anchor: ([f64; 3], f64),
+    /// Backing off: the trail pose to reach and the time to give up, s.
+    backing: Option<([f64; 3], f64)>,
+    /// The number of back-offs (a diagnostic).
+    backoffs: u64,
 }
 
 impl GoalPlanner {
@@ -83,7 +118,77 @@ impl GoalPlanner {
             v_ref: 0.0,
             t_prev: None,
             next_plan: f64::NEG_INFINITY,
+            trail: [[0.0; 3]; TRAIL],
+            trail_len: 0,
+            trail_head: 0,
+            anchor: ([f64::NAN; 3], f64::NEG_INFINITY),
+            backing: None,
+            backoffs: 0,
         }
+    }
+
+    /// The number of back-offs so far.
+    pub fn backoffs(&self) -> u64 {
+        self.backoffs
+    }
+
+    /// The `i`-th newest trail pose (0: the newest).
+    fn trail_back(&self, i: usize) -> [f64; 3] {
+        self.trail[(self.trail_head + self.trail_len - 1 - i) % TRAIL]
+    }
+
+    /// Keep the trail and watch for standing; start or end a back-off. True while backing off.
+    fn watch(&mut self, t: f64, m: &Measurement) -> bool {
+        let pose = [m.x, m.y, m.theta];
+        let far = |a: [f64; 3], b: [f64; 3]| hypot(a[0] - b[0], a[1] - b[1]) >= TRAIL_STEP;
+        if self.trail_len == 0 || far(self.trail_back(0), pose) {
+            if self.trail_len == TRAIL {
+                self.trail_head = (self.trail_head + 1) % TRAIL;
+                self.trail_len -= 1;
+            }
+            self.trail[(self.trail_head + self.trail_len) % TRAIL] = pose;
+            self.trail_len += 1;
+        }
+        let turned = libm::fabs(wmr_core::math::wrap_angle(pose[2] - self.anchor.0[2])) >= STALL_TURN;
+        if !(far(self.anchor.0, pose) || turned) && self.anchor.0[0].is_finite() {
+            // standing: nothing to do unless it has stood too long
+        } else {
+            self.anchor = (pose, t);
+        }
+        let s = self.settings;
+        if let Some((target, until)) = self.backing {
+            if !far(target, pose) || t >= until {
+                self.backing = None;
+                // replan from here, the reference starting again at the robot
+                self.grid.clear();
+                self.next_plan = t;
+                self.anchor = (pose, t);
+                return false;
+            }
+            return true;
+        }
+        if s.backoff <= 0.0 || t - self.anchor.1 < s.stall_time || self.reached([m.x, m.y]) {
+            return false;
+        }
+        // the trail pose `backoff` back from the robot (the oldest one if the trail is shorter)
+        let mut k = 0;
+        while k + 1 < self.trail_len && hypot(self.trail_back(k)[0] - m.x, self.trail_back(k)[1] - m.y) < s.backoff {
+            k += 1;
+        }
+        self.anchor = (pose, t);
+        let target = self.trail_back(k);
+        if !far(target, pose) {
+            return false;
+        }
+        // what is newer than the target is where the robot stands now: drop it, so that a
+        // second back-off goes further back
+        self.trail_len -= k;
+        // and plan around where it stood wedged from now on, if there is another way
+        let (sh, ch) = libm::sincos(m.theta);
+        self.grid.avoid([m.x + AVOID_AHEAD * ch, m.y + AVOID_AHEAD * sh], AVOID_RADIUS);
+        self.backing = Some((target, t + s.stall_time));
+        self.backoffs += 1;
+        true
     }
 
     /// The goal.
@@ -96,7 +201,10 @@ impl GoalPlanner {
     /// projection with the robot's speed (as at the first step). No allocation.
     pub fn set_goal(&mut self, goal: Goal) {
         self.goal = goal;
+        self.backing = None;
+        self.anchor = ([f64::NAN; 3], f64::NEG_INFINITY);
         self.grid.clear();
+        self.grid.clear_avoid();
         self.s_ref = 0.0;
         self.v_ref = 0.0;
         self.next_plan = f64::NEG_INFINITY;
@@ -121,6 +229,11 @@ impl GoalPlanner {
     pub fn update<W: Clearance + ?Sized>(&mut self, t: f64, m: &Measurement, world: &W) -> RefSample {
         let z = [m.x, m.y];
         let s = self.settings;
+        if self.watch(t, m) {
+            let (target, _) = self.backing.expect("backing off");
+            self.t_prev = Some(t);
+            return RefSample { pos: [target[0], target[1]], vel: [0.0; 2], acc: [0.0; 2], heading: target[2] };
+        }
         if t >= self.next_plan {
             self.next_plan = t + s.replan;
             let lead = if self.grid.path().len() >= 2 {
@@ -228,6 +341,8 @@ mod tests {
             lookahead: 0.6,
             replan: 0.5,
             accel: 1.0,
+            stall_time: 3.0,
+            backoff: 0.4,
         }
     }
 
@@ -263,6 +378,112 @@ mod tests {
         assert_eq!(last.pos, [6.0, 0.0]);
         assert_eq!(last.vel, [0.0, 0.0]);
         assert!(gp.reached([5.95, 0.0]));
+    }
+
+    #[test]
+    fn a_robot_that_stands_backs_off_along_its_trail_then_replans() {
+        let world = ObstacleMap::new(Vec::new(), None, 0.25);
+        let mut gp = GoalPlanner::new(goal(1.0), settings());
+        // it drives 1 m along a slight curve (the heading it had at each point recorded), ...
+        let at = |x: f64| Measurement { x, y: 0.1 * x * x, theta: libm::atan(0.2 * x), v: 0.5, omega: 0.0 };
+        let mut t = 0.0;
+        for k in 0..=1000 {
+            t = 0.002 * k as f64;
+            gp.update(t, &at(0.001 * k as f64), &world);
+        }
+        // ... then stands at x = 1 (a stand of 1 mm steps, under 5 cm in all, is standing too)
+        let stand = Measurement { v: 0.0, ..at(1.0) };
+        let t0 = t;
+        gp.update(t, &stand, &world);
+        while t < t0 + 2.999 {
+            t += 0.001;
+            let r = gp.update(t, &stand, &world);
+            assert!(r.pos[0] > 1.0 - 1e-9 || gp.backoffs() == 0, "not before 3 s: {r:?} at {t}");
+        }
+        assert_eq!(gp.backoffs(), 0);
+        t += 0.002;
+        let r = gp.update(t, &stand, &world);
+        assert_eq!(gp.backoffs(), 1);
+        // the reference: the newest trail pose at least 0.4 m back, standing, with its heading
+        let back = (0..=1000).map(|k| at(0.001 * k as f64)).rev().find(|q| libm::hypot(q.x - 1.0, q.y - 0.1) >= 0.4);
+        let back = back.expect("a pose 0.4 m back");
+        assert!(libm::hypot(r.pos[0] - back.x, r.pos[1] - back.y) < 0.05 + 1e-9, "{r:?} vs {back:?}");
+        assert!((r.heading - libm::atan(0.2 * r.pos[0])).abs() < 0.02, "{r:?}");
+        assert_eq!(r.vel, [0.0; 2]);
+        // where it stood is avoided from now on: 0.3 m about a point 0.15 m ahead of it
+        let (sh, ch) = libm::sincos(stand.theta);
+        assert_eq!(gp.grid.avoided(), &[[1.0 + 0.15 * ch, 0.1 + 0.15 * sh, 0.3]]);
+        // held while the robot backs towards it; within 5 cm the planner takes over again
+        let plans = gp.plans();
+        let half = Measurement { v: -0.2, ..at(0.8) };
+        assert_eq!(gp.update(t + 0.5, &half, &world).pos, r.pos);
+        let there = Measurement { x: r.pos[0] + 0.01, y: r.pos[1], theta: r.heading, v: 0.0, omega: 0.0 };
+        let next = gp.update(t + 0.501, &there, &world);
+        assert_eq!(gp.plans(), plans + 1);
+        // (1 ms of acceleration from rest since the last update: 1e-6 m)
+        let moved = libm::hypot(next.pos[0] - there.x, next.pos[1] - there.y);
+        assert!(moved <= 1.01e-6, "the reference starts again at the robot: {next:?}");
+        assert_eq!(gp.backoffs(), 1);
+    }
+
+    #[test]
+    fn a_place_to_avoid_is_gone_around_when_there_is_another_way_and_crossed_when_not() {
+        use crate::planner::GridPlanner;
+        let p = settings().plan;
+        let open = ObstacleMap::new(Vec::new(), None, 0.25);
+        let mut grid = GridPlanner::new(40_000);
+        assert!(grid.plan(&open, [0.0, 0.0], [6.0, 0.0], 0.0, &p));
+        assert_eq!(grid.path(), &[[0.0, 0.0], [6.0, 0.0]]);
+        grid.avoid([3.0, 0.0], 0.3);
+        assert!(grid.plan(&open, [0.0, 0.0], [6.0, 0.0], 0.0, &p));
+        let near = |path: &[Vec2]| {
+            path.windows(2)
+                .map(|w| {
+                    let (a, b) = (w[0], w[1]);
+                    (0..=100)
+                        .map(|k| {
+                            let f = k as f64 / 100.0;
+                            hypot(a[0] + f * (b[0] - a[0]) - 3.0, a[1] + f * (b[1] - a[1]))
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        assert!(near(grid.path()) >= 0.3 - 1e-9, "{:?}", grid.path());
+        assert!(grid.length() < 6.2, "a short way around: {}", grid.length());
+        // a wall across the field with one gap, avoided: the way still goes through it
+        let avoid = Avoidance { d_s: 0.05, d_d: 0.3 };
+        let wall: Vec<Obstacle> = (-30..=30)
+            .filter(|i: &i32| i.abs() >= 4)
+            .map(|i| Obstacle::new(Shape::Circle { center: [3.0, 0.15 * i as f64], radius: 0.075 }, avoid))
+            .collect();
+        let walled = ObstacleMap::new(wall, None, 0.25).with_safety_range(1.0);
+        let mut grid = GridPlanner::new(40_000);
+        grid.avoid([3.0, 0.0], 0.3);
+        assert!(grid.plan(&walled, [0.0, 0.0], [6.0, 0.0], 0.0, &p));
+        assert!(near(grid.path()) < 0.3, "{:?}", grid.path());
+        grid.clear_avoid();
+        assert!(grid.avoided().is_empty());
+    }
+
+    #[test]
+    fn no_back_off_at_the_goal_or_when_turned_off() {
+        let world = ObstacleMap::new(Vec::new(), None, 0.25);
+        let drive = |gp: &mut GoalPlanner, x_end: f64| {
+            for k in 0..=1000 {
+                let x = x_end * k as f64 / 1000.0;
+                gp.update(0.002 * k as f64, &Measurement { x, y: 0.0, theta: 0.0, v: 0.5, omega: 0.0 }, &world);
+            }
+            let stand = Measurement { x: x_end, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0 };
+            for k in 0..10_000 {
+                gp.update(2.0 + 0.001 * k as f64, &stand, &world);
+            }
+            gp.backoffs()
+        };
+        assert_eq!(drive(&mut GoalPlanner::new(goal(1.0), settings()), 5.95), 0, "at the goal");
+        assert_eq!(drive(&mut GoalPlanner::new(goal(1.0), GoalSettings { backoff: 0.0, ..settings() }), 3.0), 0);
+        // the same stand short of the goal backs off, again and again while it stands
+        assert!(drive(&mut GoalPlanner::new(goal(1.0), settings()), 3.0) >= 2);
     }
 
     #[test]

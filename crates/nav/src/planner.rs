@@ -96,6 +96,12 @@ pub struct PlanSettings {
 /// Largest number of points of a (string-pulled) path.
 pub const MAX_PATH: usize = 4096;
 
+/// Largest number of places to avoid ([`GridPlanner::avoid`]); the oldest is dropped.
+pub const MAX_AVOID: usize = 16;
+
+/// How much more a step into a place to avoid costs than the same step elsewhere.
+const AVOID_COST: f64 = 20.0;
+
 /// The grid planner's buffers and its last path.
 ///
 /// Its search is bounded by its buffers' capacities, so [`Clone`] keeps them (a derived clone
@@ -115,6 +121,8 @@ pub struct GridPlanner {
     /// The last path (points, m) and its cumulative lengths (m).
     path: Vec<Vec2>,
     arc: Vec<f64>,
+    /// Places to avoid: discs (centre x, y and radius, m), oldest first.
+    avoid: Vec<[f64; 3]>,
     /// Number of plans made (a diagnostic).
     pub plans: u64,
 }
@@ -140,6 +148,7 @@ impl Clone for GridPlanner {
             cells: with_room(&self.cells),
             path: with_room(&self.path),
             arc: with_room(&self.arc),
+            avoid: with_room(&self.avoid),
             plans: self.plans,
         }
     }
@@ -161,8 +170,44 @@ impl GridPlanner {
             cells: Vec::with_capacity(n),
             path: Vec::with_capacity(MAX_PATH),
             arc: Vec::with_capacity(MAX_PATH),
+            avoid: Vec::with_capacity(MAX_AVOID),
             plans: 0,
         }
+    }
+
+    /// Avoid the disc of radius `r` about `c` (m) in the plans from now on: a step into it
+    /// costs [`AVOID_COST`] times more, and no shortcut crosses it (the way may still go
+    /// through it when there is no other). At most [`MAX_AVOID`] places; the oldest is dropped.
+    pub fn avoid(&mut self, c: Vec2, r: f64) {
+        if self.avoid.len() == MAX_AVOID {
+            self.avoid.remove(0);
+        }
+        self.avoid.push([c[0], c[1], r]);
+    }
+
+    /// The places avoided (centre x, y and radius, m), oldest first.
+    pub fn avoided(&self) -> &[[f64; 3]] {
+        &self.avoid
+    }
+
+    /// Forget the places to avoid.
+    pub fn clear_avoid(&mut self) {
+        self.avoid.clear();
+    }
+
+    /// True if `q` (m) is in a place to avoid.
+    fn in_avoided(&self, q: Vec2) -> bool {
+        self.avoid.iter().any(|a| hypot(q[0] - a[0], q[1] - a[1]) < a[2])
+    }
+
+    /// True if the segment `a -> b` (m) passes through a place to avoid.
+    fn crosses_avoided(&self, a: Vec2, b: Vec2) -> bool {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let l2 = d[0] * d[0] + d[1] * d[1];
+        self.avoid.iter().any(|z| {
+            let f = if l2 > 0.0 { (((z[0] - a[0]) * d[0] + (z[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            hypot(a[0] + f * d[0] - z[0], a[1] + f * d[1] - z[1]) < z[2]
+        })
     }
 
     /// The last path's points, m (empty before a plan, or after [`clear`](Self::clear)).
@@ -320,7 +365,10 @@ impl GridPlanner {
                     continue;
                 }
                 let c = self.clear[j] as f64;
-                let pen = if c < p.clearance { 1.0 + 4.0 * (1.0 - c / p.clearance) } else { 1.0 };
+                let mut pen = if c < p.clearance { 1.0 + 4.0 * (1.0 - c / p.clearance) } else { 1.0 };
+                if !self.avoid.is_empty() && self.in_avoided(centre(jx as usize, jy as usize)) {
+                    pen *= AVOID_COST;
+                }
                 let step = if dx != 0 && dy != 0 { core::f64::consts::SQRT_2 } else { 1.0 } * h * pen;
                 let ng = self.g[k] + step;
                 if self.stamp[j] != gen || ng < self.g[j] {
@@ -361,7 +409,8 @@ impl GridPlanner {
             while j + 1 < i {
                 let c = self.cells[j];
                 let need = p.clearance.min(self.min_clear_between(j, i));
-                if Self::segment_clear(world, anchor, pt(c), t, need, p) {
+                let avoided = !self.avoid.is_empty() && self.crosses_avoided(anchor, pt(c));
+                if !avoided && Self::segment_clear(world, anchor, pt(c), t, need, p) {
                     best = j;
                     break;
                 }

@@ -219,6 +219,8 @@ pub fn goal_planner(s: &Scenario, params: &ControllerParams, max_d_s: f64) -> Op
         lookahead: d.lookahead,
         replan: d.replan,
         accel,
+        stall_time: d.stall_time,
+        backoff: d.backoff,
     };
     let target =
         GoalTarget { position: *goal, heading: heading_deg.map(deg), tolerance: *tolerance, speed_limit: *speed_limit };
