@@ -451,10 +451,11 @@ mod tests {
         };
         assert!(near(grid.path()) >= 0.3 - 1e-9, "{:?}", grid.path());
         assert!(grid.length() < 6.2, "a short way around: {}", grid.length());
-        // a wall across the field with one gap, avoided: the way still goes through it
+        // a wall across the field with one gap (0.45 m between surfaces), all of whose free
+        // band lies in the place avoided: the way still goes through it
         let avoid = Avoidance { d_s: 0.05, d_d: 0.3 };
         let wall: Vec<Obstacle> = (-30..=30)
-            .filter(|i: &i32| i.abs() >= 4)
+            .filter(|i: &i32| i.abs() >= 2)
             .map(|i| Obstacle::new(Shape::Circle { center: [3.0, 0.15 * i as f64], radius: 0.075 }, avoid))
             .collect();
         let walled = ObstacleMap::new(wall, None, 0.25).with_safety_range(1.0);
