@@ -391,16 +391,15 @@ mod tests {
             t = 0.002 * k as f64;
             gp.update(t, &at(0.001 * k as f64), &world);
         }
-        // ... then stands at x = 1 (a stand of 1 mm steps, under 5 cm in all, is standing too)
+        // ... then stands at x = 1: no back-off before 3 s
         let stand = Measurement { v: 0.0, ..at(1.0) };
         let t0 = t;
         gp.update(t, &stand, &world);
         while t < t0 + 2.999 {
             t += 0.001;
-            let r = gp.update(t, &stand, &world);
-            assert!(r.pos[0] > 1.0 - 1e-9 || gp.backoffs() == 0, "not before 3 s: {r:?} at {t}");
+            gp.update(t, &stand, &world);
+            assert_eq!(gp.backoffs(), 0, "not before 3 s: at {t}");
         }
-        assert_eq!(gp.backoffs(), 0);
         t += 0.002;
         let r = gp.update(t, &stand, &world);
         assert_eq!(gp.backoffs(), 1);
