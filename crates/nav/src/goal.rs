@@ -149,10 +149,9 @@ impl GoalPlanner {
             self.trail[(self.trail_head + self.trail_len) % TRAIL] = pose;
             self.trail_len += 1;
         }
+        // moved or turned enough (or the first step): it is not standing
         let turned = libm::fabs(wmr_core::math::wrap_angle(pose[2] - self.anchor.0[2])) >= STALL_TURN;
-        if !(far(self.anchor.0, pose) || turned) && self.anchor.0[0].is_finite() {
-            // standing: nothing to do unless it has stood too long
-        } else {
+        if far(self.anchor.0, pose) || turned || !self.anchor.0[0].is_finite() {
             self.anchor = (pose, t);
         }
         let s = self.settings;

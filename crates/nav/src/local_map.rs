@@ -249,9 +249,9 @@ impl LocalMap {
         // a moving cluster most of whose returns fall in cells that held a point before its
         // track began is a static thing whose visible part changed (a cylinder among others as
         // the robot turns slides its centroid): it stays static, so that it is kept out of view
-        let clusters = self.tracker.clusters();
-        let mut settled = [false; MAX_CLUSTERS];
-        for (ci, c) in clusters.iter().enumerate() {
+        // the velocity each cluster's returns carry: its track's if it moves and has not settled
+        let mut velocity_of = [[0.0f64; 2]; MAX_CLUSTERS];
+        for (ci, c) in self.tracker.clusters().iter().enumerate() {
             let Some(track) = self.tracker.moving_track_of_cluster(ci) else { continue };
             let (mut old, mut all) = (0usize, 0usize);
             for j in c.beams.0 as usize..(c.beams.1 as usize).min(n) {
@@ -262,24 +262,14 @@ impl LocalMap {
                     old += usize::from(cell.key == key && cell.since < track.born);
                 }
             }
-            settled[ci] = 2 * old >= all;
+            if 2 * old < all {
+                velocity_of[ci] = track.velocity;
+            }
         }
         // marking
-        let mut cluster = None;
         for j in 0..n {
             if let Some(p) = self.hits[j] {
-                // the beams of a cluster are consecutive: look the cluster up when leaving it
-                if cluster.is_none_or(|ci: usize| {
-                    !(clusters[ci].beams.0 as usize..clusters[ci].beams.1 as usize).contains(&j)
-                }) {
-                    cluster = self.tracker.cluster_of(j);
-                }
-                let velocity = match cluster {
-                    Some(ci) if !settled[ci] => {
-                        self.tracker.moving_track_of_cluster(ci).map_or([0.0; 2], |t| t.velocity)
-                    }
-                    _ => [0.0; 2],
-                };
+                let velocity = self.tracker.cluster_of(j).map_or([0.0; 2], |ci| velocity_of[ci]);
                 let key = self.key(p);
                 let slot = self.slot(key);
                 let cell = &mut self.cells[slot];

@@ -126,11 +126,6 @@ impl Tracker {
         &self.clusters[..self.n_clusters]
     }
 
-    /// The track a beam's return belongs to, if it belongs to a moving one.
-    pub fn moving_track_of(&self, beam: usize) -> Option<&Track> {
-        self.cluster_of(beam).and_then(|ci| self.moving_track_of_cluster(ci))
-    }
-
     /// The index (into [`clusters`](Self::clusters)) of the cluster a beam's return belongs to.
     pub fn cluster_of(&self, beam: usize) -> Option<usize> {
         let b = beam as u32;
