@@ -379,7 +379,7 @@ impl PotentialField for [Obstacle] {
     fn nearby(&self, z: Vec2, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
         let mut n = 0;
         for ob in self {
-            if let Some(x) = ob.near(z, t, range) {
+            if let Some(x) = ob.near(z, t, within_list(out, n, ob, range)) {
                 n = insert_nearest(out, n, x);
             }
         }
@@ -397,12 +397,26 @@ impl PotentialField for [Obstacle] {
     fn nearby_body(&self, body: &Body, t: f64, range: f64, out: &mut [Near; MAX_NEARBY]) -> usize {
         let mut n = 0;
         for ob in self {
-            if let Some(x) = ob.near_body(body, t, range) {
+            if let Some(x) = ob.near_body(body, t, within_list(out, n, ob, range)) {
                 n = insert_nearest(out, n, x);
             }
         }
         n
     }
+}
+
+/// The range (m) within which `ob` could still enter the list `out[..n]` of the nearest:
+/// `range`, or once the list is full, the surface distance at which `ob`'s key `L - d_s` would
+/// equal the last one's (plus 1 nm for the roundings), so that the cheap bounds of
+/// [`Obstacle::near`] and [`Obstacle::near_body`] pass over what could not enter it. The list
+/// comes out the same (an obstacle is inserted only when its key is below the last one's).
+#[inline]
+fn within_list(out: &[Near; MAX_NEARBY], n: usize, ob: &Obstacle, range: f64) -> f64 {
+    if n < MAX_NEARBY {
+        return range;
+    }
+    let last = &out[MAX_NEARBY - 1];
+    range.min(last.l - last.d_s + ob.avoidance.d_s + 1e-9)
 }
 
 /// A world without obstacles.
