@@ -86,6 +86,9 @@ wmr_core::params! {
     }
 }
 
+/// The most beams on either side of a point's bearing that must see through it to clear it.
+const MAX_CLEAR_BEAMS: usize = 32;
+
 /// One cell: its global index and its point (or none), with the velocity of the moving thing it
 /// came from (zero for a static return).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -217,9 +220,14 @@ impl LocalMap {
                 let bearing = wmr_core::math::wrap_angle(libm::atan2(d[1], d[0]) - yaw);
                 let k = libm::round((bearing - scan.angle_min) / scan.angle_increment);
                 if k >= 0.0 && (k as usize) < n && r > scan.range_min {
+                    // every beam across the point's disc (at least the nearest and its two
+                    // neighbours) must pass it: a point at a silhouette, where beams graze the
+                    // surface a few millimetres beside it, stays
                     let k = k as usize;
-                    let lo = k.saturating_sub(1);
-                    let hi = (k + 1).min(n - 1);
+                    let half = libm::asin((self.params.point_radius / r).min(1.0)) / libm::fabs(scan.angle_increment);
+                    let w = (libm::ceil(half) as usize).clamp(1, MAX_CLEAR_BEAMS);
+                    let lo = k.saturating_sub(w);
+                    let hi = (k + w).min(n - 1);
                     seen_through = (lo..=hi).all(|j| match scan.reading(j) {
                         Reading::Hit(h) => h > r + self.params.clear_margin,
                         Reading::Free => r < scan.range_max,
@@ -645,6 +653,36 @@ mod tests {
         assert!(map.points() > 0, "kept for the 600 s of persistence");
         map.integrate(&scan(&empty, 600.2), [0.0, 0.0, 0.0]);
         assert_eq!(map.points(), 0);
+    }
+
+    /// A post seen once through 1 cm of noise, then from elsewhere: the beams that graze its
+    /// silhouette pass a few millimetres beside the points stored on its edge (some just outside
+    /// the surface) and hit far beyond. Those points are the post's, and stay: a point is
+    /// cleared only when every beam across its disc passes it.
+    #[test]
+    fn beams_grazing_a_silhouette_do_not_clear_the_points_on_it() {
+        let post = [([1.0, 0.0], 0.075), ([6.0, 0.0], 1.0)];
+        let mut r = Vec::new();
+        let on_post = |p: Vec2| (libm::hypot(p[0] - 1.0, p[1]) - 0.075).abs() < 0.0101;
+        let mut cleared = 0;
+        for k in 0..40 {
+            // from (0, 0), then from a pose up to 0.6 m to the side and 0.5 m nearer
+            let mut map = LocalMap::new(LocalMapParams::default(), Avoidance { d_s: 0.02, d_d: 0.3 });
+            cast([0.0, 0.0], &post, 720, &mut r);
+            // the lidar's noise, up to 1 cm either way (a point may lie just outside the surface)
+            for (i, x) in r.iter_mut().enumerate() {
+                *x += 0.01 * ((i * 7919 % 13) as f32 / 6.0 - 1.0);
+            }
+            map.integrate(&scan(&r, 0.0), [0.0, 0.0, 0.0]);
+            let first: Vec<(i32, i32)> = map.stored().filter(|&(p, _)| on_post(p)).map(|(p, _)| map.key(p)).collect();
+            assert!(first.len() >= 3, "{first:?}");
+            let at = [0.5 * (k % 5) as f64 / 4.0, 0.6 * (k / 5) as f64 / 7.0 - 0.3];
+            cast(at, &post, 720, &mut r);
+            map.integrate(&scan(&r, 0.05), [at[0], at[1], 0.0]);
+            let kept: Vec<(i32, i32)> = map.stored().filter(|&(p, _)| on_post(p)).map(|(p, _)| map.key(p)).collect();
+            cleared += first.iter().filter(|key| !kept.contains(key)).count();
+        }
+        assert_eq!(cleared, 0, "cells on the post's surface emptied");
     }
 
     /// The brute force of the safety layer's nearest obstacle: the least `L - d_s` from the
