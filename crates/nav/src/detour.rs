@@ -68,6 +68,14 @@ wmr_core::params! {
         /// Goal references: how far it backs off along its trail, where it has been and so
         /// knows free (0: it never backs off).
         backoff: f64 = 0.4; "m", Valid::NON_NEGATIVE;
+        /// Goal references with a polygon footprint: keep a shortcut of the path only where the
+        /// polygon, carried along it at its heading, stays out of every `d_s` and can turn onto
+        /// it and off it in place (off: the inner disc's test alone, optimistic at the corners).
+        fit_footprint: bool = true; "", Valid::ANY;
+        /// Goal references: a robot whose heading is more than this from the way to its
+        /// reference turns in place towards it first (until within half of it), instead of
+        /// reversing towards it into what its lidar does not see (180: never).
+        turn_first_deg: f64 = 90.0; "deg", Valid::between(1.0, 180.0);
     }
 }
 
@@ -104,6 +112,8 @@ impl Navigator {
                 clearance: params.clearance,
                 hard_clearance: params.hard_clearance,
                 optimistic: false,
+                footprint: wmr_core::footprint::Footprint::Point,
+                body_margin: 0.0,
                 range: max_d_s + params.clearance + 2.0 * params.resolution + inflate,
                 inflate,
             },

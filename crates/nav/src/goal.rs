@@ -66,6 +66,9 @@ pub struct GoalSettings {
     pub stall_time: f64,
     /// How far it backs off along its own trail, m (0: never).
     pub backoff: f64,
+    /// A robot whose heading is more than this from the way to the reference's carrot turns in
+    /// place towards it before it drives on, rad (pi or more: never).
+    pub turn_first: f64,
 }
 
 /// The number of trail points kept (5 cm apart: the last 3.2 m driven).
@@ -104,6 +107,8 @@ pub struct GoalPlanner {
     backing: Option<([f64; 3], f64)>,
     /// The number of back-offs (a diagnostic).
     backoffs: u64,
+    /// Turning in place towards the way before driving on.
+    turning: bool,
 }
 
 impl GoalPlanner {
@@ -124,6 +129,7 @@ impl GoalPlanner {
             anchor: ([f64::NAN; 3], f64::NEG_INFINITY),
             backing: None,
             backoffs: 0,
+            turning: false,
         }
     }
 
@@ -201,6 +207,7 @@ impl GoalPlanner {
     pub fn set_goal(&mut self, goal: Goal) {
         self.goal = goal;
         self.backing = None;
+        self.turning = false;
         self.anchor = ([f64::NAN; 3], f64::NEG_INFINITY);
         self.grid.clear();
         self.grid.clear_avoid();
@@ -253,6 +260,12 @@ impl GoalPlanner {
         self.t_prev = Some(t);
         let total = self.grid.length();
         let s_robot = self.grid.progress(z);
+        if let Some(heading) = self.turn_towards(z, m.theta, s_robot) {
+            // the reference waits at the robot, and starts again from it at rest
+            self.s_ref = s_robot;
+            self.v_ref = 0.0;
+            return RefSample { pos: z, vel: [0.0; 2], acc: [0.0; 2], heading };
+        }
         // the reference's speed rises at `accel` up to the profile, which brakes in time
         self.v_ref = self.speed_at(self.s_ref).min(self.v_ref + s.accel * dt);
         self.s_ref = (self.s_ref + self.v_ref * dt).min(s_robot + s.lookahead).max(s_robot).min(total);
@@ -263,6 +276,31 @@ impl GoalPlanner {
             _ => atan2(dir[1], dir[0]),
         };
         RefSample { pos, vel: [v * dir[0], v * dir[1]], acc: [0.0; 2], heading }
+    }
+
+    /// Turning first (the rotation shim of Nav2's controllers): `Some(heading)` while the robot
+    /// at `z` (m) with heading `theta` (rad) is to turn in place towards the point `lookahead`
+    /// along the path from its projection `s_robot` (m), the heading to it: from when the
+    /// heading is more than `turn_first` off it until it is within half that. A robot facing
+    /// away from its way would otherwise reverse towards it (the law drives along the desired
+    /// velocity, backwards when that points behind), into what a lidar that does not see all
+    /// round saw only before, if at all.
+    fn turn_towards(&mut self, z: Vec2, theta: f64, s_robot: f64) -> Option<f64> {
+        let limit = self.settings.turn_first;
+        if !(limit < core::f64::consts::PI) || self.grid.path().len() < 2 {
+            self.turning = false;
+            return None;
+        }
+        let (ahead, _) = self.grid.at((s_robot + self.settings.lookahead).min(self.grid.length()));
+        let (dx, dy) = (ahead[0] - z[0], ahead[1] - z[1]);
+        if hypot(dx, dy) <= self.goal.tolerance {
+            self.turning = false;
+            return None;
+        }
+        let want = atan2(dy, dx);
+        let off = libm::fabs(wmr_core::math::wrap_angle(want - theta));
+        self.turning = if self.turning { off > 0.5 * limit } else { off > limit };
+        self.turning.then_some(want)
     }
 
     /// The speed profile over the path's points: the most the reference may go at each.
@@ -335,6 +373,8 @@ mod tests {
                 range: 0.9,
                 inflate: 0.0,
                 optimistic: false,
+                footprint: wmr_core::footprint::Footprint::Point,
+                body_margin: 0.0,
             },
             max_cells: 40_000,
             lookahead: 0.6,
@@ -342,6 +382,7 @@ mod tests {
             accel: 1.0,
             stall_time: 3.0,
             backoff: 0.4,
+            turn_first: core::f64::consts::PI,
         }
     }
 
@@ -466,6 +507,35 @@ mod tests {
     }
 
     #[test]
+    fn a_robot_facing_away_from_its_way_turns_in_place_first() {
+        let world = ObstacleMap::new(Vec::new(), None, 0.25);
+        let mut s = settings();
+        s.turn_first = core::f64::consts::FRAC_PI_2;
+        let mut gp = GoalPlanner::new(goal(1.0), s);
+        // facing -x, the goal 6 m along +x: the reference waits at the robot, heading +x
+        let back = Measurement { x: 0.0, y: 0.0, theta: 3.0, v: 0.0, omega: 0.0 };
+        for k in 0..100 {
+            let r = gp.update(0.001 * k as f64, &back, &world);
+            assert_eq!((r.pos, r.vel, r.heading), ([0.0, 0.0], [0.0, 0.0], 0.0));
+        }
+        // turned to 60 degrees off: still more than half the limit, still turning
+        let m = Measurement { theta: 1.05, ..back };
+        assert_eq!(gp.update(0.1, &m, &world).vel, [0.0, 0.0]);
+        // within 45 degrees: it drives on, the reference running ahead from the robot
+        let m = Measurement { theta: 0.7, ..back };
+        let r = gp.update(0.101, &m, &world);
+        assert!(r.pos[0] >= 0.0 && r.vel[0] > 0.0 && r.heading == 0.0, "{r:?}");
+        // and it is not sent back to turning by 60 degrees off again (hysteresis) ...
+        let m = Measurement { theta: 1.05, ..back };
+        assert!(gp.update(0.102, &m, &world).vel[0] > 0.0);
+        // ... only by more than the limit; with the limit at pi, never
+        assert_eq!(gp.update(0.103, &back, &world).vel, [0.0, 0.0]);
+        let mut never = GoalPlanner::new(goal(1.0), settings());
+        never.update(0.0, &back, &world);
+        assert!(never.update(0.01, &back, &world).vel[0] > 0.0);
+    }
+
+    #[test]
     fn no_back_off_at_the_goal_or_when_turned_off() {
         let world = ObstacleMap::new(Vec::new(), None, 0.25);
         let drive = |gp: &mut GoalPlanner, x_end: f64| {
@@ -539,6 +609,71 @@ mod tests {
         let y = crossing[0][1]
             + (crossing[1][1] - crossing[0][1]) * (3.0 - crossing[0][0]) / (crossing[1][0] - crossing[0][0]);
         assert!(y.abs() < 0.1, "crosses at y = {y}: {path:?}");
+    }
+
+    #[test]
+    fn a_box_footprint_is_carried_along_each_shortcut_and_turned_at_its_ends() {
+        // the wall of the test above (d_s = 0.02 m), with its 0.45 m gap at y = 0, and a
+        // 0.42 m x 0.33 m box: a straight way through the gap's middle keeps the same clearance
+        // for the box as for its inner disc (the box's sides pass where the disc's edge does);
+        // they differ where a shortcut ends or the path turns near the wall
+        let avoid = Avoidance { d_s: 0.02, d_d: 0.3 };
+        let wall: Vec<Obstacle> = (-40..=40)
+            .filter(|i: &i32| i.abs() >= 2)
+            .map(|i| Obstacle::new(Shape::Circle { center: [3.0, 0.15 * i as f64], radius: 0.075 }, avoid))
+            .collect();
+        let world = ObstacleMap::new(wall, None, 0.27).with_safety_range(1.0);
+        let rect = wmr_core::geometry::Polygon::rectangle([0.0; 2], [0.42, 0.33], 0.0).unwrap();
+        let footprint = wmr_core::footprint::Footprint::polygon(rect);
+        let m = Measurement { x: 0.0, y: -3.0, theta: 0.0, v: 0.0, omega: 0.0 };
+        let plan = |fp: wmr_core::footprint::Footprint| {
+            let mut s = settings();
+            s.plan.hard_clearance = 0.005;
+            s.plan.inflate = 0.165;
+            s.plan.optimistic = true;
+            s.plan.footprint = fp;
+            let mut gp = GoalPlanner::new(Goal { position: [6.0, 3.0], ..goal(1.0) }, s);
+            gp.update(0.0, &m, &world);
+            gp.path().to_vec()
+        };
+        // the smallest clearance of the box carried along the path at its segments' headings,
+        // over the stretch where it is in the gap
+        let worst = |path: &[Vec2]| {
+            let mut worst = f64::INFINITY;
+            for w in path.windows(2) {
+                let d = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
+                let sc = libm::sincos(atan2(d[1], d[0]));
+                for k in 0..=1000 {
+                    let f = k as f64 / 1000.0;
+                    let z = [w[0][0] + f * d[0], w[0][1] + f * d[1]];
+                    if (z[0] - 3.0).abs() < 0.4 {
+                        worst = worst.min(world.body_clearance(&footprint.place(z, sc), 0.0, 1.0));
+                    }
+                }
+            }
+            worst
+        };
+        // a segment at 45 degrees that stops short of the wall below the gap: the disc keeps
+        // 0.09 m along it, the box's front corner reaches into a cylinder's d_s at its end;
+        // square to the wall through the gap's middle, clear for the box (its sides keep
+        // 0.225 - 0.165 - 0.02 = 0.04 m), turned a little at both ends too; and the box cannot
+        // turn a right angle in place in the gap
+        let mut s = settings().plan;
+        (s.inflate, s.footprint) = (0.165, footprint);
+        let (a, b) = ([1.65, -1.3], [2.65, -0.3]);
+        assert!(GridPlanner::segment_clear(&world, a, b, 0.0, 0.08, &s));
+        assert!(!GridPlanner::body_way(&world, a, b, None, None, 0.0, &s));
+        let (a, b) = ([2.5, 0.0], [3.5, 0.0]);
+        assert!(GridPlanner::body_way(&world, a, b, None, None, 0.0, &s));
+        assert!(GridPlanner::body_way(&world, a, b, Some(0.3), Some(-0.3), 0.0, &s));
+        assert!(!GridPlanner::body_way(&world, [2.8, 0.0], [3.0, 0.0], None, Some(1.6), 0.0, &s));
+        // a point footprint is the disc's test alone
+        s.footprint = wmr_core::footprint::Footprint::Point;
+        assert!(GridPlanner::body_way(&world, [1.65, -1.3], [2.65, -0.3], None, None, 0.0, &s));
+        // the planner's path with the box: clear of d_s all through the gap
+        let boxed = plan(footprint);
+        assert!(boxed.len() >= 2 && boxed[boxed.len() - 1] == [6.0, 3.0], "{boxed:?}");
+        assert!(worst(&boxed) >= 0.0, "{} {boxed:?}", worst(&boxed));
     }
 
     #[test]

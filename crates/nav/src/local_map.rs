@@ -443,6 +443,48 @@ impl Clearance for LocalMap {
         best
     }
 
+    /// The exact distance from the placed footprint's edge to every stored point within reach
+    /// (the cells of the square about P0 that holds the footprint grown by `range`, a point's
+    /// radius and `d_s`; found first by the disc about P0 that holds the footprint, so that a
+    /// pose far from every point costs one ring search).
+    fn body_clearance(&self, body: &Body, t: f64, range: f64) -> f64 {
+        let Some(poly) = body.rotated else { return self.clearance(body.z, t, range) };
+        let z = body.z;
+        // the disc of radius `reach` holds the footprint: nothing within `range` of it, or
+        // nothing within range of the footprint either
+        if self.clearance(z, t, range + body.reach) >= range + body.reach {
+            return range;
+        }
+        let off = self.params.point_radius + self.avoidance.d_s;
+        let r = range + body.reach + off;
+        let (lo, hi) = (self.key([z[0] - r, z[1] - r]), self.key([z[0] + r, z[1] + r]));
+        let shape = Shape::Polygon(poly);
+        let mut best = range;
+        let span = (hi.0 as i64 - lo.0 as i64 + 1).max(hi.1 as i64 - lo.1 as i64 + 1);
+        if span >= self.n as i64 {
+            for &slot in &self.occupied {
+                let p = self.cells[slot as usize].point;
+                best = best.min(shape.distance([p[0] - z[0], p[1] - z[1]]) - off);
+            }
+            return best;
+        }
+        for y in lo.1..=hi.1 {
+            for x in lo.0..=hi.0 {
+                let c = &self.cells[self.slot((x, y))];
+                if c.key == (x, y) {
+                    let (dx, dy) = (c.point[0] - z[0], c.point[1] - z[1]);
+                    // beyond the disc that holds the footprint grown by the best so far
+                    let lim = best + off + body.reach;
+                    if dx * dx + dy * dy > lim * lim {
+                        continue;
+                    }
+                    best = best.min(shape.distance([dx, dy]) - off);
+                }
+            }
+        }
+        best
+    }
+
     /// A distance transform of the stored points over the grid: each cell keeps the nearest
     /// point found among its own and its neighbours' (the 8-neighbour "dead reckoning"
     /// transform: a forward and a backward pass), in time linear in the cells. Every point first
@@ -783,6 +825,8 @@ mod tests {
             range: 1.5,
             inflate: 0.0,
             optimistic: false,
+            footprint: wmr_core::footprint::Footprint::Point,
+            body_margin: 0.0,
         };
         let (nx, ny) = (40, 30);
         let (mut clear, mut blocked, mut scratch) = (vec![0.0f32; nx * ny], vec![false; nx * ny], vec![0u32; nx * ny]);

@@ -20,10 +20,11 @@ use alloc::vec;
 use alloc::vec::Vec;
 use core::cmp::Reverse;
 
+use wmr_core::footprint::{Body, Footprint};
 use wmr_core::potential::{Near, MAX_NEARBY};
 use wmr_core::{PotentialField, Vec2};
 
-use crate::math::hypot;
+use crate::math::{atan2, hypot};
 
 /// What a planner asks of the world it plans in: clearances anywhere, not only near the robot.
 pub trait Clearance: PotentialField {
@@ -32,6 +33,18 @@ pub trait Clearance: PotentialField {
     fn clearance(&self, z: Vec2, t: f64, range: f64) -> f64 {
         let mut near = [Near::default(); MAX_NEARBY];
         let n = self.nearby(z, t, range, &mut near);
+        if n == 0 {
+            range
+        } else {
+            (near[0].l - near[0].d_s).min(range)
+        }
+    }
+
+    /// The clearance `min_i (L_i - d_s,i)` of the footprint placed as `body` (distances from
+    /// its edge) over everything the controller knows at time `t` (s), capped at `range` (m).
+    fn body_clearance(&self, body: &Body, t: f64, range: f64) -> f64 {
+        let mut near = [Near::default(); MAX_NEARBY];
+        let n = self.nearby_body(body, t, range, &mut near);
         if n == 0 {
             range
         } else {
@@ -86,6 +99,15 @@ pub struct PlanSettings {
     pub range: f64,
     /// Taken off every clearance: the footprint's inner radius (0 for a point robot), m.
     pub inflate: f64,
+    /// The footprint whose heading the path must respect ([`Footprint::Point`]: none). With a
+    /// polygon, a shortcut of the string pulling is kept only where the polygon, carried along
+    /// it at the shortcut's heading, keeps a clearance of at least `body_margin` from its edge,
+    /// and where it can turn in place at the shortcut's ends: from the way it came, and to the
+    /// way the grid path goes on. A robot that drives forward along such a path enters a
+    /// narrow passage aligned with it, not at the angle of a shortcut cut across its mouth.
+    pub footprint: Footprint,
+    /// The clearance `L - d_s` the placed footprint must keep along a shortcut, m.
+    pub body_margin: f64,
     /// Block a cell only when none of its points can keep `hard_clearance`: its centre's
     /// clearance below `hard_clearance - h / sqrt 2` (a clearance changes by at most the
     /// distance moved). A gap a few centimetres wider than the robot then stays open at any
@@ -98,6 +120,13 @@ pub const MAX_PATH: usize = 4096;
 
 /// Largest number of places to avoid ([`GridPlanner::avoid`]); the oldest is dropped.
 pub const MAX_AVOID: usize = 16;
+
+/// The way the grid path goes on from a shortcut's end, for the footprint's turn there: the
+/// direction to the grid cell this many cells further along.
+const BODY_LOOK: usize = 4;
+
+/// The smallest step of the footprint's turn check, rad (where its clearance is tight).
+const MIN_TURN_STEP: f64 = 0.05;
 
 /// How much more a step into a place to avoid costs than the same step elsewhere.
 const AVOID_COST: f64 = 20.0;
@@ -395,15 +424,28 @@ impl GridPlanner {
         self.cells.push(start as u32);
         // string pulling: from each anchor, the farthest later cell reachable in a clear straight
         // line (a shortcut is kept only where it keeps `clearance`, or the grid path's own
-        // clearance where that is lower: never tighter than the grid path)
+        // clearance where that is lower: never tighter than the grid path), and where the
+        // footprint, if any, fits along it at its heading and turns onto and off it (`body_way`;
+        // where no shortcut does, the longest clear one for the disc, as for a point robot)
         self.path.clear();
         self.path.push(z);
         let n = self.cells.len();
         let pt = |c: u32| centre(c as usize % nx, c as usize / nx);
         let mut i = n - 1; // the start cell (cells run target..start)
         let mut anchor = z;
+        // the heading the path arrives at the anchor with (none at the start)
+        let mut heading_in: Option<f64> = None;
+        // the way the grid path goes on from its cell `j`: towards the cell BODY_LOOK further
+        let onward = |cells: &[u32], j: usize| {
+            (j > 0).then(|| {
+                let (a, b) = (pt(cells[j]), pt(cells[j.saturating_sub(BODY_LOOK)]));
+                atan2(b[1] - a[1], b[0] - a[0])
+            })
+        };
         while i > 0 && self.path.len() < MAX_PATH - 1 {
-            let mut best = i - 1;
+            let mut best = None;
+            // the longest shortcut clear for the disc, should none respect the footprint
+            let mut disc_best = None;
             let mut j = 0;
             // look from the far end down: the first clear shortcut is the longest
             while j + 1 < i {
@@ -411,13 +453,19 @@ impl GridPlanner {
                 let need = p.clearance.min(self.min_clear_between(j, i));
                 let avoided = !self.avoid.is_empty() && self.crosses_avoided(anchor, pt(c));
                 if !avoided && Self::segment_clear(world, anchor, pt(c), t, need, p) {
-                    best = j;
-                    break;
+                    disc_best = disc_best.or(Some(j));
+                    if Self::body_way(world, anchor, pt(c), heading_in, onward(&self.cells, j), t, p) {
+                        best = Some(j);
+                        break;
+                    }
                 }
                 // coarse search: skip ahead in strides on long paths
                 j += 1 + (i - j) / 16;
             }
-            anchor = pt(self.cells[best]);
+            let best = best.or(disc_best).unwrap_or(i - 1);
+            let next = pt(self.cells[best]);
+            heading_in = Some(atan2(next[1] - anchor[1], next[0] - anchor[0]));
+            anchor = next;
             self.path.push(anchor);
             i = best;
         }
@@ -433,6 +481,72 @@ impl GridPlanner {
             self.arc.push(s);
         }
         true
+    }
+
+    /// True if the footprint `s.footprint`, carried from `a` to `b` (m) at the heading of
+    /// `a -> b`, keeps the clearance `s.body_margin` all along, and can turn in place at `a`
+    /// from the heading `from` and at `b` to `to` (rad; `None`: no turn there). Always true for
+    /// a point footprint. Sphere tracing: carried at a fixed heading, the footprint's clearance
+    /// changes by at most the distance moved; turned by `dh` about P0, by at most `reach |dh|`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn body_way<W: Clearance + ?Sized>(
+        world: &W,
+        a: Vec2,
+        b: Vec2,
+        from: Option<f64>,
+        to: Option<f64>,
+        t: f64,
+        s: &PlanSettings,
+    ) -> bool {
+        let Some(reach) = s.footprint.place_body([0.0; 2], (0.0, 1.0)).map(|b| b.reach) else { return true };
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = hypot(d[0], d[1]);
+        if !len.is_finite() {
+            return false;
+        }
+        if len < 1e-9 {
+            return true;
+        }
+        let need = s.body_margin;
+        let clear = |z: Vec2, h: f64| world.body_clearance(&s.footprint.place(z, libm::sincos(h)), t, s.range);
+        let turn = |z: Vec2, h0: f64, h1: f64| {
+            let dh = wmr_core::math::wrap_angle(h1 - h0);
+            let mut at = 0.0;
+            loop {
+                let h = h0 + dh.signum() * at;
+                let c = clear(z, h);
+                if c < need {
+                    return false;
+                }
+                if at >= libm::fabs(dh) {
+                    return true;
+                }
+                at = (at + ((c - need) / reach.max(1e-9)).max(MIN_TURN_STEP)).min(libm::fabs(dh));
+            }
+        };
+        let heading = atan2(d[1], d[0]);
+        if let Some(h0) = from {
+            if !turn(a, h0, heading) {
+                return false;
+            }
+        }
+        let min_step = 0.25 * s.resolution;
+        let mut at = 0.0;
+        loop {
+            let f = (at / len).min(1.0);
+            let c = clear([a[0] + f * d[0], a[1] + f * d[1]], heading);
+            if c < need {
+                return false;
+            }
+            if at >= len {
+                break;
+            }
+            at = (at + (c - need).max(min_step)).min(len);
+        }
+        match to {
+            Some(h1) => turn(b, heading, h1),
+            None => true,
+        }
     }
 
     /// The smallest clearance of the grid path's cells `cells[j..=i]`, m.

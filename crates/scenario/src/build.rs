@@ -214,6 +214,8 @@ pub fn goal_planner(s: &Scenario, params: &ControllerParams, max_d_s: f64) -> Op
             range: max_d_s + d.clearance + 2.0 * d.resolution + inflate,
             inflate,
             optimistic: true,
+            footprint: if d.fit_footprint { params.footprint } else { wmr_core::footprint::Footprint::Point },
+            body_margin: 0.0,
         },
         max_cells: d.max_cells,
         lookahead: d.lookahead,
@@ -221,6 +223,7 @@ pub fn goal_planner(s: &Scenario, params: &ControllerParams, max_d_s: f64) -> Op
         accel,
         stall_time: d.stall_time,
         backoff: d.backoff,
+        turn_first: deg(d.turn_first_deg),
     };
     let target =
         GoalTarget { position: *goal, heading: heading_deg.map(deg), tolerance: *tolerance, speed_limit: *speed_limit };
