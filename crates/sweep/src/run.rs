@@ -109,6 +109,18 @@ impl<'a> Plan<'a> {
             if l != OWN_LAW {
                 law_fn(&mut probe, l).map_err(PlanError::Law)?;
             }
+            // a law's own overrides must load on its preset, beside the fixed ones
+            if let Some(own) = spec.law_set.get(l) {
+                let mut with_law = fixed.clone();
+                with_law.extend(own.iter().map(|(k, v)| format!("{k}={}", value_text(v))));
+                wmr_scenario::load::from_str(&probe.to_toml(), &base_origin, &with_law).map_err(PlanError::Scenario)?;
+            }
+        }
+        if let Some(stray) = spec.law_set.keys().find(|l| !laws.contains(l)) {
+            return Err(PlanError::Usage(format!(
+                "{origin}: law_set.{stray}: `{stray}` is not one of the sweep's laws ({})",
+                laws.join(", ")
+            )));
         }
         let plan = Plan { spec, base_text, base_origin, laws, law_fn, shard };
         let warning = plan.scenario(0, &plan.laws[0]).err().map(|m| format!("episode 0 cannot be built: {m}"));
@@ -244,7 +256,10 @@ impl Plan<'_> {
             law_text.as_str()
         };
         let sampled = sample(&self.spec, episode);
-        let o = overrides(&self.spec, &sampled, episode);
+        let mut o = overrides(&self.spec, &sampled, episode);
+        if let Some(own) = self.spec.law_set.get(law) {
+            o.extend(own.iter().map(|(k, v)| format!("{k}={}", value_text(v))));
+        }
         let mut s = wmr_scenario::load::from_str(text, &self.base_origin, &o).map_err(messages)?.scenario;
         let world = make_world(&self.spec, &mut s, episode)?;
         let s = s.resolve();

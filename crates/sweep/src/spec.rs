@@ -9,6 +9,9 @@
 //! [set]                          # fixed overrides, as with --set
 //! "simulation.duration" = 30.0
 //!
+//! [law_set.pd]                   # fixed overrides of one law's episodes
+//! "controller.pd.kp_v" = 20.0
+//!
 //! [[vary]]
 //! key = "robot.mass"
 //! dist = "uniform"
@@ -38,6 +41,12 @@ pub struct SweepSpec {
     /// Fixed overrides applied to every episode, `"key.path" = value`.
     #[serde(default)]
     pub set: BTreeMap<String, toml::Value>,
+    /// Fixed overrides for one law's episodes only, `[law_set.<law>] "key.path" = value`,
+    /// applied after `set` and the sampled values: a law's own tuning for the sweep's worlds
+    /// that would change another law if it were in `set` (a `controller.safety` key gives a
+    /// law without a safety layer one). Every law named must be in `laws`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub law_set: BTreeMap<String, BTreeMap<String, toml::Value>>,
     /// Distributions, one per key.
     #[serde(default)]
     pub vary: Vec<Vary>,

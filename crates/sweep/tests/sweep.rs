@@ -154,6 +154,32 @@ fn overrides_apply_on_top_of_the_law_preset() {
     assert_eq!(s.controller.pd.kp, 9.5);
 }
 
+#[test]
+fn a_law_set_applies_to_its_law_alone_and_names_a_law_of_the_sweep() {
+    let dir = std::env::temp_dir();
+    let text = "base = 'paper'\nepisodes = 1\nlaws = ['paper', 'pd']\n[set]\n'simulation.duration' = 2.0\n\
+                [law_set.pd]\n'controller.pd.kp' = 9.5\n'simulation.duration' = 3.0\n";
+    let (plan, warning) = Plan::from_text(text, "s.toml", &dir, &[], &wmr_scenario::laws::apply_law, None).unwrap();
+    assert!(warning.is_none(), "{warning:?}");
+    let (pd, _) = plan.scenario(0, "pd").unwrap();
+    let (paper, _) = plan.scenario(0, "paper").unwrap();
+    // the law's own overrides win over [set] for that law, and leave the other as it was
+    assert_eq!((pd.controller.pd.kp, pd.simulation.duration), (9.5, 3.0));
+    let preset = wmr_scenario::laws::preset("paper").unwrap().0;
+    assert_eq!((paper.controller.pd.kp, paper.simulation.duration), (preset.pd.kp, 2.0));
+    // a law that is not in `laws`, and a key that does not exist, are refused before any run
+    let stray = text.replace("[law_set.pd]", "[law_set.dwa]");
+    match Plan::from_text(&stray, "s.toml", &dir, &[], &wmr_scenario::laws::apply_law, None) {
+        Err(wmr_sweep::run::PlanError::Usage(m)) => assert!(m.contains("law_set.dwa") && m.contains("paper, pd"), "{m}"),
+        other => panic!("{:?}", other.map(|_| ())),
+    }
+    let typo = text.replace("controller.pd.kp'", "controller.pd.kpp'");
+    assert!(matches!(
+        Plan::from_text(&typo, "s.toml", &dir, &[], &wmr_scenario::laws::apply_law, None),
+        Err(wmr_sweep::run::PlanError::Scenario(_))
+    ));
+}
+
 /// Every sweep file the repository ships (`sweeps/*.toml`) plans as `wmr sweep` plans it: it
 /// parses, its base loads with its `[set]` overrides, its laws are presets, and episode 0
 /// builds. A key renamed in a scenario table would otherwise leave a shipped sweep that fails
