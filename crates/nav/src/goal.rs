@@ -287,7 +287,7 @@ impl GoalPlanner {
     /// round saw only before, if at all.
     fn turn_towards(&mut self, z: Vec2, theta: f64, s_robot: f64) -> Option<f64> {
         let limit = self.settings.turn_first;
-        if !(limit < core::f64::consts::PI) || self.grid.path().len() < 2 {
+        if limit.is_nan() || limit >= core::f64::consts::PI || self.grid.path().len() < 2 {
             self.turning = false;
             return None;
         }

@@ -170,7 +170,9 @@ fn a_law_set_applies_to_its_law_alone_and_names_a_law_of_the_sweep() {
     // a law that is not in `laws`, and a key that does not exist, are refused before any run
     let stray = text.replace("[law_set.pd]", "[law_set.dwa]");
     match Plan::from_text(&stray, "s.toml", &dir, &[], &wmr_scenario::laws::apply_law, None) {
-        Err(wmr_sweep::run::PlanError::Usage(m)) => assert!(m.contains("law_set.dwa") && m.contains("paper, pd"), "{m}"),
+        Err(wmr_sweep::run::PlanError::Usage(m)) => {
+            assert!(m.contains("law_set.dwa") && m.contains("paper, pd"), "{m}")
+        }
         other => panic!("{:?}", other.map(|_| ())),
     }
     let typo = text.replace("controller.pd.kp'", "controller.pd.kpp'");
