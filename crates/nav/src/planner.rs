@@ -511,6 +511,9 @@ impl GridPlanner {
         let clear = |z: Vec2, h: f64| world.body_clearance(&s.footprint.place(z, libm::sincos(h)), t, s.range);
         let turn = |z: Vec2, h0: f64, h1: f64| {
             let dh = wmr_core::math::wrap_angle(h1 - h0);
+            if !dh.is_finite() {
+                return false;
+            }
             let mut at = 0.0;
             loop {
                 let h = h0 + dh.signum() * at;
