@@ -113,7 +113,9 @@ impl<'a> Plan<'a> {
             if let Some(own) = spec.law_set.get(l) {
                 let mut with_law = fixed.clone();
                 with_law.extend(own.iter().map(|(k, v)| format!("{k}={}", value_text(v))));
-                wmr_scenario::load::from_str(&probe.to_toml(), &base_origin, &with_law).map_err(PlanError::Scenario)?;
+                wmr_scenario::load::from_str(&probe.to_toml(), &base_origin, &with_law).map_err(|e| {
+                    PlanError::Usage(format!("{origin}: [law_set.{l}]:\n{}", wmr_scenario::build::render_errors(&e)))
+                })?;
             }
         }
         if let Some(stray) = spec.law_set.keys().find(|l| !laws.contains(l)) {

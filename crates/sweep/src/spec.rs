@@ -10,7 +10,7 @@
 //! "simulation.duration" = 30.0
 //!
 //! [law_set.pd]                   # fixed overrides of one law's episodes
-//! "controller.pd.kp_v" = 20.0
+//! "controller.pd.kp" = 9.0
 //!
 //! [[vary]]
 //! key = "robot.mass"

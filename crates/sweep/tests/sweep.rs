@@ -176,10 +176,12 @@ fn a_law_set_applies_to_its_law_alone_and_names_a_law_of_the_sweep() {
         other => panic!("{:?}", other.map(|_| ())),
     }
     let typo = text.replace("controller.pd.kp'", "controller.pd.kpp'");
-    assert!(matches!(
-        Plan::from_text(&typo, "s.toml", &dir, &[], &wmr_scenario::laws::apply_law, None),
-        Err(wmr_sweep::run::PlanError::Scenario(_))
-    ));
+    match Plan::from_text(&typo, "s.toml", &dir, &[], &wmr_scenario::laws::apply_law, None) {
+        Err(wmr_sweep::run::PlanError::Usage(m)) => {
+            assert!(m.contains("[law_set.pd]") && m.contains("kpp") && m.contains("did you mean `kp`"), "{m}")
+        }
+        other => panic!("{:?}", other.map(|_| ())),
+    }
 }
 
 /// Every sweep file the repository ships (`sweeps/*.toml`) plans as `wmr sweep` plans it: it
