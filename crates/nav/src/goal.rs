@@ -27,6 +27,10 @@
 //!   it: every step into it costs 20 times more, no shortcut crosses it), so that it takes
 //!   another way if there is one (the last 16 such places are kept, until a new goal).
 //!
+//! - **Turning first**: a robot whose heading is more than `turn_first` from the way to the
+//!   path's point `lookahead` ahead of it turns in place towards it (the reference waits at the
+//!   robot with that heading) until it is within half of that, then drives on.
+//!
 //! Every buffer is allocated when the planner is built.
 
 use alloc::vec::Vec;
@@ -390,6 +394,15 @@ mod tests {
         Goal { position: [6.0, 0.0], heading: None, tolerance: 0.1, speed_limit: speed }
     }
 
+    /// A wall of touching cylinders (r = 0.075 m, 0.15 m apart) along x = 3 m from
+    /// y = -0.15 `half` to 0.15 `half`, with one gap of 0.45 m between surfaces at y = 0.
+    fn wall_with_gap(half: i32, avoid: Avoidance) -> Vec<Obstacle> {
+        (-half..=half)
+            .filter(|i| i.abs() >= 2)
+            .map(|i| Obstacle::new(Shape::Circle { center: [3.0, 0.15 * i as f64], radius: 0.075 }, avoid))
+            .collect()
+    }
+
     #[test]
     fn open_field_straight_line_under_the_profile() {
         let world = ObstacleMap::new(Vec::new(), None, 0.25);
@@ -493,11 +506,7 @@ mod tests {
         // a wall across the field with one gap (0.45 m between surfaces), all of whose free
         // band lies in the place avoided: the way still goes through it
         let avoid = Avoidance { d_s: 0.05, d_d: 0.3 };
-        let wall: Vec<Obstacle> = (-30..=30)
-            .filter(|i: &i32| i.abs() >= 2)
-            .map(|i| Obstacle::new(Shape::Circle { center: [3.0, 0.15 * i as f64], radius: 0.075 }, avoid))
-            .collect();
-        let walled = ObstacleMap::new(wall, None, 0.25).with_safety_range(1.0);
+        let walled = ObstacleMap::new(wall_with_gap(30, avoid), None, 0.25).with_safety_range(1.0);
         let mut grid = GridPlanner::new(40_000);
         grid.avoid([3.0, 0.0], 0.3);
         assert!(grid.plan(&walled, [0.0, 0.0], [6.0, 0.0], 0.0, &p));
@@ -582,14 +591,7 @@ mod tests {
         // of 0.45 m between surfaces at y = 0; a robot of inner radius 0.165 m and d_s = 0.05 m
         // keeps a clearance of 0.01 m at the gap's middle, which no 0.1 m cell centre reaches
         let avoid = Avoidance { d_s: 0.05, d_d: 0.3 };
-        let wall: Vec<Obstacle> = (-20..=20)
-            .filter(|i: &i32| i.abs() >= 2)
-            .map(|i| {
-                let y = 0.15 * i as f64;
-                Obstacle::new(Shape::Circle { center: [3.0, y], radius: 0.075 }, avoid)
-            })
-            .collect();
-        let world = ObstacleMap::new(wall, None, 0.25).with_safety_range(1.0);
+        let world = ObstacleMap::new(wall_with_gap(20, avoid), None, 0.25).with_safety_range(1.0);
         let m = Measurement { x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0 };
         let plan = |optimistic: bool| {
             let mut s = settings();
@@ -618,11 +620,7 @@ mod tests {
         // for the box as for its inner disc (the box's sides pass where the disc's edge does);
         // they differ where a shortcut ends or the path turns near the wall
         let avoid = Avoidance { d_s: 0.02, d_d: 0.3 };
-        let wall: Vec<Obstacle> = (-40..=40)
-            .filter(|i: &i32| i.abs() >= 2)
-            .map(|i| Obstacle::new(Shape::Circle { center: [3.0, 0.15 * i as f64], radius: 0.075 }, avoid))
-            .collect();
-        let world = ObstacleMap::new(wall, None, 0.27).with_safety_range(1.0);
+        let world = ObstacleMap::new(wall_with_gap(40, avoid), None, 0.27).with_safety_range(1.0);
         let rect = wmr_core::geometry::Polygon::rectangle([0.0; 2], [0.42, 0.33], 0.0).unwrap();
         let footprint = wmr_core::footprint::Footprint::polygon(rect);
         let m = Measurement { x: 0.0, y: -3.0, theta: 0.0, v: 0.0, omega: 0.0 };

@@ -11,7 +11,9 @@
 //!
 //! With a footprint polygon the planner plans for the largest disc about P0 inside it
 //! (`inflate`, its inner radius, is taken off every clearance): optimistic about the corners,
-//! which the controller's safety layer watches with the exact polygon.
+//! which the controller's safety layer watches with the exact polygon. Given the polygon too
+//! (`PlanSettings::footprint`), string pulling keeps a shortcut only where the polygon fits
+//! along it at its heading and turns onto and off it ([`GridPlanner::body_way`]).
 //!
 //! Every buffer is allocated when the planner is built; planning allocates nothing.
 
@@ -33,11 +35,7 @@ pub trait Clearance: PotentialField {
     fn clearance(&self, z: Vec2, t: f64, range: f64) -> f64 {
         let mut near = [Near::default(); MAX_NEARBY];
         let n = self.nearby(z, t, range, &mut near);
-        if n == 0 {
-            range
-        } else {
-            (near[0].l - near[0].d_s).min(range)
-        }
+        nearest_clearance(&near[..n], range)
     }
 
     /// The clearance `min_i (L_i - d_s,i)` of the footprint placed as `body` (distances from
@@ -45,11 +43,7 @@ pub trait Clearance: PotentialField {
     fn body_clearance(&self, body: &Body, t: f64, range: f64) -> f64 {
         let mut near = [Near::default(); MAX_NEARBY];
         let n = self.nearby_body(body, t, range, &mut near);
-        if n == 0 {
-            range
-        } else {
-            (near[0].l - near[0].d_s).min(range)
-        }
+        nearest_clearance(&near[..n], range)
     }
 
     /// The clearances (capped at `s.range`, `s.inflate` taken off) at the centres of the
@@ -80,6 +74,12 @@ pub trait Clearance: PotentialField {
             }
         }
     }
+}
+
+/// The clearance `L - d_s` of the first of `near` (sorted nearest first), capped at `range`;
+/// `range` when there is none.
+fn nearest_clearance(near: &[Near], range: f64) -> f64 {
+    near.first().map_or(range, |x| (x.l - x.d_s).min(range))
 }
 
 impl Clearance for crate::obstacles::ObstacleMap {}
@@ -498,7 +498,10 @@ impl GridPlanner {
         t: f64,
         s: &PlanSettings,
     ) -> bool {
-        let Some(reach) = s.footprint.place_body([0.0; 2], (0.0, 1.0)).map(|b| b.reach) else { return true };
+        if s.footprint == Footprint::Point {
+            return true;
+        }
+        let reach = s.footprint.outer_radius();
         let d = [b[0] - a[0], b[1] - a[1]];
         let len = hypot(d[0], d[1]);
         if !len.is_finite() {
